@@ -1,0 +1,46 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+cmake_minimum_required(VERSION 3.22)
+
+# The version is stated here only; C++ (lara/version.hpp), Python (lara.__version__, through
+# scikit-build-core's regex provider) and the package config all read it from this line.
+project(lara VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT DEFINED PROJECT_IS_TOP_LEVEL)  # CMake < 3.21 never reaches here; kept for clarity
+  set(PROJECT_IS_TOP_LEVEL ON)
+endif()
+
+option(LARA_BUILD_TESTS "Build the Catch2 test executables and the consumer tests" ${PROJECT_IS_TOP_LEVEL})
+option(LARA_BUILD_PYTHON "Build the pybind11 extension lara._core" OFF)
+option(LARA_BUILD_APPS "Build the lara command-line runner" ${PROJECT_IS_TOP_LEVEL})
+option(LARA_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
+option(LARA_INSTALL "Generate the install and export rules" ${PROJECT_IS_TOP_LEVEL})
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(laraWarnings)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_subdirectory(src)
+
+if(LARA_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(LARA_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(LARA_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(LARA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LARA_INSTALL)
+  include(laraInstall)
+endif()

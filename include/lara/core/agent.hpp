@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// The agent contract (SPEC section 1; thesis ch. 2, table 2): an internal state
+/// s_t = Psi(s_{t-1}, u_{t-1}, z_t) kept by the agent and a policy u_t = pi(s_t).
+///
+/// The episode loop talks to an agent through three calls, so that an on-policy learner sees
+/// (s, u, r, s', u') in one place:
+///
+/// | expression | meaning |
+/// |---|---|
+/// | `a.start(z, u)` | a trial begins with sensation z; write the first action into u |
+/// | `a.step(r, z, u)` | reward r arrived with sensation z; write the next action into u |
+/// | `a.end(r, z, outcome)` | the trial ended with reward r in sensation z, terminated or truncated |
+///
+/// A truncated trial's last state is not terminal: a learner bootstraps from it
+/// (SPEC section 5). `is_agent_v<A>` checks these; `Agent` is the type-erased form. The four
+/// agent kinds of the thesis differ in what `step` changes: a reactive agent keeps s = z and a
+/// fixed pi; an adaptive one changes pi; a learning one keeps knowledge in s; a learning
+/// adaptive one does both.
+#pragma once
+
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <Eigen/Core>
+
+#include "lara/core/environment.hpp"
+
+namespace lara {
+
+/// How a trial ended.
+enum class Outcome {
+  Terminated,  ///< a terminal state of the task was reached (value 0 beyond it)
+  Truncated,   ///< the time limit was reached (the state still has a value)
+};
+
+/// "terminated" or "truncated".
+const char* to_string(Outcome outcome) noexcept;
+
+/// Abstract agent.
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  virtual void start(const ConstVectorRef& z, VectorRef u) = 0;
+  virtual void step(double reward, const ConstVectorRef& z, VectorRef u) = 0;
+  virtual void end(double reward, const ConstVectorRef& z, Outcome outcome) = 0;
+  /// A short name for reports ("lqr", "sarsa-cmac", ...).
+  virtual std::string name() const = 0;
+};
+
+namespace detail {
+template <class A, class = void>
+struct is_agent : std::false_type {};
+template <class A>
+struct is_agent<A, std::void_t<decltype(std::declval<A&>().start(
+                                   std::declval<const Eigen::VectorXd&>(),
+                                   std::declval<Eigen::VectorXd&>())),
+                               decltype(std::declval<A&>().step(
+                                   0.0, std::declval<const Eigen::VectorXd&>(),
+                                   std::declval<Eigen::VectorXd&>())),
+                               decltype(std::declval<A&>().end(
+                                   0.0, std::declval<const Eigen::VectorXd&>(), Outcome{}))>>
+    : std::true_type {};
+}  // namespace detail
+
+/// True when A meets the agent requirements above.
+template <class A>
+inline constexpr bool is_agent_v = detail::is_agent<A>::value;
+
+}  // namespace lara

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Scenario builders: the one place that turns the names of the thesis's problems and agent
+/// configurations into objects. The CLI, the tests, the benchmarks and the Python bindings all
+/// build their problems here, so that "double-integrator" means the same thing everywhere.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "lara/core/agent.hpp"
+#include "lara/core/environment.hpp"
+#include "lara/core/task.hpp"
+#include "lara/learn/lqr.hpp"
+#include "lara/sim/double_integrator.hpp"
+
+namespace lara {
+
+/// A problem instance: an environment and the task posed in it.
+struct Scenario {
+  std::string problem;                        ///< registry name, e.g. "double-integrator"
+  std::unique_ptr<Environment> environment;
+  std::unique_ptr<Task> task;
+};
+
+/// Overrides of a problem's defaults that apply to every simulator.
+struct ProblemOptions {
+  std::optional<IntegratorKind> integrator;  ///< default: the problem's own (RK4)
+  std::optional<int> substeps;               ///< integrator sub-steps per decision
+};
+
+/// The registered problem names.
+std::vector<std::string> problem_names();
+/// Builds a registered problem; an unknown name throws std::invalid_argument listing the known ones.
+Scenario make_problem(std::string_view name, const ProblemOptions& options = {});
+
+/// The agent names available for a problem.
+std::vector<std::string> agent_names(std::string_view problem);
+/// Builds an agent for a scenario; an unknown or inapplicable name throws std::invalid_argument.
+std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario);
+
+/// The finite-horizon LQR of the double-integrator task (exact model, the task's quadratic
+/// cost and time limit): the reference optimum of SPEC section 6.
+FiniteHorizonLqr double_integrator_lqr(const DoubleIntegrator& env, const DoubleIntegratorTask& task);
+
+/// The optimal cost from the task's start state, when the problem has an exact reference.
+std::optional<double> reference_cost(const Scenario& scenario);
+
+}  // namespace lara

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// The finite-horizon discrete linear-quadratic regulator: the exact optimal controller of a
+/// linear system with quadratic cost, by the backward Riccati recursion (SPEC section 2, the
+/// reference solution of the double integrator).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/core/agent.hpp"
+
+namespace lara {
+
+/// System x_{t+1} = A x_t + B u_t, cost sum_{t<N} (x_t' Q x_t + u_t' R u_t) + x_N' Qf x_N.
+struct LqrProblem {
+  Eigen::MatrixXd A;   ///< n x n
+  Eigen::MatrixXd B;   ///< n x m
+  Eigen::MatrixXd Q;   ///< n x n, symmetric positive semi-definite
+  Eigen::MatrixXd R;   ///< m x m, symmetric positive definite
+  Eigen::MatrixXd Qf;  ///< n x n terminal weight; empty means zero
+  int horizon = 1;     ///< N >= 1 decisions
+};
+
+/// The solved regulator: time-varying gains K_t with u_t = -K_t x_t, and cost-to-go matrices
+/// P_t with optimal cost x' P_t x from time t.
+class FiniteHorizonLqr {
+ public:
+  /// Validates the dimensions and finiteness of the problem and runs the recursion
+  /// P_N = Qf, K_t = (R + B' P_{t+1} B)^{-1} B' P_{t+1} A, P_t = Q + A' P_{t+1} (A - B K_t).
+  explicit FiniteHorizonLqr(LqrProblem problem);
+
+  int horizon() const noexcept { return problem_.horizon; }
+  Eigen::Index state_dim() const noexcept { return problem_.A.rows(); }
+  Eigen::Index action_dim() const noexcept { return problem_.B.cols(); }
+  /// K_t, t in [0, N).
+  const Eigen::MatrixXd& gain(int t) const;
+  /// P_t, t in [0, N].
+  const Eigen::MatrixXd& cost_to_go(int t) const;
+  /// The optimal cost x' P_t x from state x at time t (default t = 0).
+  double cost(const Eigen::Ref<const Eigen::VectorXd>& x, int t = 0) const;
+  /// The optimal action -K_t x; past the horizon the last gain is used.
+  Eigen::VectorXd action(const Eigen::Ref<const Eigen::VectorXd>& x, int t) const;
+  const LqrProblem& problem() const noexcept { return problem_; }
+
+ private:
+  LqrProblem problem_;
+  std::vector<Eigen::MatrixXd> gains_, cost_to_go_;
+};
+
+/// A reactive agent (fixed policy, s = z) applying the time-varying LQR gains; it counts its
+/// decisions from `start`. It assumes perfect perception (z = x).
+class LqrAgent final : public Agent {
+ public:
+  explicit LqrAgent(FiniteHorizonLqr lqr) : lqr_(std::move(lqr)) {}
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  void end(double, const ConstVectorRef&, Outcome) override {}
+  std::string name() const override { return "lqr"; }
+  const FiniteHorizonLqr& lqr() const noexcept { return lqr_; }
+
+ private:
+  void act(const ConstVectorRef& z, VectorRef u);
+  FiniteHorizonLqr lqr_;
+  int t_ = 0;
+};
+
+}  // namespace lara

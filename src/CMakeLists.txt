@@ -1,0 +1,31 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+# The compiled core of lara::lara: the non-template hot loops, the explicit instantiations of the
+# common templates, and everything that touches Box2D or nanoflann. Each area lists its own
+# sources in src/<area>/sources.cmake so that areas can grow independently.
+
+add_library(lara)
+add_library(lara::lara ALIAS lara)
+lara_target_defaults(lara)
+set_target_properties(lara PROPERTIES
+  POSITION_INDEPENDENT_CODE ON   # the Python extension links this library
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME lara)
+
+configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/include/lara/version.hpp @ONLY)
+
+target_include_directories(lara PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lara PUBLIC Eigen3::Eigen)
+
+set(LARA_AREAS core sim learn experiment)
+foreach(area IN LISTS LARA_AREAS)
+  set(LARA_AREA_SOURCES "")
+  include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/sources.cmake)
+  list(TRANSFORM LARA_AREA_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${area}/)
+  target_sources(lara PRIVATE ${LARA_AREA_SOURCES})
+endforeach()

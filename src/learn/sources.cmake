@@ -1,0 +1,1 @@
+set(LARA_AREA_SOURCES lqr.cpp)

@@ -1,0 +1,1 @@
+lara_add_test_area(experiment test_scenarios.cpp)

@@ -1,0 +1,1 @@
+lara_add_test_area(learn test_lqr.cpp)
