@@ -10,4 +10,9 @@ function(lara_add_bench name)
   target_link_libraries(${name} PRIVATE lara::lara benchmark::benchmark)
 endfunction()
 
-lara_add_bench(bench_sim bench_sim.cpp)
+# One executable per bench/bench_<area>.cpp.
+file(GLOB LARA_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source IN LISTS LARA_BENCH_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  lara_add_bench(${name} ${source})
+endforeach()

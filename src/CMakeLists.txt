@@ -22,8 +22,11 @@ target_include_directories(lara PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lara PUBLIC Eigen3::Eigen)
 
-set(LARA_AREAS core sim learn experiment)
-foreach(area IN LISTS LARA_AREAS)
+# Every src/<area>/sources.cmake sets LARA_AREA_SOURCES (relative to its folder) and may find
+# and link the area's private dependencies.
+file(GLOB LARA_AREA_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */sources.cmake)
+foreach(area_file IN LISTS LARA_AREA_FILES)
+  get_filename_component(area ${area_file} DIRECTORY)
   set(LARA_AREA_SOURCES "")
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/sources.cmake)
   list(TRANSFORM LARA_AREA_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${area}/)
