@@ -21,6 +21,8 @@ target_include_directories(lara PUBLIC
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lara PUBLIC Eigen3::Eigen)
+# LARA_ASSERT is on in Debug (no NDEBUG) and, through this definition, in RelWithDebInfo.
+target_compile_definitions(lara PUBLIC $<$<CONFIG:RelWithDebInfo>:LARA_ENABLE_ASSERTS>)
 
 # Every src/<area>/sources.cmake sets LARA_AREA_SOURCES (relative to its folder) and may find
 # and link the area's private dependencies.

@@ -1,0 +1,19 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+# The extension module lara._core: one binding translation unit per area, one PYBIND11_MODULE.
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  src/module.cpp
+  src/bind_core.cpp
+  src/bind_sim.cpp
+  src/bind_experiment.cpp)
+lara_target_defaults(_core)
+target_link_libraries(_core PRIVATE lara::lara)
+target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")
+
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION lara)
+endif()

@@ -1,0 +1,39 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+"""lara: learning adaptive reactive agents.
+
+Agents that learn to act in worlds with continuous states and actions, imperfect perception and
+incomplete knowledge. The compiled core lives in :mod:`lara._core`; this package re-exports it.
+"""
+
+from lara._core import (
+    BoxSpace,
+    CriterionKind,
+    DoubleIntegrator,
+    DoubleIntegratorParams,
+    EpisodeResult,
+    Integrator,
+    Outcome,
+    Rng,
+    __version__,
+    agent_names,
+    problem_names,
+    reference_cost,
+    run_trial,
+)
+
+__all__ = [
+    "BoxSpace",
+    "CriterionKind",
+    "DoubleIntegrator",
+    "DoubleIntegratorParams",
+    "EpisodeResult",
+    "Integrator",
+    "Outcome",
+    "Rng",
+    "__version__",
+    "agent_names",
+    "problem_names",
+    "reference_cost",
+    "run_trial",
+]

@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+// The binding functions of lara._core, one per area (one translation unit each).
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace lara::python {
+
+void bind_core(pybind11::module_& m);
+void bind_sim(pybind11::module_& m);
+void bind_experiment(pybind11::module_& m);
+
+}  // namespace lara::python

@@ -1,0 +1,14 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include <pybind11/pybind11.h>
+
+#include "bindings.hpp"
+#include "lara/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "lara's compiled core: spaces, seeded generators, simulators and runners.";
+  m.attr("__version__") = lara::kVersion;
+  lara::python::bind_core(m);
+  lara::python::bind_sim(m);
+  lara::python::bind_experiment(m);
+}

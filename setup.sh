@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+#
+# Set-up, build and the README's two commands.
+#
+#   ./setup.sh          install every dependency (Debian/Ubuntu packages, then a Python venv in .venv)
+#   ./setup.sh demo     dependencies + Release build + the main experiment, with its summary
+#   ./setup.sh test     dependencies + Release build + every C++ test (ctest) and Python test (pytest)
+#   ./setup.sh asan     dependencies + ASan/UBSan build + the C++ tests
+#
+# Idempotent: installed packages, the venv and the build trees are reused.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+cd "$ROOT"
+VENV="$ROOT/.venv"
+JOBS="${LARA_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+
+APT_PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libnanoflann-dev libbox2d-dev catch2 libbenchmark-dev
+  libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
+  python3 python3-dev python3-venv python3-pip
+)
+PY_PACKAGES=("scikit-build-core>=0.10" "pybind11>=3" "numpy>=1.22" "pytest>=7" "gymnasium>=1.0"
+             "matplotlib>=3.5" "pandas>=1.5")
+
+say() { printf '[setup] %s\n' "$*"; }
+
+install_system_packages() {
+  local id="" like=""
+  if [[ -r /etc/os-release ]]; then
+    id="$(. /etc/os-release && echo "${ID:-}")"
+    like="$(. /etc/os-release && echo "${ID_LIKE:-}")"
+  fi
+  if [[ "$id" != debian && "$id" != ubuntu && "$like" != *debian* && "$like" != *ubuntu* ]]; then
+    say "this script installs packages on Debian or Ubuntu only (found '${id:-unknown}')."
+    say "install these (or your system's equivalents) by hand, then run it again with LARA_SKIP_APT=1:"
+    say "  ${APT_PACKAGES[*]}"
+    exit 1
+  fi
+  local missing=()
+  for p in "${APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]} == 0)); then
+    say "system packages: all present"
+    return
+  fi
+  local sudo=""
+  if [[ $(id -u) -ne 0 ]]; then sudo="sudo"; fi
+  say "installing system packages: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+install_python_packages() {
+  if [[ ! -x "$VENV/bin/python" ]]; then
+    say "creating the Python environment $VENV"
+    python3 -m venv "$VENV"
+  fi
+  # pip leaves satisfied requirements alone (and does not go to the index for them).
+  say "Python packages in $VENV: ${PY_PACKAGES[*]}"
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check "${PY_PACKAGES[@]}"
+}
+
+deps() {
+  if [[ "${LARA_SKIP_APT:-0}" != 1 ]]; then install_system_packages; fi
+  install_python_packages
+}
+
+build() {  # build <preset>
+  cmake --preset "$1" >/dev/null
+  cmake --build --preset "$1" -j "$JOBS"
+}
+
+python_install() {
+  say "building and installing the Python package (pip install .)"
+  "$VENV/bin/python" -m pip install -q --no-build-isolation "$ROOT"
+}
+
+cmd="${1:-deps}"
+case "$cmd" in
+  deps)
+    deps
+    ;;
+  demo)
+    deps
+    build release
+    say "main job: one double-integrator trial with the exact LQR controller"
+    "$ROOT/build/release/apps/lara" run double-integrator --agent lqr
+    ;;
+  test)
+    deps
+    build release
+    ctest --preset release
+    python_install
+    LARA_CLI="$ROOT/build/release/apps/lara" "$VENV/bin/python" -m pytest
+    ;;
+  asan)
+    deps
+    build asan
+    ctest --preset asan
+    ;;
+  *)
+    echo "usage: ./setup.sh [deps|demo|test|asan]" >&2
+    exit 2
+    ;;
+esac
