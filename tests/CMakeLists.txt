@@ -47,6 +47,24 @@ if(TARGET lara_cli)
   lara_cli_test(bad_integrator 2 "^lara: error: --integrator must be one of[^\n]*'leapfrog'[^\n]*\n$"
                 run double-integrator --integrator leapfrog)
   lara_cli_test(no_subcommand 2 "^lara: error: A subcommand is required[^\n]*\n$" "")
+
+  # Experiment files through the runner, and `lara show` on the results folder.
+  set(cli_results ${CMAKE_CURRENT_BINARY_DIR}/cli-results)
+  lara_cli_test(run_experiment 0 "2 replications x 3 trials[^\n]*\n.*\n     3    2       200.00       0.00       1.4394"
+                run ${PROJECT_SOURCE_DIR}/experiments/double-integrator-lqr.toml --out ${cli_results}
+                --replications 2 --trials 3 --jobs 2)
+  set_tests_properties(cli.run_experiment PROPERTIES FIXTURES_SETUP cli_results)
+  lara_cli_test(show 0 "^ trial    n        steps[^\n]*\n     1    2       200.00" show ${cli_results})
+  set_tests_properties(cli.show PROPERTIES FIXTURES_REQUIRED cli_results)
+  lara_cli_test(show_missing 1 "^lara: failed: [^\n]*summary.csv: cannot open[^\n]*\n$" show ${CMAKE_CURRENT_BINARY_DIR}/no-results)
+  lara_cli_test(bad_experiment_key 2 "^lara: error: [^\n]*bad-key.toml:3: unknown key 'experiment.trails'\n$"
+                run ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-key.toml)
+  lara_cli_test(bad_experiment_value 2 "^lara: error: [^\n]*bad-value.toml:3: experiment.trials must be in \\[1, 1000000\\], got 0\n$"
+                run ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-value.toml)
+  lara_cli_test(missing_experiment 2 "^lara: error: no-such.toml: cannot open the experiment file\n$" run no-such.toml)
+  lara_cli_test(resume_without_run 2 "^lara: error: --resume: no earlier run[^\n]*\n$"
+                run ${PROJECT_SOURCE_DIR}/experiments/double-integrator-lqr.toml --resume
+                --out ${CMAKE_CURRENT_BINARY_DIR}/never-run)
 endif()
 
 # --- The package as a consumer sees it ---------------------------------------------------------

@@ -23,4 +23,6 @@
 #include "lara/learn/lqr.hpp"
 #include "lara/learn/reactive_agent.hpp"
 
+#include "lara/experiment/config.hpp"
+#include "lara/experiment/runner.hpp"
 #include "lara/experiment/scenarios.hpp"

@@ -1,1 +1,8 @@
-set(LARA_AREA_SOURCES scenarios.cpp)
+set(LARA_AREA_SOURCES scenarios.cpp config.cpp runner.cpp)
+# The configuration and result formats are private details of the compiled core, used
+# header-only so that consumers of the static library need neither package.
+find_package(tomlplusplus 3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+target_include_directories(lara SYSTEM PRIVATE
+  $<BUILD_INTERFACE:$<TARGET_PROPERTY:tomlplusplus::tomlplusplus,INTERFACE_INCLUDE_DIRECTORIES>>)
+target_link_libraries(lara PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

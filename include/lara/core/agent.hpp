@@ -48,6 +48,8 @@ class Agent {
   virtual void end(double reward, const ConstVectorRef& z, Outcome outcome) = 0;
   /// A short name for reports ("lqr", "sarsa-cmac", ...).
   virtual std::string name() const = 0;
+  /// Memory in use by what the agent learned: parameters or cases (0 for fixed policies).
+  virtual std::size_t memory_size() const { return 0; }
 };
 
 namespace detail {

@@ -1,0 +1,106 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+"""Learning curves from lara results folders, in the thesis's style.
+
+    python -m lara.plot RESULTS [RESULTS ...] [--out FIGURE.png] [--optimum COST] [--title T]
+
+Draws average steps per trial and average cost per trial against the trial number, each with
+its 95% confidence band across replications (from ``summary.csv``); several folders are drawn
+on the same axes for comparison. The output format follows the extension (PNG or SVG).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import pathlib
+import sys
+from typing import Dict, List, Optional, Sequence
+
+__all__ = ["read_summary", "plot_learning_curves", "main"]
+
+SUMMARY_COLUMNS = ["trial", "n", "steps_mean", "steps_sd", "steps_ci95", "cost_mean", "cost_sd",
+                   "cost_ci95", "terminated_fraction"]
+
+
+def read_summary(results: "str | pathlib.Path") -> Dict[str, List[float]]:
+    """The columns of ``RESULTS/summary.csv`` as lists of floats; raises ValueError naming the
+    file when it is missing or not a lara summary."""
+    path = pathlib.Path(results) / "summary.csv"
+    if not path.is_file():
+        raise ValueError(f"{path}: no summary (is '{results}' a finished lara results folder?)")
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        if reader.fieldnames != SUMMARY_COLUMNS:
+            raise ValueError(f"{path}: unexpected columns {reader.fieldnames}")
+        columns: Dict[str, List[float]] = {c: [] for c in SUMMARY_COLUMNS}
+        for row in reader:
+            for c in SUMMARY_COLUMNS:
+                columns[c].append(float(row[c]))
+    if not columns["trial"]:
+        raise ValueError(f"{path}: the summary has no trials")
+    return columns
+
+
+def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
+                         labels: Optional[Sequence[str]] = None, optimum: Optional[float] = None,
+                         title: Optional[str] = None) -> pathlib.Path:
+    """Writes the two-panel learning-curve figure for one or more results folders to ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
+    labels = list(labels) if labels else [pathlib.Path(r).name for r in results]
+    if len(labels) != len(results):
+        raise ValueError(f"{len(labels)} labels for {len(results)} results folders")
+    fig, (ax_steps, ax_cost) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for folder, label in zip(results, labels):
+        s = read_summary(folder)
+        t = s["trial"]
+        for ax, key in ((ax_steps, "steps"), (ax_cost, "cost")):
+            mean, ci = s[f"{key}_mean"], s[f"{key}_ci95"]
+            (line,) = ax.plot(t, mean, label=f"{label} (n={int(s['n'][-1])})")
+            ax.fill_between(t, [m - c for m, c in zip(mean, ci)], [m + c for m, c in zip(mean, ci)],
+                            color=line.get_color(), alpha=0.2, linewidth=0)
+    if optimum is not None:
+        ax_cost.axhline(optimum, color="black", linestyle="--", linewidth=1, label="optimum")
+    ax_steps.set(xlabel="trial", ylabel="average steps per trial")
+    ax_cost.set(xlabel="trial", ylabel="average cost per trial")
+    for ax in (ax_steps, ax_cost):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+    tmp.replace(out)  # never a half-written figure
+    return out
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m lara.plot", description=__doc__.split("\n\n")[0])
+    parser.add_argument("results", nargs="+", help="results folders written by `lara run`")
+    parser.add_argument("--out", "-o", help="figure file (.png or .svg); default RESULTS/learning-curves.png")
+    parser.add_argument("--label", action="append", help="legend label, once per folder")
+    parser.add_argument("--optimum", type=float, help="draw the optimal cost as a reference line")
+    parser.add_argument("--title")
+    args = parser.parse_args(argv)
+    out = args.out or str(pathlib.Path(args.results[0]) / "learning-curves.png")
+    try:
+        path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title)
+    except ValueError as e:
+        print(f"lara.plot: error: {e}", file=sys.stderr)
+        return 2
+    print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

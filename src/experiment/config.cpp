@@ -1,0 +1,284 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/experiment/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+// Header-only use of toml++, so the static library carries no link dependency on it.
+#define TOML_HEADER_ONLY 1
+#include <toml++/toml.h>
+
+#include "lara/core/rng.hpp"
+
+namespace lara {
+
+struct Config::Document {
+  toml::table root;
+  std::string source;
+  std::vector<std::pair<std::string, nlohmann::json>> read;  // in the order first read
+  std::set<std::string> read_keys;
+  std::set<std::string> tables;  // tables asked for
+  void record(const std::string& key, nlohmann::json value) {
+    if (read_keys.insert(key).second) read.emplace_back(key, std::move(value));
+  }
+  void replace(const std::string& key, nlohmann::json value) {
+    for (auto& [k, v] : read) {
+      if (k == key) {
+        v = std::move(value);
+        return;
+      }
+    }
+    record(key, std::move(value));
+  }
+};
+
+namespace {
+
+const toml::table& as_table(const void* p) { return *static_cast<const toml::table*>(p); }
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date/time";
+  }
+}
+
+std::string show(double v) {
+  std::ostringstream s;
+  s.precision(15);  // enough to tell values apart in a message, without binary noise
+  s << v;
+  return s.str();
+}
+
+std::string list(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+}  // namespace
+
+Config::Config(std::shared_ptr<Document> doc, const void* table, std::string path)
+    : doc_(std::move(doc)), table_(table), path_(std::move(path)) {}
+
+Config::Config() : Config(parse_string("", "<empty>")) {}
+
+Config Config::parse_string(const std::string& text, const std::string& source) {
+  auto doc = std::make_shared<Document>();
+  doc->source = source;
+  try {
+    doc->root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(source + ":" + std::to_string(e.source().begin.line) + ": " +
+                      std::string(e.description()));
+  }
+  const void* root = &doc->root;
+  return Config(std::move(doc), root, "");
+}
+
+Config Config::parse_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open the experiment file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_string(text.str(), path);
+}
+
+const std::string& Config::source() const { return doc_->source; }
+
+std::string Config::full(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+const void* Config::node(const std::string& key) const { return as_table(table_).get(key); }
+
+bool Config::has(const std::string& key) const { return node(key) != nullptr; }
+
+void Config::fail(const std::string& key, const std::string& message) const {
+  const toml::table& t = as_table(table_);
+  std::size_t line = t.source().begin.line;
+  if (const toml::node* n = t.get(key)) line = n->source().begin.line;
+  throw ConfigError(doc_->source + ":" + std::to_string(line ? line : 1) + ": " + full(key) + " " + message);
+}
+
+Config Config::table(const std::string& key) const {
+  doc_->tables.insert(full(key));
+  const toml::node* n = as_table(table_).get(key);
+  if (!n) {
+    // A missing table reads as empty: keep one alive in the document so views stay valid.
+    static const toml::table kEmpty;
+    return Config(doc_, &kEmpty, full(key));
+  }
+  if (!n->is_table()) fail(key, "must be a table, got " + type_name(*n));
+  return Config(doc_, n->as_table(), full(key));
+}
+
+std::int64_t Config::integer(const std::string& key, std::int64_t fallback, std::int64_t lo,
+                             std::int64_t hi) const {
+  std::int64_t v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_integer()) fail(key, "must be an integer, got " + type_name(*n));
+    v = n->as_integer()->get();
+    if (v < lo || v > hi) {
+      fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    }
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+std::int64_t Config::required_integer(const std::string& key, std::int64_t lo, std::int64_t hi) const {
+  if (!has(key)) fail(key, "is required (an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "])");
+  return integer(key, 0, lo, hi);
+}
+
+double Config::number(const std::string& key, double fallback, double lo, double hi) const {
+  double v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (n->is_integer()) {
+      v = static_cast<double>(n->as_integer()->get());
+    } else if (n->is_floating_point()) {
+      v = n->as_floating_point()->get();
+    } else {
+      fail(key, "must be a number, got " + type_name(*n));
+    }
+    if (!std::isfinite(v)) fail(key, "must be finite, got " + show(v));
+    if (v < lo || v > hi) fail(key, "must be in [" + show(lo) + ", " + show(hi) + "], got " + show(v));
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+bool Config::boolean(const std::string& key, bool fallback) const {
+  bool v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_boolean()) fail(key, "must be true or false, got " + type_name(*n));
+    v = n->as_boolean()->get();
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+std::string Config::string(const std::string& key, const std::string& fallback,
+                           const std::vector<std::string>& allowed) const {
+  std::string v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_string()) fail(key, "must be a string, got " + type_name(*n));
+    v = n->as_string()->get();
+    if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+      fail(key, "must be one of " + list(allowed) + "; got '" + v + "'");
+    }
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+std::string Config::required_string(const std::string& key, const std::vector<std::string>& allowed) const {
+  if (!has(key)) fail(key, "is required" + (allowed.empty() ? std::string() : " (one of " + list(allowed) + ")"));
+  return string(key, "", allowed);
+}
+
+std::vector<std::int64_t> Config::integers(const std::string& key, const std::vector<std::int64_t>& fallback,
+                                           std::int64_t lo, std::int64_t hi) const {
+  std::vector<std::int64_t> v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_array()) fail(key, "must be an array of integers, got " + type_name(*n));
+    v.clear();
+    for (const toml::node& e : *n->as_array()) {
+      if (!e.is_integer()) fail(key, "must hold integers only, found " + type_name(e));
+      const std::int64_t x = e.as_integer()->get();
+      if (x < lo || x > hi) {
+        fail(key, "entries must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(x));
+      }
+      v.push_back(x);
+    }
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+std::vector<double> Config::numbers(const std::string& key, const std::vector<double>& fallback, double lo,
+                                    double hi) const {
+  std::vector<double> v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_array()) fail(key, "must be an array of numbers, got " + type_name(*n));
+    v.clear();
+    for (const toml::node& e : *n->as_array()) {
+      double x;
+      if (e.is_integer()) x = static_cast<double>(e.as_integer()->get());
+      else if (e.is_floating_point()) x = e.as_floating_point()->get();
+      else fail(key, "must hold numbers only, found " + type_name(e));
+      if (!std::isfinite(x) || x < lo || x > hi) {
+        fail(key, "entries must be finite and in [" + show(lo) + ", " + show(hi) + "], got " + show(x));
+      }
+      v.push_back(x);
+    }
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+void Config::finish() const {
+  // Walk the whole document in file order; the first entry nobody read is unknown.
+  struct Walker {
+    const Document& doc;
+    void walk(const toml::table& t, const std::string& prefix) const {
+      // toml::table iterates in key order; sort entries by line so the first in the file is named.
+      std::vector<std::pair<std::size_t, std::pair<std::string, const toml::node*>>> entries;
+      for (const auto& [k, v] : t) {
+        entries.push_back({v.source().begin.line, {std::string(k.str()), &v}});
+      }
+      std::sort(entries.begin(), entries.end(),
+                [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& [line, entry] : entries) {
+        const std::string key = prefix.empty() ? entry.first : prefix + "." + entry.first;
+        if (entry.second->is_table()) {
+          if (!doc.tables.count(key)) {
+            throw ConfigError(doc.source + ":" + std::to_string(line) + ": unknown table [" + key + "]");
+          }
+          walk(*entry.second->as_table(), key);
+        } else if (!doc.read_keys.count(key)) {
+          throw ConfigError(doc.source + ":" + std::to_string(line) + ": unknown key '" + key + "'");
+        }
+      }
+    }
+  };
+  Walker{*doc_}.walk(doc_->root, "");
+}
+
+void Config::resolve(const std::string& dotted_key, std::int64_t value) const {
+  doc_->replace(dotted_key, value);
+}
+
+void Config::resolve(const std::string& dotted_key, const std::string& value) const {
+  doc_->replace(dotted_key, value);
+}
+
+std::string Config::resolved_json() const {
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const auto& [key, value] : doc_->read) {
+    nlohmann::ordered_json* at = &out;
+    std::size_t start = 0;
+    for (std::size_t dot; (dot = key.find('.', start)) != std::string::npos; start = dot + 1) {
+      at = &(*at)[key.substr(start, dot - start)];
+    }
+    (*at)[key.substr(start)] = value;
+  }
+  return out.dump(2);
+}
+
+std::uint64_t Config::resolved_hash() const {
+  std::uint64_t h = 0;
+  for (char c : resolved_json()) h = mix64(h ^ static_cast<unsigned char>(c));
+  return h;
+}
+
+}  // namespace lara

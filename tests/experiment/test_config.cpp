@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include <catch2/catch.hpp>
+
+#include "lara/experiment/config.hpp"
+#include "lara/experiment/runner.hpp"
+
+using namespace lara;
+using Catch::Matchers::Contains;
+using Catch::Matchers::Equals;
+
+namespace {
+
+const char* kGood = R"(# a valid experiment
+[experiment]
+name = "di"
+trials = 3
+replications = 2
+seed = 11
+
+[problem]
+name = "double-integrator"
+integrator = "euler"
+
+[agent]
+name = "zero"
+
+[output]
+directory = "out/di"
+record = [1, 3]
+)";
+
+ExperimentSpec load(const std::string& text) {
+  return load_experiment(Config::parse_string(text, "exp.toml"));
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("config: a valid experiment resolves with defaults", "[unit]") {
+  const ExperimentSpec spec = load(kGood);
+  CHECK(spec.name == "di");
+  CHECK(spec.trials == 3);
+  CHECK(spec.replications == 2);
+  CHECK(spec.seed == 11);
+  CHECK(spec.problem == "double-integrator");
+  CHECK(spec.problem_options.integrator == IntegratorKind::Euler);
+  CHECK_FALSE(spec.problem_options.substeps.has_value());
+  CHECK(spec.agent == "zero");
+  CHECK(spec.output_dir == "out/di");
+  CHECK(spec.record_trials == std::vector<int>{1, 3});
+  const std::string json = spec.config.resolved_json();
+  CHECK_THAT(json, Contains("\"trials\": 3") && Contains("\"integrator\": \"euler\""));
+  // Overrides from the command line win.
+  ExperimentOverrides o;
+  o.trials = 5;
+  o.seed = 0;
+  o.output_dir = "elsewhere";
+  const ExperimentSpec overridden = load_experiment(Config::parse_string(kGood, "exp.toml"), o);
+  CHECK(overridden.trials == 5);
+  CHECK(overridden.seed == 0);
+  CHECK(overridden.output_dir == "elsewhere");
+  // The manifest's resolved configuration holds the values used, overrides included.
+  CHECK_THAT(overridden.config.resolved_json(), Contains("\"trials\": 5") && Contains("\"directory\": \"elsewhere\""));
+  CHECK(overridden.config.resolved_hash() != spec.config.resolved_hash());
+}
+
+TEST_CASE("config: an unknown key is named with its line", "[unit]") {
+  CHECK_THROWS_WITH(load(replace(kGood, "seed = 11", "seed = 11\ntrails = 4")),
+                    Equals("exp.toml:7: unknown key 'experiment.trails'"));
+  CHECK_THROWS_WITH(load(std::string(kGood) + "\n[agnet]\nname = \"x\"\n"),
+                    Equals("exp.toml:19: unknown table [agnet]"));
+  // A parameter the chosen agent does not take is unknown too.
+  CHECK_THROWS_WITH(load(replace(kGood, "name = \"zero\"", "name = \"zero\"\nalpha = 0.1")),
+                    Equals("exp.toml:14: unknown key 'agent.alpha'"));
+}
+
+TEST_CASE("config: a wrong type is named with key and line", "[unit]") {
+  CHECK_THROWS_WITH(load(replace(kGood, "trials = 3", "trials = \"three\"")),
+                    Equals("exp.toml:4: experiment.trials must be an integer, got a string"));
+  CHECK_THROWS_WITH(load(replace(kGood, "record = [1, 3]", "record = [1, \"x\"]")),
+                    Equals("exp.toml:17: output.record must hold integers only, found a string"));
+  CHECK_THROWS_WITH(load(replace(kGood, "[problem]", "problem = 3\n[x]")),
+                    Contains("problem.name is required"));
+}
+
+TEST_CASE("config: an out-of-range value is named with key, line and value", "[unit]") {
+  CHECK_THROWS_WITH(load(replace(kGood, "replications = 2", "replications = 0")),
+                    Equals("exp.toml:5: experiment.replications must be in [1, 100000], got 0"));
+  CHECK_THROWS_WITH(load(replace(kGood, "record = [1, 3]", "record = [1, 4]")),
+                    Equals("exp.toml:17: output.record entries must be in [1, 3], got 4"));
+  CHECK_THROWS_WITH(load(replace(kGood, "\"euler\"", "\"leapfrog\"")),
+                    Equals("exp.toml:10: problem.integrator must be one of rk4, euler, "
+                           "semi-implicit-euler; got 'leapfrog'"));
+  CHECK_THROWS_WITH(load(replace(kGood, "name = \"zero\"", "name = \"oracle\"")),
+                    Equals("exp.toml:13: agent.name must be one of lqr, zero; got 'oracle'"));
+  CHECK_THROWS_WITH(load(replace(kGood, "\"double-integrator\"", "\"moon-lander\"")),
+                    Contains("exp.toml:9: problem.name must be one of double-integrator"));
+}
+
+TEST_CASE("config: a syntax error names the file and line", "[unit]") {
+  CHECK_THROWS_WITH(load(replace(kGood, "seed = 11", "seed = = 11")), Contains("exp.toml:6:"));
+  CHECK_THROWS_AS(load(replace(kGood, "seed = 11", "seed = = 11")), ConfigError);
+  CHECK_THROWS_WITH(Config::parse_file("no/such/file.toml"),
+                    Equals("no/such/file.toml: cannot open the experiment file"));
+}
+
+TEST_CASE("config: the typed getters check numbers and arrays", "[unit]") {
+  const Config c = Config::parse_string("a = 0.5\nb = 3\nc = [1.0, 2]\nd = true\ne = nan\n", "t.toml");
+  CHECK(c.number("a", 0, 0, 1) == 0.5);
+  CHECK(c.number("b", 0, 0, 10) == 3.0);  // an integer is a number
+  CHECK(c.numbers("c", {}, 0, 5) == std::vector<double>{1.0, 2.0});
+  CHECK(c.boolean("d", false));
+  CHECK_THROWS_WITH(c.number("e", 0, 0, 1), Equals("t.toml:5: e must be finite, got nan"));
+  CHECK_THROWS_WITH(c.number("a", 0, 0.6, 1), Equals("t.toml:1: a must be in [0.6, 1], got 0.5"));
+  CHECK(c.number("missing", 0.25, 0, 1) == 0.25);
+  // 'e' failed its check, so it was never accepted: finish() still names it.
+  CHECK_THROWS_WITH(c.finish(), Equals("t.toml:5: unknown key 'e'"));
+  const Config ok = Config::parse_string("a = 0.5\n", "t.toml");
+  ok.number("a", 0, 0, 1);
+  CHECK_NOTHROW(ok.finish());
+}
+
+TEST_CASE("config: the resolved hash follows the values used, defaults included", "[unit]") {
+  auto hash_of = [](const std::string& text) {
+    return load_experiment(Config::parse_string(text, "exp.toml")).config.resolved_hash();
+  };
+  CHECK(hash_of(kGood) == hash_of(kGood));
+  CHECK(hash_of(kGood) != hash_of(replace(kGood, "seed = 11", "seed = 12")));
+}

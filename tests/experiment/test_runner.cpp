@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "lara/experiment/runner.hpp"
+
+using namespace lara;
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+ExperimentSpec spec_for(const std::string& agent, const std::string& dir, int reps = 5, int trials = 4,
+                        const std::string& integrator = "euler") {
+  const std::string text = "[experiment]\ntrials = " + std::to_string(trials) +
+                           "\nreplications = " + std::to_string(reps) +
+                           "\nseed = 3\n[problem]\nname = \"double-integrator\"\nintegrator = \"" +
+                           integrator + "\"\n[agent]\nname = \"" + agent + "\"\n[output]\ndirectory = \"" +
+                           dir + "\"\nrecord = [2]\n";
+  return load_experiment(Config::parse_string(text, "test.toml"));
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("lara-test-runner-" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST_CASE("runner: writes the documented files and columns", "[unit]") {
+  const fs::path dir = fresh_dir("files");
+  const RunSummary s = run_experiment(spec_for("lqr", dir.string()), RunOptions{1, false, {}, nullptr});
+  CHECK(s.complete);
+  CHECK(s.replications_done == 5);
+  const std::string trials = slurp(dir / "trials.csv");
+  CHECK(trials.rfind("replication,trial,steps,outcome,total_reward,cost,criterion,memory\n0,1,200,truncated,", 0) == 0);
+  CHECK(std::count(trials.begin(), trials.end(), '\n') == 1 + 5 * 4);
+  CHECK(slurp(dir / "summary.csv").rfind(
+            "trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction\n1,5,200,0,0,", 0) == 0);
+  CHECK(slurp(dir / "timing.csv").rfind("replication,trial,wall_time_s\n", 0) == 0);
+  const std::string manifest = slurp(dir / "manifest.json");
+  CHECK_THAT(manifest, Contains("\"status\": \"complete\"") && Contains("\"lara_version\"") &&
+                           Contains("\"replication_seeds\"") && Contains("\"compiler\""));
+  CHECK(fs::exists(dir / "trajectories" / "rep-0004-trial-0002.csv"));
+  CHECK_FALSE(fs::exists(dir / "trajectories" / "rep-0004-trial-0001.csv"));
+  const std::vector<SummaryRow> rows = read_summary(dir.string());
+  REQUIRE(rows.size() == 4);
+  CHECK(rows[0].n == 5);
+  CHECK(rows[0].steps_mean == 200.0);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("runner: two jobs give the same files as one", "[unit]") {
+  const fs::path a = fresh_dir("serial"), b = fresh_dir("parallel");
+  run_experiment(spec_for("lqr", a.string(), 7, 3), RunOptions{1, false, {}, nullptr});
+  run_experiment(spec_for("lqr", b.string(), 7, 3), RunOptions{2, false, {}, nullptr});
+  CHECK(slurp(a / "trials.csv") == slurp(b / "trials.csv"));
+  CHECK(slurp(a / "summary.csv") == slurp(b / "summary.csv"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST_CASE("runner: a cancelled run leaves whole files only and resume completes it", "[unit]") {
+  const fs::path whole = fresh_dir("whole"), cut = fresh_dir("cut");
+  run_experiment(spec_for("zero", whole.string()), RunOptions{2, false, {}, nullptr});
+
+  // Cancelled before any replication finished: nothing but the manifest.
+  std::atomic<bool> cancel{true};
+  const RunSummary s = run_experiment(spec_for("zero", cut.string()), RunOptions{2, false, {}, &cancel});
+  CHECK_FALSE(s.complete);
+  CHECK_FALSE(fs::exists(cut / "trials.csv"));
+  CHECK_THAT(slurp(cut / "manifest.json"), Contains("\"status\": \"interrupted\""));
+
+  // The state a kill leaves after some replications: a subset of whole replication files.
+  run_experiment(spec_for("zero", cut.string()), RunOptions{2, false, {}, nullptr});
+  for (const char* f : {"trials.csv", "summary.csv", "timing.csv"}) fs::remove(cut / f);
+  fs::remove(cut / "replications" / "rep-0001.csv");
+  fs::remove(cut / "replications" / "rep-0003.csv");
+
+  const RunSummary resumed = run_experiment(spec_for("zero", cut.string()), RunOptions{1, true, {}, nullptr});
+  CHECK(resumed.complete);
+  CHECK(resumed.replications_resumed == 3);
+  CHECK(slurp(cut / "trials.csv") == slurp(whole / "trials.csv"));
+  CHECK(slurp(cut / "summary.csv") == slurp(whole / "summary.csv"));
+
+  // Resuming with another configuration is refused.
+  CHECK_THROWS_WITH(run_experiment(spec_for("zero", cut.string(), 5, 4, "rk4"), RunOptions{1, true, {}, nullptr}),
+                    Contains("holds a run of a different configuration"));
+  CHECK_THROWS_WITH(run_experiment(spec_for("zero", fresh_dir("none").string()), RunOptions{1, true, {}, nullptr}),
+                    Contains("--resume: no earlier run"));
+  fs::remove_all(whole);
+  fs::remove_all(cut);
+}
+
+TEST_CASE("runner: progress is reported and ends at the total", "[unit]") {
+  const fs::path dir = fresh_dir("progress");
+  RunProgress last;
+  int calls = 0;
+  RunOptions options{2, false, [&](const RunProgress& p) { last = p; ++calls; }, nullptr};
+  run_experiment(spec_for("zero", dir.string(), 3, 2), options);
+  CHECK(calls >= 1);
+  CHECK(last.replications_done == 3);
+  CHECK(last.trials_done == 6);
+  CHECK(last.trials_total == 6);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("runner: summaries use the Student-t interval", "[unit]") {
+  CHECK(student_t_975(1) == Approx(12.706204736));
+  CHECK(student_t_975(30) == Approx(2.042272456));
+  CHECK(student_t_975(40) == Approx(2.021075).epsilon(1e-6));
+  CHECK(student_t_975(100) == Approx(1.983972).epsilon(1e-6));
+  CHECK(student_t_975(1000) == Approx(1.962339).epsilon(1e-6));
+  CHECK_THROWS(student_t_975(0));
+  std::vector<TrialRecord> records(3);
+  const double costs[] = {1.0, 2.0, 4.0};
+  for (int i = 0; i < 3; ++i) {
+    records[i].replication = i;
+    records[i].trial = 1;
+    records[i].steps = 10 * (i + 1);
+    records[i].cost = costs[i];
+    records[i].outcome = i == 0 ? Outcome::Terminated : Outcome::Truncated;
+  }
+  const auto rows = summarize(records);
+  REQUIRE(rows.size() == 1);
+  CHECK(rows[0].n == 3);
+  CHECK(rows[0].cost_mean == Approx(7.0 / 3));
+  CHECK(rows[0].cost_sd == Approx(std::sqrt(7.0 / 3)));
+  CHECK(rows[0].cost_ci95 == Approx(4.302652730 * std::sqrt(7.0 / 3) / std::sqrt(3.0)));
+  CHECK(rows[0].steps_mean == 20.0);
+  CHECK(rows[0].terminated_fraction == Approx(1.0 / 3));
+}
