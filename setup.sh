@@ -88,8 +88,8 @@ case "$cmd" in
   demo)
     deps
     build release
-    say "main job: one double-integrator trial with the exact LQR controller"
-    "$ROOT/build/release/apps/lara" run double-integrator --agent lqr
+    say "main job: the double-integrator experiment (experiments/double-integrator-lqr.toml)"
+    "$ROOT/build/release/apps/lara" run "$ROOT/experiments/double-integrator-lqr.toml"
     ;;
   test)
     deps

@@ -4,6 +4,7 @@
 import os
 import pathlib
 import subprocess
+import sys
 
 import pytest
 
@@ -41,7 +42,7 @@ def test_csvs_load_in_pandas_with_the_documented_columns(results):
 @needs_cli
 def test_plot_command_writes_png_and_svg(results, tmp_path):
     png = tmp_path / "curves.png"
-    subprocess.run(["python", "-m", "lara.plot", str(results), str(results), "--label", "a", "--label", "b",
+    subprocess.run([sys.executable, "-m", "lara.plot", str(results), str(results), "--label", "a", "--label", "b",
                     "--out", str(png), "--optimum", "1.4394"], check=True)
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
