@@ -1,1 +1,1 @@
-set(LARA_AREA_SOURCES lqr.cpp)
+set(LARA_AREA_SOURCES lqr.cpp grid.cpp)
