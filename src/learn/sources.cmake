@@ -1,1 +1,1 @@
-set(LARA_AREA_SOURCES lqr.cpp grid.cpp)
+set(LARA_AREA_SOURCES lqr.cpp grid.cpp dynamic_programming.cpp)
