@@ -41,6 +41,14 @@ RegularGrid::RegularGrid(BoxSpace box, std::vector<int> nodes)
     inv_spacing_(i) = (n - 1) / box_.width()(i);
   }
   size_ = size;
+  corner_offsets_.resize(static_cast<std::size_t>(corner_count()));
+  for (int c = 0; c < corner_count(); ++c) {
+    Eigen::Index offset = 0;
+    for (Eigen::Index i = 0; i < d; ++i) {
+      if ((c >> i) & 1) offset += strides_[static_cast<std::size_t>(i)];
+    }
+    corner_offsets_[static_cast<std::size_t>(c)] = offset;
+  }
 }
 
 RegularGrid::RegularGrid(BoxSpace box, int nodes_per_dim)
@@ -95,12 +103,10 @@ Eigen::VectorXd RegularGrid::node(Eigen::Index flat) const {
   return x;
 }
 
-void RegularGrid::corners(const Eigen::Ref<const Eigen::VectorXd>& x, GridCorners& out) const {
+void RegularGrid::locate(const Eigen::Ref<const Eigen::VectorXd>& x, GridCell& out) const {
   check_vector(x, dim(), "grid point");
-  const Eigen::Index d = dim();
-  std::array<double, grid_max_dim> frac{};
   Eigen::Index base = 0;
-  for (Eigen::Index i = 0; i < d; ++i) {
+  for (Eigen::Index i = 0; i < dim(); ++i) {
     const int cells = nodes_[static_cast<std::size_t>(i)] - 1;
     double t = (x(i) - box_.low()(i)) * inv_spacing_(i);
     const double nearest = std::round(t);
@@ -109,25 +115,19 @@ void RegularGrid::corners(const Eigen::Ref<const Eigen::VectorXd>& x, GridCorner
     if (t > cells) t = cells;
     int cell = static_cast<int>(std::floor(t));
     if (cell > cells - 1) cell = cells - 1;  // the upper bound belongs to the last cell
-    frac[static_cast<std::size_t>(i)] = t - cell;
+    out.fraction[static_cast<std::size_t>(i)] = t - cell;
     base += cell * strides_[static_cast<std::size_t>(i)];
   }
-  const int count = 1 << d;
-  out.count = count;
-  for (int c = 0; c < count; ++c) {
-    Eigen::Index index = base;
-    double weight = 1.0;
-    for (Eigen::Index i = 0; i < d; ++i) {
-      const double f = frac[static_cast<std::size_t>(i)];
-      if ((c >> i) & 1) {
-        index += strides_[static_cast<std::size_t>(i)];
-        weight *= f;
-      } else {
-        weight *= 1.0 - f;
-      }
-    }
-    out.index[static_cast<std::size_t>(c)] = index;
-    out.weight[static_cast<std::size_t>(c)] = weight;
+  out.base = base;
+}
+
+void RegularGrid::corners(const Eigen::Ref<const Eigen::VectorXd>& x, GridCorners& out) const {
+  GridCell cell;
+  locate(x, cell);
+  detail::multilinear_weights(cell.fraction.data(), dim(), out.weight.data());
+  out.count = corner_count();
+  for (int c = 0; c < out.count; ++c) {
+    out.index[static_cast<std::size_t>(c)] = cell.base + corner_offsets_[static_cast<std::size_t>(c)];
   }
 }
 

@@ -128,6 +128,28 @@ TEST_CASE("grid: weights are non-negative, sum to one and name cell corners", "[
   }
 }
 
+TEST_CASE("grid: locate finds the cell and the fractions across it", "[unit]") {
+  const RegularGrid grid = grid3();
+  GridCell cell;
+  // x = (0.25, 0.75, 0.3): cells (1, 1, 3) of spacings (1, 0.5, 0.25), fractions (0.25, 0.5, 0.2).
+  grid.locate(Eigen::Vector3d(0.25, 0.75, 0.3), cell);
+  CHECK(cell.base == 1 + 4 * 1 + 12 * 3);
+  CHECK(cell.fraction[0] == Approx(0.25));
+  CHECK(cell.fraction[1] == Approx(0.5));
+  CHECK(cell.fraction[2] == Approx(0.2));
+  // The upper bound lies in the last cell, all the way across it.
+  grid.locate(Eigen::Vector3d(2.0, 1.0, 0.5), cell);
+  CHECK(cell.base == 2 + 4 * 1 + 12 * 3);
+  CHECK(cell.fraction[0] == 1.0);
+  CHECK(cell.fraction[1] == 1.0);
+  CHECK(cell.fraction[2] == 1.0);
+  // Corner c is base + corner_offset(c): bit i of c steps one node along dimension i.
+  CHECK(grid.corner_offset(0) == 0);
+  CHECK(grid.corner_offset(1) == 1);
+  CHECK(grid.corner_offset(2) == 4);
+  CHECK(grid.corner_offset(7) == 1 + 4 + 12);
+}
+
 TEST_CASE("grid: points outside the box are clamped into it", "[unit]") {
   const RegularGrid grid = grid3();
   const Eigen::VectorXd values = node_values(grid, multilinear);

@@ -10,7 +10,7 @@
 /// a point touches the 2^d corners of the cell that holds it; the weights are the products of
 /// the per-dimension fractions, so they are non-negative, sum to 1, reproduce node values
 /// exactly and reproduce every multilinear function (a + b x_0 + c x_1 + d x_0 x_1 + ...)
-/// exactly. Cost: O(d 2^d) per point, no allocation.
+/// exactly. Cost: O(2^d) per point, no allocation.
 #pragma once
 
 #include <array>
@@ -36,6 +36,33 @@ struct GridCorners {
   std::array<double, grid_max_corners> weight;       ///< weights in [0, 1], summing to 1
   int count = 0;                                     ///< 2^dim of the grid that filled it
 };
+
+/// The cell that holds a point: the flat index of its lowest corner and how far across the cell
+/// the point lies along each dimension. Corner c of the cell (bit i of c set: the upper node
+/// along dimension i) is node `base + grid.corner_offset(c)`, with the weight
+/// prod_i (bit i of c ? f_i : 1 - f_i). Fixed capacity; only the first dim() fractions are used.
+struct GridCell {
+  Eigen::Index base = 0;                        ///< flat index of the cell's lowest corner
+  std::array<double, grid_max_dim> fraction;    ///< f_i in [0, 1], one per dimension
+};
+
+namespace detail {
+/// The 2^d multilinear weights of a cell from its d fractions, in corner order, written into
+/// `weight` (2^d entries). Built dimension by dimension, so every weight is the product
+/// ((1 * g_0) * g_1) * ... with g_i = f_i or 1 - f_i: the same numbers wherever they are formed.
+inline void multilinear_weights(const double* fraction, Eigen::Index d, double* weight) noexcept {
+  weight[0] = 1.0;
+  int filled = 1;
+  for (Eigen::Index i = 0; i < d; ++i) {
+    const double f = fraction[i];
+    for (int c = 0; c < filled; ++c) {
+      weight[c + filled] = weight[c] * f;
+      weight[c] = weight[c] * (1.0 - f);
+    }
+    filled *= 2;
+  }
+}
+}  // namespace detail
 
 /// A regular grid over a box: `nodes(i)` evenly spaced nodes along dimension i, from low(i) to
 /// high(i) inclusive. Immutable after construction; all queries are const and thread-safe.
@@ -66,6 +93,9 @@ class RegularGrid {
   Eigen::Index stride(Eigen::Index i) const { return strides_[static_cast<std::size_t>(i)]; }
   /// The number of corners an interpolation touches, 2^dim().
   int corner_count() const noexcept { return 1 << dim(); }
+  /// The flat-index offset of corner c (0 <= c < corner_count()) from a cell's lowest corner:
+  /// the sum of stride(i) over the bits i set in c.
+  Eigen::Index corner_offset(int c) const { return corner_offsets_[static_cast<std::size_t>(c)]; }
 
   /// The multi-index (k_0, ..., k_{d-1}) of node `flat`, written into `multi` (d entries).
   /// Throws std::invalid_argument naming "grid node index" unless 0 <= flat < size().
@@ -82,11 +112,14 @@ class RegularGrid {
   /// The same, returned.
   Eigen::VectorXd node(Eigen::Index flat) const;
 
-  /// The corners and weights that interpolate at `x`, written into `out`. `x` is clamped into
-  /// the box first (a point outside takes the value of the nearest point of the box). A point
-  /// within 1e-9 cell widths of a node plane is snapped onto it, so that node coordinates
-  /// computed in floating point interpolate exactly to the node. Throws std::invalid_argument
-  /// naming "grid point" unless x has d finite entries. O(d 2^d), no allocation.
+  /// The cell that holds `x`, written into `out`. `x` is clamped into the box first (a point
+  /// outside takes the value of the nearest point of the box); the upper bound belongs to the
+  /// last cell (fraction 1). A point within 1e-9 cell widths of a node plane is snapped onto
+  /// it, so that node coordinates computed in floating point interpolate exactly to the node.
+  /// Throws std::invalid_argument naming "grid point" unless x has d finite entries. O(d).
+  void locate(const Eigen::Ref<const Eigen::VectorXd>& x, GridCell& out) const;
+  /// The corners and weights that interpolate at `x`, written into `out`: locate() and the
+  /// weights of that cell; same clamping, snapping and errors. O(2^d), no allocation.
   void corners(const Eigen::Ref<const Eigen::VectorXd>& x, GridCorners& out) const;
 
   /// The multilinear interpolation at `x` (clamped into the box) of `values`, one per node in
@@ -109,7 +142,7 @@ class RegularGrid {
  private:
   BoxSpace box_;
   std::vector<int> nodes_;
-  std::vector<Eigen::Index> strides_;
+  std::vector<Eigen::Index> strides_, corner_offsets_;
   Eigen::VectorXd spacing_, inv_spacing_;
   Eigen::Index size_ = 0;
 };
