@@ -189,12 +189,11 @@ TEST_CASE("dp: the greedy agent walks the chain with continuous actions", "[unit
                     Contains("env must not be the model's simulator"));
 }
 
-TEST_CASE("dp: finite-horizon value iteration reproduces the double integrator's LQR cost",
+TEST_CASE("dp: finite-horizon value iteration reproduces the double integrator's LQR",
           "[unit]") {
-  // State grid 201 x 201 over [-1, 1]^2 (spacing 0.01), 21 candidate forces in [-1, 1] (spacing
-  // 0.1), N = 200 = the task's time limit. Measured: the greedy agent's trial costs 1.44067
-  // against the LQR's 1.43943 (+0.09%); the grid value at (1, 0) is -1.44869 (+0.64%). The
-  // solve takes about 1 s in Release.
+  // State grid 201 x 201 over [-1, 1]^2 (spacing h = 0.01), 21 candidate forces in [-1, 1]
+  // (spacing 0.1), N = 200 = the task's time limit; about 1 s in Release. One solve serves the
+  // three checks below.
   DoubleIntegratorDp di;
   const TransitionTable table = di.table(201, 21);
   CHECK(table.clamped_count() == 0);  // leaving the box is terminal, so no successor is clamped
@@ -205,34 +204,31 @@ TEST_CASE("dp: finite-horizon value iteration reproduces the double integrator's
   const double reference = *reference_cost(di.trial_problem);
   REQUIRE(reference == Approx(1.4394).margin(1e-4));
 
+  // 1. The cost of running the greedy policy from (1, 0). Measured: 1.44067 against the LQR's
+  // 1.43943 (+0.09%; +0.30% without the golden-section refinement). The LQR is the true
+  // optimum, so no policy beats it; the requirement is 2%, and 0.5% guards the measured value.
   const EpisodeResult run = evaluate_greedy_policy(*di.trial_problem.environment,
                                                    *di.trial_problem.task, di.model, sol);
   CHECK(run.steps == 200);
   CHECK(run.outcome == Outcome::Truncated);
-  // The LQR is the true optimum, so no policy beats it; the greedy one comes within 2%
-  // (the requirement) and, as measured, within 0.5%.
   CHECK(run.cost() >= reference - 1e-9);
   CHECK(run.cost() <= 1.02 * reference);
   CHECK(run.cost() <= 1.005 * reference);
 
-  // The value function itself: interpolation and the action grid cost it a little (within 1%).
+  // 2. The value function itself at (1, 0): measured -1.44869 (+0.64%); interpolation and the
+  // action grid cost it a little. Tolerance 1%.
   const double vi_cost = -sol.value(Eigen::Vector2d(1.0, 0.0), 0);
   CHECK(vi_cost == Approx(reference).epsilon(0.01));
-}
 
-TEST_CASE("dp: near the origin the greedy action follows the LQR gain", "[unit]") {
-  // Same resolution as the cost test. On a 5 x 5 lattice of off-node states in [-0.2, 0.2]^2
-  // the greedy (refined) action at t = 0 is compared with -K_0 x. Tolerance: 0.035 N (a third of
-  // the action spacing; measured largest gap 0.025) and a least-squares gain within 6% of K_0
-  // per entry (measured +3.9% and +1.9%). The gap is the interpolation's O(h) numerical
-  // diffusion, which acts like an extra cost on |v| near the origin: it shrinks with the state
-  // spacing h (largest gap 0.043 at h = 0.02, 0.025 at h = 0.01), not with more actions.
-  DoubleIntegratorDp di;
-  const TransitionTable table = di.table(201, 21);
-  const DpSolution sol = finite_horizon_value_iteration(table, {});
+  // 3. Near the origin the greedy action follows the LQR gain. On a 5 x 5 lattice of off-node
+  // states in [-0.2, 0.2]^2 the greedy (refined) action at t = 0 is compared with -K_0 x.
+  // Tolerance: 0.035 N (a third of the action spacing; measured largest gap 0.025) and a
+  // least-squares gain within 6% of K_0 per entry (measured +3.9% and +1.9%). The gap is the
+  // interpolation's O(h) numerical diffusion, which acts like an extra cost on |v| near the
+  // origin: it shrinks with the state spacing h (largest gap 0.043 at h = 0.02, 0.025 at
+  // h = 0.01), not with more candidate actions.
   const FiniteHorizonLqr lqr = di.lqr();
   ValueGreedyAgent agent(di.model, sol);
-
   Eigen::MatrixXd states(25, 2);
   Eigen::VectorXd forces(25), u(1);
   double largest_gap = 0.0;
