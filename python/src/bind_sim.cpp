@@ -4,7 +4,9 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "lara/core/check.hpp"
 #include "lara/sim/double_integrator.hpp"
+#include "lara/sim/pendulum.hpp"
 
 namespace py = pybind11;
 
@@ -49,6 +51,65 @@ void bind_sim(py::module_& m) {
         const DiscreteLinearModel model = e.discrete_model();
         return py::make_tuple(model.A, model.B);
       }, "(A, B) of the exact zero-order-hold discretisation.");
+
+  m.def("pendulum_wrap_angle", &wrap_angle, py::arg("theta"), "theta wrapped to (-pi, pi].");
+  m.def("pendulum_upright", [](const Eigen::VectorXd& x) {
+    check_vector(x, 2, "x");
+    return pendulum_upright(x);
+  }, py::arg("x"), "|theta| < 0.2 and |theta_dot| < 1.");
+
+  py::class_<PendulumParams>(m, "PendulumParams", "Pendulum parameters; PendulumParams.preset(name) gives a preset.")
+      .def(py::init<>())
+      .def_static("preset", [](const std::string& name) { return PendulumParams::preset(name); }, py::arg("name"),
+                  "'swingup' (default), 'gymnasium-v1' or 'doya'.")
+      .def_static("preset_names", &PendulumParams::preset_names)
+      .def_readwrite("mass", &PendulumParams::mass)
+      .def_readwrite("length", &PendulumParams::length)
+      .def_readwrite("inertia", &PendulumParams::inertia)
+      .def_readwrite("com_distance", &PendulumParams::com_distance)
+      .def_readwrite("gravity", &PendulumParams::gravity)
+      .def_readwrite("friction", &PendulumParams::friction)
+      .def_readwrite("max_torque", &PendulumParams::max_torque)
+      .def_readwrite("max_speed", &PendulumParams::max_speed)
+      .def_readwrite("decision_interval", &PendulumParams::decision_interval)
+      .def_readwrite("substeps", &PendulumParams::substeps)
+      .def_readwrite("integrator", &PendulumParams::integrator)
+      .def_readwrite("action_weight", &PendulumParams::action_weight)
+      .def_readwrite("time_limit", &PendulumParams::time_limit)
+      .def_readwrite("random_start", &PendulumParams::random_start)
+      .def_readwrite("trig_observation", &PendulumParams::trig_observation);
+
+  py::class_<Pendulum>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
+      .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
+      .def_property_readonly("params", &Pendulum::params)
+      .def_property_readonly("state_space", &Pendulum::state_space)
+      .def_property_readonly("action_space", &Pendulum::action_space)
+      .def_property_readonly("observation_space", &Pendulum::observation_space)
+      .def_property_readonly("state", &Pendulum::state)
+      .def("reset", [](Pendulum& e, const Eigen::VectorXd& x, std::uint64_t seed) {
+        Rng rng(seed);
+        e.reset(x, rng);
+      }, py::arg("x"), py::arg("seed") = 0, "Set the state (validated).")
+      .def("step", [](Pendulum& e, const Eigen::VectorXd& u) {
+        e.step(u);
+        return e.state();
+      }, py::arg("u"), "One decision under torque u (clipped); returns the new state.")
+      .def("observe", [](Pendulum& e) {
+        Eigen::VectorXd z(e.observation_space().dim());
+        e.observe(z);
+        return z;
+      }, "The observation of the current state.");
+
+  py::class_<PendulumTask>(m, "PendulumTask", "The swing-up task of a preset: start, reward, time limit.")
+      .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
+      .def("reward", [](const PendulumTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+                        const Eigen::VectorXd& x_next) {
+        check_vector(x, 2, "x");
+        check_vector(u, 1, "u");
+        check_vector(x_next, 2, "x_next");
+        return t.reward(x, u, x_next);
+      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
+      .def_property_readonly("time_limit", &PendulumTask::time_limit);
 }
 
 }  // namespace lara::python

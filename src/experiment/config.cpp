@@ -102,6 +102,11 @@ const void* Config::node(const std::string& key) const { return as_table(table_)
 
 bool Config::has(const std::string& key) const { return node(key) != nullptr; }
 
+bool Config::is_array(const std::string& key) const {
+  const toml::node* n = as_table(table_).get(key);
+  return n && n->is_array();
+}
+
 void Config::fail(const std::string& key, const std::string& message) const {
   const toml::table& t = as_table(table_);
   std::size_t line = t.source().begin.line;

@@ -167,6 +167,9 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
 
   const Config problem = config.table("problem");
   spec.problem = problem.required_string("name", problem_names());
+  if (!preset_names(spec.problem).empty()) {
+    spec.problem_options.preset = problem.string("preset", preset_names(spec.problem).front(), preset_names(spec.problem));
+  }
   if (problem.has("integrator")) {
     spec.problem_options.integrator =
         parse_integrator(problem.string("integrator", "rk4", {"rk4", "euler", "semi-implicit-euler"}));
@@ -193,8 +196,8 @@ ExperimentSpec load_experiment_file(const std::string& path, const ExperimentOve
 }
 
 std::unique_ptr<Agent> make_experiment_agent(const ExperimentSpec& spec, const Scenario& scenario,
-                                             std::uint64_t /*agent_seed: no learning agent yet*/) {
-  return make_agent(spec.agent, scenario);
+                                             std::uint64_t agent_seed) {
+  return make_agent(spec.agent, scenario, spec.config.table("agent"), agent_seed);
 }
 
 namespace {

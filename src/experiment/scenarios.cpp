@@ -2,8 +2,11 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/experiment/scenarios.hpp"
 
+#include "lara/approx/cmac.hpp"
+#include "lara/approx/lookup_table.hpp"
 #include "lara/core/check.hpp"
 #include "lara/learn/reactive_agent.hpp"
+#include "lara/learn/sarsa.hpp"
 
 namespace lara {
 namespace {
@@ -28,9 +31,26 @@ std::optional<DoubleIntegratorParts> as_double_integrator(const Scenario& s) {
 
 }  // namespace
 
-std::vector<std::string> problem_names() { return {"double-integrator"}; }
+std::vector<std::string> problem_names() { return {"double-integrator", "pendulum"}; }
+
+std::vector<std::string> preset_names(std::string_view problem) {
+  if (problem == "pendulum") return PendulumParams::preset_names();
+  return {};
+}
 
 Scenario make_problem(std::string_view name, const ProblemOptions& options) {
+  LARA_CHECK(!options.preset || !preset_names(name).empty(), "problem '", name, "' has no presets (got preset '",
+             options.preset.value_or(""), "')");
+  if (name == "pendulum") {
+    PendulumParams params = PendulumParams::preset(options.preset.value_or("swingup"));
+    if (options.integrator) params.integrator = *options.integrator;
+    if (options.substeps) params.substeps = *options.substeps;
+    Scenario s;
+    s.problem = std::string(name);
+    s.environment = std::make_unique<Pendulum>(params);
+    s.task = std::make_unique<PendulumTask>(params);
+    return s;
+  }
   if (name == "double-integrator") {
     DoubleIntegratorParams params;
     if (options.integrator) params.integrator = *options.integrator;
@@ -46,11 +66,115 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
 }
 
 std::vector<std::string> agent_names(std::string_view problem) {
-  if (problem == "double-integrator") return {"lqr", "zero"};
-  return {"zero"};
+  if (problem == "double-integrator") return {"lqr", "sarsa", "zero"};
+  return {"sarsa", "zero"};
 }
 
 std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario) {
+  return make_agent(name, scenario, Config(), 0);
+}
+
+namespace {
+
+std::vector<int> to_ints(const std::vector<std::int64_t>& v) { return {v.begin(), v.end()}; }
+
+// One number per dimension: a single value is repeated, an array must have `n` entries.
+std::vector<double> per_dimension(const Config& t, const std::string& key, const std::vector<double>& fallback,
+                                  double lo, double hi, Eigen::Index n) {
+  std::vector<double> v;
+  if (t.has(key) && !t.is_array(key)) {
+    v.assign(static_cast<std::size_t>(n), t.number(key, 0.0, lo, hi));
+  } else {
+    v = t.numbers(key, fallback, lo, hi);
+    if (static_cast<Eigen::Index>(v.size()) != n) {
+      t.fail(key, "must have " + std::to_string(n) + " entries (one per input), got " + std::to_string(v.size()));
+    }
+  }
+  return v;
+}
+
+Skewing make_skewing(const Config& t, const BoxSpace& bounds) {
+  const std::string kind = t.string("kind", "identity", {"identity", "power", "sigmoid"});
+  const Eigen::Index n = bounds.dim();
+  // Centres are given in the input's units (e.g. the goal state) and mapped into the unit box.
+  std::vector<double> mid(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) mid[static_cast<std::size_t>(i)] = 0.5 * (bounds.low()(i) + bounds.high()(i));
+  const std::vector<double> centre = per_dimension(t, "centre", mid, -1e300, 1e300, n);
+  const std::vector<double> strength =
+      per_dimension(t, "strength", std::vector<double>(static_cast<std::size_t>(n), 2.0), 0.0, 1000.0, n);
+  if (kind == "identity") return Skewing();
+  std::vector<SkewMap> maps;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double c = bounds.width()(i) > 0 ? (centre[static_cast<std::size_t>(i)] - bounds.low()(i)) / bounds.width()(i) : 0.5;
+    if (c < 0.0 || c > 1.0) t.fail("centre", "entry " + std::to_string(i) + " lies outside the input bounds");
+    SkewParams p;
+    p.kind = kind == "power" ? SkewKind::power : SkewKind::sigmoid;
+    p.centre = c;
+    p.strength = strength[static_cast<std::size_t>(i)];
+    try {
+      maps.emplace_back(p);
+    } catch (const std::invalid_argument& e) {
+      t.fail("strength", std::string("entry ") + std::to_string(i) + ": " + e.what());
+    }
+  }
+  return Skewing(std::move(maps));
+}
+
+}  // namespace
+
+std::unique_ptr<Approximator> make_approximator(const Config& t, const BoxSpace& bounds) {
+  const std::string kind = t.string("kind", "cmac", {"cmac", "lookup-table"});
+  const Skewing skewing = make_skewing(t.table("skewing"), bounds);
+  try {
+    if (kind == "lookup-table") {
+      LookupTableParams p;
+      p.resolution = to_ints(t.integers("resolution", {10}, 1, 100000));
+      p.initial_value = t.number("initial_value", 0.0, -1e12, 1e12);
+      return std::make_unique<LookupTable>(bounds, p, skewing);
+    }
+    TileCoderParams p;
+    p.tilings = static_cast<int>(t.integer("tilings", 8, 1, 1024));
+    p.resolution = to_ints(t.integers("resolution", {10}, 1, 100000));
+    p.offsets = t.string("offsets", "asymmetric", {"asymmetric", "uniform"}) == "uniform" ? TileOffsets::uniform
+                                                                                          : TileOffsets::asymmetric;
+    p.storage = t.string("storage", "dense", {"dense", "hashed"}) == "hashed" ? TileStorage::hashed : TileStorage::dense;
+    p.hash_size = static_cast<std::uint32_t>(t.integer("hash_size", 65536, 1, 4294967295LL));
+    p.initial_value = t.number("initial_value", 0.0, -1e12, 1e12);
+    return std::make_unique<Cmac>(bounds, p, skewing);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    // A combination the approximator rejects (e.g. a resolution of the wrong length).
+    t.fail("kind", std::string("(") + kind + "): " + e.what());
+  }
+}
+
+std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario, const Config& params,
+                                  std::uint64_t seed) {
+  if (name == "sarsa") {
+    const Environment& env = *scenario.environment;
+    SarsaParams p;
+    p.alpha = params.number("alpha", p.alpha, 0.0, 1.0);
+    p.gamma = params.number("gamma", p.gamma, 0.0, 1.0);
+    p.lambda = params.number("lambda", p.lambda, 0.0, 1.0);
+    p.traces = parse_trace_kind(params.string("traces", "replacing", {"replacing", "accumulating"}));
+    p.trace_cutoff = params.number("trace_cutoff", p.trace_cutoff, 0.0, 0.999);
+    const Config search = params.table("search");
+    p.search.candidates = parse_candidate_kind(search.string("candidates", "grid", {"grid", "random"}));
+    p.search.count = static_cast<int>(search.integer("count", p.search.count, 1, 100000));
+    p.search.refine_iterations = static_cast<int>(search.integer("refine_iterations", 0, 0, 64));
+    p.search.exploration =
+        parse_exploration_kind(search.string("exploration", "epsilon-greedy", {"greedy", "epsilon-greedy", "boltzmann"}));
+    p.search.epsilon = search.number("epsilon", p.search.epsilon, 0.0, 1.0);
+    p.search.temperature = search.number("temperature", p.search.temperature, 1e-12, 1e12);
+    const BoxSpace joint = product(env.observation_space(), env.action_space());
+    auto q = make_approximator(params.table("approximator"), joint);
+    try {
+      return std::make_unique<SarsaAgent>(std::move(q), env.observation_space(), env.action_space(), p, seed);
+    } catch (const std::invalid_argument& e) {
+      params.fail("name", std::string("(sarsa): ") + e.what());
+    }
+  }
   if (name == "zero") return std::make_unique<ReactiveAgent>(ReactiveAgent::zero());
   if (name == "lqr") {
     auto di = as_double_integrator(scenario);

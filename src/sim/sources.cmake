@@ -1,1 +1,1 @@
-set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp)
+set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp pendulum.cpp)

@@ -45,6 +45,8 @@ class Config {
   const std::string& source() const;
   /// True when the key is present (reading it is still required for finish()).
   bool has(const std::string& key) const;
+  /// True when the key is present and holds an array.
+  bool is_array(const std::string& key) const;
 
   /// A sub-table; a missing one is an empty table (its getters give defaults).
   Config table(const std::string& key) const;

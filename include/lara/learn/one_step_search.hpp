@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// One-step search over continuous actions (SPEC section 5; thesis ch. 4.1): the agent scores
+/// a set of candidate actions with its action-value estimate and picks one, greedily or with
+/// exploration.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/core/check.hpp"
+#include "lara/core/rng.hpp"
+#include "lara/core/space.hpp"
+
+namespace lara {
+
+/// How the candidates are generated.
+enum class CandidateKind {
+  Grid,    ///< K evenly spaced values per action dimension (K^m candidates), bounds included
+  Random,  ///< K actions drawn uniformly from the action box at every decision
+};
+
+/// How a candidate is chosen from its score.
+enum class ExplorationKind {
+  Greedy,         ///< the best score (ties broken at random)
+  EpsilonGreedy,  ///< a uniformly random candidate with probability epsilon, else greedy
+  Boltzmann,      ///< candidate i with probability proportional to exp(score_i / temperature)
+};
+
+/// "grid"/"random", "greedy"/"epsilon-greedy"/"boltzmann"; parse_* throw naming `field`.
+const char* to_string(CandidateKind kind) noexcept;
+const char* to_string(ExplorationKind kind) noexcept;
+CandidateKind parse_candidate_kind(const std::string& name, const char* field = "search.candidates");
+ExplorationKind parse_exploration_kind(const std::string& name, const char* field = "search.exploration");
+
+/// Parameters of the search; validated by OneStepSearch's constructor.
+struct ActionSearchParams {
+  CandidateKind candidates = CandidateKind::Grid;
+  int count = 9;                 ///< K (grid values per dimension, or random samples); >= 2 for grid, >= 1 random
+  /// Passes of local refinement around the best candidate (greedy choices only): a pattern
+  /// search that tries +-step along every action dimension, keeps improvements and halves the
+  /// step after a pass without one; the step starts at half the candidate spacing. 0 = off.
+  int refine_iterations = 0;
+  ExplorationKind exploration = ExplorationKind::EpsilonGreedy;
+  double epsilon = 0.0;          ///< in [0, 1]
+  double temperature = 1.0;      ///< Boltzmann temperature, in score units; > 0
+};
+
+/// Candidate generation and selection. Holds preallocated scratch, so `select` does not
+/// allocate; not thread-safe (one per agent).
+class OneStepSearch {
+ public:
+  OneStepSearch(BoxSpace actions, const ActionSearchParams& params);
+
+  const ActionSearchParams& params() const noexcept { return params_; }
+  const BoxSpace& actions() const noexcept { return actions_; }
+  /// Candidates scored per decision (before refinement).
+  int candidate_count() const noexcept { return static_cast<int>(candidates_.cols()); }
+
+  /// Scores every candidate with `score(u) -> double` (higher is better), chooses one under
+  /// the exploration rule (or greedily when `explore` is false), refines a greedy choice when
+  /// asked, and writes it into `u`. Returns the chosen action's score. `rng` draws the
+  /// exploration, the random candidates and the tie-breaking.
+  template <class Score>
+  double select(const Score& score, Rng& rng, Eigen::Ref<Eigen::VectorXd> u, bool explore = true);
+
+ private:
+  void fill_random(Rng& rng);
+  BoxSpace actions_;
+  ActionSearchParams params_;
+  Eigen::MatrixXd candidates_;  // one candidate per column
+  std::vector<double> values_;
+  std::vector<int> ties_;
+  Eigen::VectorXd trial_, step_;
+};
+
+template <class Score>
+double OneStepSearch::select(const Score& score, Rng& rng, Eigen::Ref<Eigen::VectorXd> u, bool explore) {
+  LARA_ASSERT(u.size() == actions_.dim());
+  if (params_.candidates == CandidateKind::Random) fill_random(rng);
+  const int n = candidate_count();
+  double best = -INFINITY;
+  for (int i = 0; i < n; ++i) {
+    values_[static_cast<std::size_t>(i)] = score(candidates_.col(i));
+    best = std::max(best, values_[static_cast<std::size_t>(i)]);
+  }
+  int chosen = -1;
+  if (explore && params_.exploration == ExplorationKind::EpsilonGreedy && params_.epsilon > 0.0 &&
+      rng.uniform() < params_.epsilon) {
+    chosen = static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+  } else if (explore && params_.exploration == ExplorationKind::Boltzmann) {
+    double total = 0.0;
+    for (int i = 0; i < n; ++i) total += std::exp((values_[static_cast<std::size_t>(i)] - best) / params_.temperature);
+    double pick = rng.uniform() * total;
+    chosen = n - 1;
+    for (int i = 0; i < n; ++i) {
+      pick -= std::exp((values_[static_cast<std::size_t>(i)] - best) / params_.temperature);
+      if (pick < 0.0) {
+        chosen = i;
+        break;
+      }
+    }
+  }
+  // Element-wise copies: GCC 12 mis-sizes vectorised stores into a Ref here (-Wstringop-overflow).
+  auto take = [&](int i) {
+    for (Eigen::Index d = 0; d < u.size(); ++d) u(d) = candidates_(d, i);
+  };
+  if (chosen >= 0) {
+    take(chosen);
+    return values_[static_cast<std::size_t>(chosen)];
+  }
+  // Greedy, with random tie-breaking (an untrained estimate ties everywhere).
+  ties_.clear();
+  for (int i = 0; i < n; ++i) if (values_[static_cast<std::size_t>(i)] == best) ties_.push_back(i);
+  chosen = ties_.size() == 1 ? ties_[0] : ties_[rng.below(ties_.size())];
+  take(chosen);
+  if (params_.refine_iterations > 0) {
+    // Pattern search from the best candidate, inside the action box: each pass tries +-step
+    // along every dimension; the step halves after a pass that found nothing better. It starts
+    // at half the candidate spacing (grid) or half the typical spacing K^(-1/m) (random).
+    const double per_dim = params_.candidates == CandidateKind::Grid
+                               ? params_.count
+                               : std::pow(static_cast<double>(n), 1.0 / static_cast<double>(u.size()));
+    for (Eigen::Index d = 0; d < u.size(); ++d) step_(d) = 0.5 * actions_.width()(d) / std::max(1.0, per_dim - 1.0);
+    for (int pass = 0; pass < params_.refine_iterations; ++pass) {
+      bool improved = false;
+      for (Eigen::Index d = 0; d < u.size(); ++d) {
+        for (double sign : {1.0, -1.0}) {
+          for (Eigen::Index e = 0; e < u.size(); ++e) trial_(e) = u(e);
+          trial_(d) = std::clamp(u(d) + sign * step_(d), actions_.low()(d), actions_.high()(d));
+          const double v = score(trial_);
+          if (v > best) {
+            best = v;
+            for (Eigen::Index e = 0; e < u.size(); ++e) u(e) = trial_(e);
+            improved = true;
+            break;
+          }
+        }
+      }
+      if (!improved) step_ *= 0.5;
+    }
+  }
+  return best;
+}
+
+}  // namespace lara

@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Gradient-descent SARSA(lambda) over the joint state-action space with one-step search
+/// (SPEC sections 3 and 5; thesis ch. 4): Q(s, u) is any Approximator over q = [z; u], actions
+/// come from OneStepSearch, and the TD error
+///   delta = r + gamma Q(s', u') - Q(s, u)   (terminal s': delta = r - Q(s, u))
+/// is applied along eligibility traces of the active sets.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "lara/approx/approximator.hpp"
+#include "lara/core/agent.hpp"
+#include "lara/core/rng.hpp"
+#include "lara/core/space.hpp"
+#include "lara/learn/one_step_search.hpp"
+#include "lara/learn/traces.hpp"
+
+namespace lara {
+
+/// Learning parameters; validated by SarsaAgent's constructor.
+struct SarsaParams {
+  /// Step size alpha in (0, 1]; the update adds alpha * step_size_scale() * delta * e_i, so
+  /// alpha is the fraction of the error corrected at a visited input (for a CMAC, alpha / T per
+  /// tiling). Default 0.5.
+  double alpha = 0.5;
+  double gamma = 1.0;        ///< discount in [0, 1]; 1 for the finite-horizon trials of the thesis
+  double lambda = 0.9;       ///< trace decay in [0, 1]
+  TraceKind traces = TraceKind::Replacing;
+  double trace_cutoff = 1e-3;  ///< traces below this are dropped; in [0, 1)
+  ActionSearchParams search;   ///< candidates and exploration
+  void validate() const;
+};
+
+/// A learning-adaptive agent in the sense of thesis table 2 when learning (its policy changes
+/// with experience); with `set_learning(false)` it acts greedily on a frozen Q (reactive).
+/// Perception is perfect (s = z). Per-decision work does not allocate.
+class SarsaAgent final : public Agent {
+ public:
+  /// `q` must be built over product(observations, actions) (its input dimension is checked).
+  SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, BoxSpace actions,
+             const SarsaParams& params, std::uint64_t seed);
+
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
+  std::string name() const override { return "sarsa"; }
+  std::size_t memory_size() const override { return q_->size(); }
+
+  /// Turns learning and exploration on (default) or off.
+  void set_learning(bool on) noexcept { learning_ = on; }
+  bool learning() const noexcept { return learning_; }
+  const Approximator& q() const noexcept { return *q_; }
+  Approximator& q() noexcept { return *q_; }
+  const SarsaParams& params() const noexcept { return params_; }
+  /// Q(z, u) of the current estimate.
+  double value(const ConstVectorRef& z, const ConstVectorRef& u) const;
+  /// The greedy action at z (no exploration), written into u; returns its value.
+  double greedy_action(const ConstVectorRef& z, VectorRef u);
+  /// Live traces (for tests and diagnostics).
+  const EligibilityTraces& traces() const noexcept { return traces_; }
+
+ private:
+  double choose(const ConstVectorRef& z, VectorRef u, bool explore);
+  void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u);
+  void apply(double delta);
+
+  std::unique_ptr<Approximator> q_;
+  BoxSpace observations_, actions_;
+  SarsaParams params_;
+  OneStepSearch search_;
+  Rng rng_;
+  EligibilityTraces traces_;
+  ActiveSet active_;
+  Eigen::VectorXd q_in_;   // scratch [z; u] for scoring candidates
+  Eigen::VectorXd q_sa_;   // the current pair (s, u)
+  Eigen::VectorXd u_next_;
+  bool learning_ = true;
+};
+
+}  // namespace lara

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Eligibility traces over approximator parameters (SPEC section 5; thesis ch. 4.1): a sparse
+/// set of (parameter index, trace) pairs with O(1) lookup, so that decaying and applying the
+/// traces costs time proportional to the number of live traces, not to the parameter count.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lara/approx/approximator.hpp"
+
+namespace lara {
+
+/// Replacing traces set e_i = w_i for the active parameters; accumulating traces add w_i.
+enum class TraceKind { Replacing, Accumulating };
+const char* to_string(TraceKind kind) noexcept;
+TraceKind parse_trace_kind(const std::string& name, const char* field = "sarsa.traces");
+
+/// The live traces. Steady-state operations do not allocate once `reserve` has sized the
+/// storage for the approximator's parameter count.
+class EligibilityTraces {
+ public:
+  /// Sizes the index map for parameters [0, parameter_count) (grows later if needed).
+  void reserve(std::size_t parameter_count);
+  /// Marks the parameters of an active set: replacing sets e_i to the largest weight of i in
+  /// the set (a set may repeat an index), accumulating adds every weight of i to e_i.
+  void mark(const ActiveSet& active, TraceKind kind);
+  /// e_i *= factor for every trace, and drops the traces that fall below `cutoff`.
+  void decay(double factor, double cutoff);
+  void clear() noexcept;
+  std::size_t size() const noexcept { return index_.size(); }
+  const std::uint32_t* indices() const noexcept { return index_.data(); }
+  const double* values() const noexcept { return trace_.data(); }
+  /// The trace of parameter i (0 when not live).
+  double trace(std::uint32_t i) const noexcept;
+
+ private:
+  std::vector<std::uint32_t> index_;
+  std::vector<double> trace_;
+  std::vector<std::int32_t> slot_;  // slot_[parameter] = position in index_/trace_, or -1
+};
+
+}  // namespace lara

@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/learn/sarsa.hpp"
+
+#include <cmath>
+
+#include "lara/core/check.hpp"
+
+namespace lara {
+
+void SarsaParams::validate() const {
+  LARA_CHECK(std::isfinite(alpha) && alpha > 0.0 && alpha <= 1.0, "sarsa.alpha must be in (0, 1], got ", alpha);
+  LARA_CHECK(gamma >= 0.0 && gamma <= 1.0, "sarsa.gamma must be in [0, 1], got ", gamma);
+  LARA_CHECK(lambda >= 0.0 && lambda <= 1.0, "sarsa.lambda must be in [0, 1], got ", lambda);
+  LARA_CHECK(trace_cutoff >= 0.0 && trace_cutoff < 1.0, "sarsa.trace_cutoff must be in [0, 1), got ",
+             trace_cutoff);
+}
+
+SarsaAgent::SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, BoxSpace actions,
+                       const SarsaParams& params, std::uint64_t seed)
+    : q_(std::move(q)), observations_(std::move(observations)), actions_(std::move(actions)),
+      params_(params), search_(actions_, params.search), rng_(seed, stream_id("sarsa")) {
+  params_.validate();
+  LARA_CHECK(q_ != nullptr, "sarsa: the approximator is missing");
+  const Eigen::Index n = observations_.dim() + actions_.dim();
+  LARA_CHECK(q_->input_dim() == n, "sarsa: the approximator takes ", q_->input_dim(),
+             " inputs; observations (", observations_.dim(), ") + actions (", actions_.dim(), ") need ", n);
+  q_in_.resize(n);
+  q_sa_.resize(n);
+  u_next_.resize(actions_.dim());
+  active_.reserve(q_->max_active_size());
+  traces_.reserve(q_->parameter_count());
+}
+
+double SarsaAgent::value(const ConstVectorRef& z, const ConstVectorRef& u) const {
+  Eigen::VectorXd q(q_in_.size());
+  q << z, u;
+  return q_->predict(q);
+}
+
+double SarsaAgent::choose(const ConstVectorRef& z, VectorRef u, bool explore) {
+  observations_.validate(z, "observation");
+  const Eigen::Index nz = observations_.dim();
+  q_in_.head(nz) = z;
+  return search_.select(
+      [this, nz](const Eigen::Ref<const Eigen::VectorXd>& cand) {
+        q_in_.tail(q_in_.size() - nz) = cand;
+        return q_->predict(q_in_);
+      },
+      rng_, u, explore);
+}
+
+double SarsaAgent::greedy_action(const ConstVectorRef& z, VectorRef u) { return choose(z, u, false); }
+
+void SarsaAgent::begin_pair(const ConstVectorRef& z, const ConstVectorRef& u) {
+  q_sa_ << z, u;
+  if (!learning_) return;
+  q_->visit(q_sa_);
+  q_->active_set(q_sa_, active_);
+  traces_.mark(active_, params_.traces);
+}
+
+void SarsaAgent::apply(double delta) {
+  q_->update(traces_.indices(), traces_.values(), traces_.size(),
+             params_.alpha * q_->step_size_scale() * delta);
+}
+
+void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
+  traces_.clear();
+  choose(z, u, learning_);
+  begin_pair(z, u);
+}
+
+void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  const double q_next = choose(z, u, learning_);
+  if (learning_) {
+    // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
+    const double delta = reward + params_.gamma * q_next - q_->predict(q_sa_);
+    apply(delta);
+    traces_.decay(params_.gamma * params_.lambda, params_.trace_cutoff);
+  }
+  begin_pair(z, u);
+}
+
+void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  if (!learning_) return;
+  double target = reward;
+  if (outcome == Outcome::Truncated) {
+    // The time limit is not part of the task's state: the last state keeps its value.
+    target += params_.gamma * choose(z, u_next_, true);
+  }
+  apply(target - q_->predict(q_sa_));
+  traces_.clear();
+}
+
+}  // namespace lara

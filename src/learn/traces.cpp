@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/learn/traces.hpp"
+
+#include <algorithm>
+
+#include "lara/core/check.hpp"
+
+namespace lara {
+
+const char* to_string(TraceKind kind) noexcept {
+  return kind == TraceKind::Replacing ? "replacing" : "accumulating";
+}
+
+TraceKind parse_trace_kind(const std::string& name, const char* field) {
+  if (name == "replacing") return TraceKind::Replacing;
+  if (name == "accumulating") return TraceKind::Accumulating;
+  LARA_CHECK(false, field, " must be replacing or accumulating; got '", name, "'");
+  return TraceKind::Replacing;
+}
+
+void EligibilityTraces::reserve(std::size_t parameter_count) {
+  if (slot_.size() < parameter_count) slot_.resize(parameter_count, -1);
+  index_.reserve(std::min<std::size_t>(parameter_count, 1 << 16));
+  trace_.reserve(index_.capacity());
+}
+
+void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
+  // Pass 1: give every index of the set a slot; replacing traces restart from 0.
+  for (std::uint32_t i : active.index) {
+    if (i >= slot_.size()) slot_.resize(static_cast<std::size_t>(i) + 1 + slot_.size() / 2, -1);
+    if (slot_[i] < 0) {
+      slot_[i] = static_cast<std::int32_t>(index_.size());
+      index_.push_back(i);
+      trace_.push_back(0.0);
+    } else if (kind == TraceKind::Replacing) {
+      trace_[static_cast<std::size_t>(slot_[i])] = 0.0;
+    }
+  }
+  // Pass 2: replacing keeps the largest weight of an index in the set, accumulating adds.
+  for (std::size_t k = 0; k < active.size(); ++k) {
+    double& e = trace_[static_cast<std::size_t>(slot_[active.index[k]])];
+    e = kind == TraceKind::Replacing ? std::max(e, active.weight[k]) : e + active.weight[k];
+  }
+}
+
+void EligibilityTraces::decay(double factor, double cutoff) {
+  std::size_t out = 0;
+  for (std::size_t k = 0; k < index_.size(); ++k) {
+    const double e = trace_[k] * factor;
+    if (std::abs(e) < cutoff) {
+      slot_[index_[k]] = -1;
+      continue;
+    }
+    index_[out] = index_[k];
+    trace_[out] = e;
+    slot_[index_[out]] = static_cast<std::int32_t>(out);
+    ++out;
+  }
+  index_.resize(out);
+  trace_.resize(out);
+}
+
+void EligibilityTraces::clear() noexcept {
+  for (std::uint32_t i : index_) slot_[i] = -1;
+  index_.clear();
+  trace_.clear();
+}
+
+double EligibilityTraces::trace(std::uint32_t i) const noexcept {
+  if (i >= slot_.size() || slot_[i] < 0) return 0.0;
+  return trace_[static_cast<std::size_t>(slot_[i])];
+}
+
+}  // namespace lara
