@@ -46,6 +46,11 @@ void bind_sim(py::module_& m) {
         e.step(u);
         return e.state();
       }, py::arg("u"), "One decision interval under force u (clamped); returns the new state.")
+      .def("observe", [](DoubleIntegrator& e) {
+        Eigen::VectorXd z(2);
+        e.observe(z);
+        return z;
+      }, "The observation (perfect perception: the state).")
       .def("exact_flow", &DoubleIntegrator::exact_flow, py::arg("x"), py::arg("u"), py::arg("t"))
       .def("discrete_model", [](const DoubleIntegrator& e) {
         const DiscreteLinearModel model = e.discrete_model();
@@ -57,6 +62,31 @@ void bind_sim(py::module_& m) {
     check_vector(x, 2, "x");
     return pendulum_upright(x);
   }, py::arg("x"), "|theta| < 0.2 and |theta_dot| < 1.");
+
+  py::class_<DoubleIntegratorTaskParams>(m, "DoubleIntegratorTaskParams", "The regulation task (SPEC section 6).")
+      .def(py::init<>())
+      .def_readwrite("start", &DoubleIntegratorTaskParams::start)
+      .def_readwrite("exit_reward", &DoubleIntegratorTaskParams::exit_reward)
+      .def_readwrite("time_limit", &DoubleIntegratorTaskParams::time_limit)
+      .def_readwrite("position_weight", &DoubleIntegratorTaskParams::position_weight)
+      .def_readwrite("action_weight", &DoubleIntegratorTaskParams::action_weight);
+
+  py::class_<DoubleIntegratorTask>(m, "DoubleIntegratorTask", "Reward -(p^2 + u^2) dt; leaving the box ends the trial.")
+      .def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
+           py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
+      .def("reward", [](const DoubleIntegratorTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
+                        const Eigen::VectorXd& x_next) {
+        check_vector(x, 2, "x");
+        check_vector(u, 1, "u");
+        check_vector(x_next, 2, "x_next");
+        return t.reward(x, u, x_next);
+      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
+      .def("is_terminal", [](const DoubleIntegratorTask& t, const Eigen::VectorXd& x) {
+        check_vector(x, 2, "x");
+        return t.is_terminal(x);
+      }, py::arg("x"))
+      .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit)
+      .def_property_readonly("params", &DoubleIntegratorTask::params);
 
   py::class_<PendulumParams>(m, "PendulumParams", "Pendulum parameters; PendulumParams.preset(name) gives a preset.")
       .def(py::init<>())
@@ -102,6 +132,7 @@ void bind_sim(py::module_& m) {
 
   py::class_<PendulumTask>(m, "PendulumTask", "The swing-up task of a preset: start, reward, time limit.")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
+      .def("is_terminal", [](const PendulumTask&, const Eigen::VectorXd&) { return false; }, py::arg("x"))
       .def("reward", [](const PendulumTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
                         const Eigen::VectorXd& x_next) {
         check_vector(x, 2, "x");
