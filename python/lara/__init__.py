@@ -28,6 +28,7 @@ from lara._core import (
     reference_cost,
     run_trial,
 )
+from lara.experiment import load_results, run_experiment
 
 __all__ = [
     "BoxSpace",
@@ -50,4 +51,6 @@ __all__ = [
     "problem_names",
     "reference_cost",
     "run_trial",
+    "run_experiment",
+    "load_results",
 ]

@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "lara/core/episode.hpp"
+#include "lara/experiment/runner.hpp"
 #include "lara/experiment/scenarios.hpp"
 
 namespace py = pybind11;
@@ -59,6 +60,37 @@ void bind_experiment(py::module_& m) {
       py::arg("record") = false,
       "Run one trial, as `lara run PROBLEM --agent AGENT --seed SEED` does; returns a dict with "
       "steps, cost, total_reward, outcome and, with record=True, the states and actions arrays.");
+
+  m.def(
+      "_run_experiment",
+      [](const std::string& text, const std::string& source, const std::string& default_name, int trials,
+         int replications, std::int64_t seed, const std::string& out, int jobs, bool resume) {
+        ExperimentOverrides overrides;
+        overrides.trials = trials;
+        overrides.replications = replications;
+        overrides.seed = seed;
+        overrides.output_dir = out;
+        const ExperimentSpec spec = load_experiment(Config::parse_string(text, source), overrides, default_name);
+        RunOptions options;
+        options.jobs = jobs;
+        options.resume = resume;
+        RunSummary summary;
+        {
+          py::gil_scoped_release release;  // a whole run; the runner's threads never touch Python
+          summary = run_experiment(spec, options);
+        }
+        py::dict result;
+        result["output_dir"] = summary.output_dir;
+        result["complete"] = summary.complete;
+        result["replications_done"] = summary.replications_done;
+        result["replications_resumed"] = summary.replications_resumed;
+        result["name"] = spec.name;
+        return result;
+      },
+      py::arg("text"), py::arg("source"), py::arg("default_name"), py::arg("trials") = 0,
+      py::arg("replications") = 0, py::arg("seed") = -1, py::arg("out") = "", py::arg("jobs") = 0,
+      py::arg("resume") = false,
+      "Validate and run an experiment given as TOML text (see lara.run_experiment).");
 }
 
 }  // namespace lara::python
