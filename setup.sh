@@ -88,8 +88,8 @@ case "$cmd" in
   demo)
     deps
     build release
-    say "main job: the double-integrator experiment (experiments/double-integrator-lqr.toml)"
-    "$ROOT/build/release/apps/lara" run "$ROOT/experiments/double-integrator-lqr.toml"
+    say "main job: SARSA(lambda) + skewed CMAC on the double integrator (experiments/double-integrator-cmac-skewed.toml)"
+    "$ROOT/build/release/apps/lara" run "$ROOT/experiments/double-integrator-cmac-skewed.toml"
     ;;
   test)
     deps
