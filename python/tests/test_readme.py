@@ -11,7 +11,8 @@ def test_readme_python_blocks_run(capsys):
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks, "the README has no Python quick-start"
+    namespace = {}  # later blocks continue the earlier ones, as in one session
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, "README.md", "exec"), namespace)
     out = capsys.readouterr().out
     assert "1.4394" in out
