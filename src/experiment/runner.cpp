@@ -154,6 +154,7 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   const Config exp = config.table("experiment");
   spec.name = exp.string("name", default_name);
   spec.trials = static_cast<int>(exp.integer("trials", 1, 1, 1000000));
+  const int file_trials = spec.trials;
   spec.replications = static_cast<int>(exp.integer("replications", 1, 1, 100000));
   spec.seed = static_cast<std::uint64_t>(exp.integer("seed", 0, 0, INT64_MAX));
   if (overrides.trials > 0) config.resolve("experiment.trials", spec.trials = overrides.trials);
@@ -180,7 +181,11 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   spec.agent = agent.required_string("name", agent_names(spec.problem));
 
   const Config output = config.table("output");
-  for (std::int64_t t : output.integers("record", {}, 1, spec.trials)) spec.record_trials.push_back(static_cast<int>(t));
+  // Recorded trials are checked against the file's trial count; a --trials override that
+  // shortens the run drops the ones beyond it.
+  for (std::int64_t t : output.integers("record", {}, 1, file_trials)) {
+    if (t <= spec.trials) spec.record_trials.push_back(static_cast<int>(t));
+  }
   spec.output_dir = output.string("directory", "results/" + spec.name);
   if (!overrides.output_dir.empty()) config.resolve("output.directory", spec.output_dir = overrides.output_dir);
 

@@ -65,6 +65,10 @@ TEST_CASE("config: a valid experiment resolves with defaults", "[unit]") {
   CHECK(overridden.trials == 5);
   CHECK(overridden.seed == 0);
   CHECK(overridden.output_dir == "elsewhere");
+  // Recorded trials beyond a shorter override are dropped, not an error.
+  ExperimentOverrides shorter;
+  shorter.trials = 2;
+  CHECK(load_experiment(Config::parse_string(kGood, "exp.toml"), shorter).record_trials == std::vector<int>{1});
   // The manifest's resolved configuration holds the values used, overrides included.
   CHECK_THAT(overridden.config.resolved_json(), Contains("\"trials\": 5") && Contains("\"directory\": \"elsewhere\""));
   CHECK(overridden.config.resolved_hash() != spec.config.resolved_hash());

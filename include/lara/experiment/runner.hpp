@@ -46,6 +46,7 @@ struct ExperimentSpec {
   int replications = 1;                ///< [experiment] replications, >= 1
   std::uint64_t seed = 0;              ///< [experiment] base seed
   std::vector<int> record_trials;      ///< [output] record = [1, 50]: trials whose trajectories are saved
+                                       ///< (those beyond a --trials override are dropped)
   std::string output_dir;              ///< [output] directory; default "results/<name>"
   Config config;                       ///< the parsed document (agent parameters are read from it)
 };
