@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// The function-approximator interface shared by the lookup table, the CMAC and the instance-
+/// and case-based approximators (SPEC section 4; thesis ch. 4.2-4.3).
+///
+/// An approximator represents f(q) over an input vector q (for Q(s, u): the state and the
+/// action concatenated). Inputs are first mapped into the unit box by the bounds, clamped, and
+/// then skewed (InputMap); all approximator-specific work happens in that skewed unit box.
+///
+/// ## The learner's protocol
+///
+/// At each visited input q a learner (SARSA(lambda), real-time DP) calls, in order,
+///
+/// 1. `visit(q)`: lets a memory-based approximator allocate or move cases at q (a no-op for the
+///    lookup table and the dense CMAC; the hashed CMAC records which slots its tiles claim);
+/// 2. `active_set(q, set)`: the parameters that produce f(q) and their weights (or
+///    `evaluate(q, set)`, which also returns f(q));
+/// 3. `update(set_or_traces, alpha * step_size_scale() * delta)`: adds
+///    alpha_delta * weight_i to each parameter i of the set. The set may be an active set or a
+///    traced set whose weights are eligibility traces.
+///
+/// For approximators that are linear in their parameters, f(q) = sum_i w_i theta_i over the
+/// active set, so the update is gradient descent on (target - f(q))^2 / 2. Indices stay valid
+/// across visits for the lookup table and the CMAC, so traces may outlive many steps; a
+/// memory-based approximator that reuses a slot when visit() evicts a case must document what
+/// happens to traces on that slot.
+///
+/// ## Errors
+///
+/// q with the wrong number of entries or a NaN/inf entry raises std::invalid_argument naming
+/// the approximator, the operation and the entry; inputs outside the bounds are *clamped*
+/// (each coordinate to the nearest bound), never rejected. A save file or byte string that is
+/// truncated, corrupted, of another kind, of a newer format version, or holds an approximator
+/// of another shape (dimension, bounds, skewing, resolution, tilings, ...) raises
+/// std::runtime_error and leaves the object unchanged.
+///
+/// ## Threads and allocation
+///
+/// const methods are thread-safe (they use stack scratch only). predict, active_set and
+/// evaluate (into a reused ActiveSet: they reserve max_active_size() entries on first use) and
+/// update never allocate; visit() may, while a memory-based approximator grows.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/approx/input_map.hpp"
+#include "lara/approx/skewing.hpp"
+#include "lara/core/space.hpp"
+
+namespace lara {
+
+class BinaryWriter;
+class BinaryReader;
+
+/// The parameters behind one value f(q), or a traced set: parallel arrays of parameter
+/// indices and weights (thesis ch. 4.2). Reuse one ActiveSet across calls: clear() keeps the
+/// capacity, so filling it never allocates in steady state.
+struct ActiveSet {
+  /// Parameter indices, each below the approximator's parameter_count().
+  std::vector<std::uint32_t> index;
+  /// The weight of each index (for a linear approximator, df/dtheta_i; for a traced set, the
+  /// eligibility trace). Same length as `index`.
+  std::vector<double> weight;
+
+  /// An empty set.
+  ActiveSet() = default;
+  /// An empty set with room for `n` entries.
+  explicit ActiveSet(std::size_t n) { reserve(n); }
+  /// Number of entries.
+  std::size_t size() const noexcept { return index.size(); }
+  /// True when the set has no entries.
+  bool empty() const noexcept { return index.empty(); }
+  /// Removes every entry; keeps the capacity.
+  void clear() noexcept {
+    index.clear();
+    weight.clear();
+  }
+  /// Reserves room for `n` entries in both arrays.
+  void reserve(std::size_t n) {
+    index.reserve(n);
+    weight.reserve(n);
+  }
+  /// Appends one entry.
+  void push_back(std::uint32_t i, double w) {
+    index.push_back(i);
+    weight.push_back(w);
+  }
+  /// The sum of the weights.
+  double weight_sum() const noexcept {
+    double s = 0.0;
+    for (double w : weight) s += w;
+    return s;
+  }
+};
+
+/// The abstract function approximator f: R^n -> R (thesis ch. 4.2-4.3). See the file comment
+/// for the learner's protocol, the error policy and the threading and allocation guarantees.
+///
+/// Public methods are non-virtual: they validate and map the input once (InputMap) and then
+/// call the protected do_* virtuals with the point u of the skewed unit box. A new
+/// approximator implements those and the serialisation hooks, and is run through the
+/// conformance suite in tests/approx/conformance.hpp.
+class Approximator {
+ public:
+  /// Approximators are used through owning pointers to the base (std::unique_ptr<Approximator>).
+  virtual ~Approximator() = default;
+
+  // ---- the input ------------------------------------------------------------------------------
+
+  /// Number of inputs n (for Q(s, u): state dimension + action dimension).
+  Eigen::Index input_dim() const noexcept { return map_.dim(); }
+  /// The input box; inputs outside it are clamped.
+  const BoxSpace& bounds() const noexcept { return map_.bounds(); }
+  /// The skewing of each input dimension (identity by default).
+  const Skewing& skewing() const noexcept { return map_.skewing(); }
+  /// The map of inputs into the skewed unit box.
+  const InputMap& input_map() const noexcept { return map_; }
+
+  // ---- prediction and learning ----------------------------------------------------------------
+
+  /// f(q). Throws std::invalid_argument for a q of the wrong size or with a non-finite entry.
+  double predict(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// Fills `out` (cleared first, capacity kept) with the indices and weights of the parameters
+  /// that produce f(q); reserves max_active_size() entries when `out` has less capacity.
+  void active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const;
+  /// active_set(q, out) and f(q) together, mapping q only once: what a learner needs at each
+  /// step. Returns exactly predict(q).
+  double evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const;
+  /// Tells a memory-based approximator that q is being visited, before its active set is
+  /// taken, so it can allocate or move cases there; no-op by default. Validates q likewise.
+  void visit(const Eigen::Ref<const Eigen::VectorXd>& q);
+  /// theta_i += alpha_delta * weight_i for each entry of `set` (an active set or a traced set;
+  /// a repeated index receives each of its entries). `alpha_delta` is the step size times the
+  /// TD error, already multiplied by step_size_scale(). Throws std::invalid_argument, leaving
+  /// the parameters unchanged, when alpha_delta is not finite, the arrays differ in length or
+  /// an index is not below parameter_count().
+  void update(const ActiveSet& set, double alpha_delta);
+  /// The same over raw parallel arrays of `n` entries (for a learner's own trace storage).
+  void update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta);
+
+  /// The factor the learner multiplies its step size alpha by before update(), so that alpha
+  /// means the same fraction of the error for every approximator: 1/T for a CMAC with T
+  /// tilings (its active weights are 1 and there are T of them), 1 for the lookup table.
+  virtual double step_size_scale() const noexcept { return 1.0; }
+
+  // ---- size ------------------------------------------------------------------------------------
+
+  /// Parameters (dense tables) or cases (memory-based) in use.
+  virtual std::size_t size() const noexcept = 0;
+  /// The most that size() can reach.
+  virtual std::size_t capacity() const noexcept = 0;
+  /// Number of parameter slots: every index of an active set is below it.
+  virtual std::size_t parameter_count() const noexcept = 0;
+  /// The most entries an active set can have (a learner may reserve its sets with it).
+  virtual std::size_t max_active_size() const noexcept = 0;
+  /// The value of parameter `index`; throws std::invalid_argument unless index <
+  /// parameter_count().
+  double parameter(std::uint32_t index) const;
+
+  // ---- identity, copies, persistence ---------------------------------------------------------
+
+  /// A human-readable description, e.g. "cmac(8 tilings, asymmetric, dense, 10x10x10)".
+  virtual std::string name() const = 0;
+  /// The kind stored in save files, e.g. "tile-coder".
+  virtual std::string_view kind() const noexcept = 0;
+  /// An independent copy.
+  virtual std::unique_ptr<Approximator> clone() const = 0;
+
+  /// The state as a lara binary container (binary_io.hpp) of kind(): the InputMap header,
+  /// then the approximator's own payload.
+  std::string to_bytes() const;
+  /// Restores a state written by to_bytes() of an approximator of the same kind and shape;
+  /// throws std::runtime_error (object unchanged) otherwise.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
+
+ protected:
+  /// Validates nothing beyond what InputMap checks: 1 <= bounds.dim() <= kMaxInputDim and a
+  /// skewing of dimension 0 (identity) or bounds.dim().
+  Approximator(BoxSpace bounds, const Skewing& skewing) : map_(std::move(bounds), skewing) {}
+  Approximator(const Approximator&) = default;
+  Approximator(Approximator&&) = default;
+  Approximator& operator=(const Approximator&) = default;
+  Approximator& operator=(Approximator&&) = default;
+
+  /// f at the point u of the skewed unit box (input_dim() entries in [0, 1]).
+  virtual double do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
+  /// Appends the active set at u to `out` (already cleared, with max_active_size() capacity).
+  virtual void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const = 0;
+  /// evaluate() at u, `out` prepared as for do_active_set; by default do_active_set then
+  /// do_predict. Must return exactly do_predict(u).
+  virtual double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {
+    do_active_set(u, out);
+    return do_predict(u);
+  }
+  /// visit() at u; no-op by default.
+  virtual void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) { static_cast<void>(u); }
+  /// update() with validated arguments: every index < parameter_count(), alpha_delta finite.
+  virtual void do_update(const std::uint32_t* index, const double* weight, std::size_t n,
+                         double alpha_delta) = 0;
+  /// Parameter `index` < parameter_count().
+  virtual double do_parameter(std::uint32_t index) const = 0;
+
+  /// The version of this kind's payload format (>= 1); files of a newer version are refused.
+  virtual std::uint32_t format_version() const noexcept = 0;
+  /// Appends everything but the InputMap header to `out`.
+  virtual void write_payload(BinaryWriter& out) const = 0;
+  /// Parses a payload of format `version` without yet modifying *this: checks the shape against
+  /// this approximator's (through in.fail, naming the field, on a mismatch) and reads the state
+  /// into temporaries. Returns the commit: a callable that installs the parsed state and must
+  /// not throw. The caller checks in.expect_end() before committing.
+  virtual std::function<void()> read_payload(BinaryReader& in, std::uint32_t version) = 0;
+
+ private:
+  void load_from(BinaryReader in, std::uint32_t version);
+
+  InputMap map_;
+};
+
+}  // namespace lara
