@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/approx/case_based.hpp"
+
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "lara/core/binary_io.hpp"
+#include "lara/core/check.hpp"
+#include "lara/core/rng.hpp"
+
+namespace lara {
+namespace {
+
+// The m with m^n == cases, or 0 when there is none.
+std::size_t grid_side(std::size_t cases, Eigen::Index n) {
+  const auto guess = static_cast<std::size_t>(std::llround(std::pow(static_cast<double>(cases), 1.0 / static_cast<double>(n))));
+  for (std::size_t m = guess > 1 ? guess - 1 : 1; m <= guess + 1; ++m) {
+    std::size_t p = 1;
+    for (Eigen::Index d = 0; d < n && p <= cases; ++d) p *= m;
+    if (p == cases) return m;
+  }
+  return 0;
+}
+
+std::string params_problem(const CaseBasedParams& p, Eigen::Index n) {
+  if (p.cases < 1 || p.cases > CaseBased::kMaxCases) {
+    return detail::concat("CaseBasedParams.cases must lie in [1, ", CaseBased::kMaxCases, "], got ", p.cases);
+  }
+  if (p.k < 1 || p.k > detail::kMaxKernelNeighbors || p.k > p.cases) {
+    return detail::concat("CaseBasedParams.k must lie in [1, ", detail::kMaxKernelNeighbors,
+                          "] and not exceed cases = ", p.cases, ", got ", p.k);
+  }
+  if (!(std::isfinite(p.sigma) && p.sigma > 0.0)) {
+    return detail::concat("CaseBasedParams.sigma must be finite and > 0, got ", p.sigma);
+  }
+  if (!(p.eta >= 0.0 && p.eta <= 1.0)) return detail::concat("CaseBasedParams.eta must lie in [0, 1], got ", p.eta);
+  if (p.placement != CasePlacement::random && p.placement != CasePlacement::grid) {
+    return detail::concat("CaseBasedParams.placement must be random or grid, got ", static_cast<int>(p.placement));
+  }
+  if (p.placement == CasePlacement::grid && grid_side(p.cases, n) == 0) {
+    return detail::concat("CaseBasedParams.cases must be m^", n, " for grid placement, got ", p.cases);
+  }
+  if (!std::isfinite(p.initial_value)) {
+    return detail::concat("CaseBasedParams.initial_value must be finite, got ", p.initial_value);
+  }
+  return {};
+}
+
+}  // namespace
+
+CaseBased::CaseBased(BoxSpace bounds, CaseBasedParams params, const Skewing& skewing)
+    : Approximator(std::move(bounds), skewing), params_(params) {
+  const Eigen::Index n = input_dim();
+  const std::string problem = params_problem(params_, n);
+  LARA_CHECK(problem.empty(), problem);
+  const auto d = static_cast<std::size_t>(n);
+  stride_ = params_.learn_gradient ? 1 + d : 1;
+  inv_sigma_ = 1.0 / params_.sigma;
+  inv_sigma2_ = inv_sigma_ * inv_sigma_;
+  positions_.resize(params_.cases * d);
+  if (params_.placement == CasePlacement::grid) {
+    const std::size_t m = grid_side(params_.cases, n);
+    for (std::size_t i = 0; i < params_.cases; ++i) {
+      std::size_t rest = i;  // dimension 0 varies fastest
+      for (std::size_t j = 0; j < d; ++j, rest /= m) {
+        positions_[i * d + j] = (static_cast<double>(rest % m) + 0.5) / static_cast<double>(m);
+      }
+    }
+  } else {
+    Rng rng(params_.seed, stream_id("case-based placement"));
+    for (double& x : positions_) x = rng.uniform();
+  }
+  theta_.assign(params_.cases * stride_, 0.0);
+  for (std::size_t i = 0; i < params_.cases; ++i) theta_[i * stride_] = params_.initial_value;
+  memory_ = detail::UnitCaseMemoryHandle(detail::make_unit_case_memory(n));
+  for (std::size_t i = 0; i < params_.cases; ++i) memory_->insert(static_cast<std::uint32_t>(i), positions_.data() + i * d);
+  scratch_.reserve(params_.k);
+}
+
+double CaseBased::kernel(const double* u, ActiveSet* out) const {
+  std::vector<Neighbor>& nb = detail::thread_neighbor_scratch();
+  memory_->k_nearest(u, params_.k, nb);
+  double w[detail::kMaxKernelNeighbors];
+  detail::normalised_kernel_weights(nb.data(), nb.size(), inv_sigma2_, w);
+  const auto d = static_cast<std::size_t>(input_dim());
+  const bool gradient = params_.learn_gradient;
+  double f = 0.0;
+  for (std::size_t i = 0; i < nb.size(); ++i) {
+    const auto c = static_cast<std::uint32_t>(nb[i].id);
+    const double* theta = theta_.data() + c * stride_;
+    const double* pos = positions_.data() + c * d;
+    const auto base = static_cast<std::uint32_t>(c * stride_);
+    double local = theta[0];
+    if (out) out->push_back(base, w[i]);
+    if (gradient) {
+      for (std::size_t j = 0; j < d; ++j) {
+        const double x = (u[j] - pos[j]) * inv_sigma_;
+        local += theta[1 + j] * x;
+        if (out) out->push_back(base + 1 + static_cast<std::uint32_t>(j), w[i] * x);
+      }
+    }
+    f += w[i] * local;
+  }
+  return f;
+}
+
+double CaseBased::do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const { return kernel(u.data(), nullptr); }
+
+void CaseBased::do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {
+  kernel(u.data(), &out);
+}
+
+double CaseBased::do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {
+  return kernel(u.data(), &out);
+}
+
+void CaseBased::do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) {
+  if (params_.eta == 0.0) return;
+  memory_->k_nearest(u.data(), params_.k, scratch_);
+  double w[detail::kMaxKernelNeighbors];
+  detail::normalised_kernel_weights(scratch_.data(), scratch_.size(), inv_sigma2_, w);
+  const auto d = static_cast<std::size_t>(input_dim());
+  const Eigen::Index n = input_dim();
+  UnitPoint moved(n);
+  for (std::size_t i = 0; i < scratch_.size(); ++i) {
+    const auto c = static_cast<std::size_t>(scratch_[i].id);
+    double* pos = positions_.data() + c * d;
+    double* theta = theta_.data() + c * stride_;
+    const double rate = params_.eta * w[i];
+    for (std::size_t j = 0; j < d; ++j) {
+      const double step = rate * (u[static_cast<Eigen::Index>(j)] - pos[j]);
+      double x = pos[j] + step;
+      x = x < 0.0 ? 0.0 : (x > 1.0 ? 1.0 : x);  // a convex step; this only guards rounding
+      // Keep the local model v + g^T (u - c) unchanged as a function of u.
+      if (params_.learn_gradient) theta[0] += theta[1 + j] * ((x - pos[j]) * inv_sigma_);
+      moved(static_cast<Eigen::Index>(j)) = x;
+    }
+    memory_->move(static_cast<std::uint32_t>(c), moved.data());
+    std::copy(moved.data(), moved.data() + d, pos);
+  }
+}
+
+void CaseBased::do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) {
+  double* theta = theta_.data();
+  for (std::size_t i = 0; i < n; ++i) theta[index[i]] += alpha_delta * weight[i];
+}
+
+Eigen::VectorXd CaseBased::unit_position(std::uint32_t i) const {
+  LARA_CHECK(i < size(), "CaseBased::unit_position: case ", i, " is not below size() = ", size());
+  return Eigen::Map<const Eigen::VectorXd>(positions_.data() + i * static_cast<std::size_t>(input_dim()), input_dim());
+}
+
+Eigen::VectorXd CaseBased::position(std::uint32_t i) const { return input_map().unmap(unit_position(i)); }
+
+double CaseBased::value(std::uint32_t i) const {
+  LARA_CHECK(i < size(), "CaseBased::value: case ", i, " is not below size() = ", size());
+  return theta_[i * stride_];
+}
+
+Eigen::VectorXd CaseBased::gradient(std::uint32_t i) const {
+  LARA_CHECK(i < size(), "CaseBased::gradient: case ", i, " is not below size() = ", size());
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(input_dim());
+  if (params_.learn_gradient) {
+    for (Eigen::Index j = 0; j < input_dim(); ++j) g(j) = theta_[i * stride_ + 1 + static_cast<std::size_t>(j)] * inv_sigma_;
+  }
+  return g;
+}
+
+std::string CaseBased::name() const {
+  std::ostringstream s;
+  s << "case-based(" << params_.cases << " cases, k=" << params_.k << ", sigma=" << params_.sigma
+    << ", eta=" << params_.eta << (params_.learn_gradient ? ", gradients" : ", constants")
+    << (params_.placement == CasePlacement::grid ? ", grid" : "") << (skewing().is_identity() ? ")" : ", skewed)");
+  return s.str();
+}
+
+void CaseBased::write_payload(BinaryWriter& out) const {
+  out.u64(params_.cases);
+  out.u64(params_.k);
+  out.f64(params_.sigma);
+  out.f64(params_.eta);
+  out.u8(params_.learn_gradient ? 1 : 0);
+  out.u8(static_cast<std::uint8_t>(params_.placement));
+  out.u64(params_.seed);
+  out.f64(params_.initial_value);
+  out.f64s(positions_);
+  out.f64s(theta_);
+}
+
+namespace {
+
+template <class T>
+void expect_param(BinaryReader& in, const char* field, T file, T mine) {
+  if (!(file == mine)) {
+    in.fail(detail::concat("shape mismatch: the file's ", field, " is ", file, ", this approximator's is ", mine));
+  }
+}
+
+}  // namespace
+
+std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*version*/) {
+  expect_param(in, "cases", in.u64("cases"), std::uint64_t{params_.cases});
+  expect_param(in, "k", in.u64("k"), std::uint64_t{params_.k});
+  expect_param(in, "sigma", in.f64("sigma"), params_.sigma);
+  expect_param(in, "eta", in.f64("eta"), params_.eta);
+  expect_param(in, "learn_gradient", int{in.u8("learn_gradient")}, params_.learn_gradient ? 1 : 0);
+  expect_param(in, "placement", int{in.u8("placement")}, static_cast<int>(params_.placement));
+  expect_param(in, "seed", in.u64("seed"), std::uint64_t{params_.seed});
+  expect_param(in, "initial_value", in.f64("initial_value"), params_.initial_value);
+  const auto d = static_cast<std::size_t>(input_dim());
+  struct State {
+    std::vector<double> positions, theta;
+    detail::UnitCaseMemoryHandle memory;
+  };
+  auto s = std::make_shared<State>();
+  s->positions = in.f64s("positions");
+  if (s->positions.size() != params_.cases * d) {
+    in.fail(detail::concat("corrupt: ", s->positions.size(), " coordinates for ", params_.cases, " cases of dimension ", d));
+  }
+  for (double x : s->positions) {
+    if (!(x >= 0.0 && x <= 1.0)) in.fail("corrupt: a case lies outside the unit box");
+  }
+  s->theta = in.f64s("parameters");
+  if (s->theta.size() != theta_.size()) {
+    in.fail(detail::concat("corrupt: ", s->theta.size(), " parameters, expected ", theta_.size()));
+  }
+  for (double v : s->theta) {
+    if (!std::isfinite(v)) in.fail("corrupt: a case parameter is not finite");
+  }
+  s->memory = detail::UnitCaseMemoryHandle(detail::make_unit_case_memory(input_dim()));
+  for (std::size_t i = 0; i < params_.cases; ++i) s->memory->insert(static_cast<std::uint32_t>(i), s->positions.data() + i * d);
+  return [this, s]() noexcept {
+    positions_.swap(s->positions);
+    theta_.swap(s->theta);
+    memory_.swap(s->memory);
+  };
+}
+
+}  // namespace lara
