@@ -17,11 +17,26 @@
 #include "lara/core/task.hpp"
 #include "lara/core/trajectory.hpp"
 
+#include "lara/memory/case_memory.hpp"
+
+#include "lara/approx/approximator.hpp"
+#include "lara/approx/case_based.hpp"
+#include "lara/approx/cmac.hpp"
+#include "lara/approx/instance_based.hpp"
+#include "lara/approx/lookup_table.hpp"
+#include "lara/approx/skewing.hpp"
+
 #include "lara/sim/double_integrator.hpp"
 #include "lara/sim/integrator.hpp"
+#include "lara/sim/pendulum.hpp"
 
+#include "lara/learn/dynamic_programming.hpp"
+#include "lara/learn/grid.hpp"
 #include "lara/learn/lqr.hpp"
+#include "lara/learn/one_step_search.hpp"
 #include "lara/learn/reactive_agent.hpp"
+#include "lara/learn/sarsa.hpp"
+#include "lara/learn/traces.hpp"
 
 #include "lara/experiment/config.hpp"
 #include "lara/experiment/runner.hpp"

@@ -2,7 +2,9 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/experiment/scenarios.hpp"
 
+#include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
+#include "lara/approx/instance_based.hpp"
 #include "lara/approx/lookup_table.hpp"
 #include "lara/core/check.hpp"
 #include "lara/learn/reactive_agent.hpp"
@@ -123,9 +125,31 @@ Skewing make_skewing(const Config& t, const BoxSpace& bounds) {
 }  // namespace
 
 std::unique_ptr<Approximator> make_approximator(const Config& t, const BoxSpace& bounds) {
-  const std::string kind = t.string("kind", "cmac", {"cmac", "lookup-table"});
+  const std::string kind = t.string("kind", "cmac", {"cmac", "lookup-table", "instance-based", "case-based"});
   const Skewing skewing = make_skewing(t.table("skewing"), bounds);
   try {
+    if (kind == "instance-based") {
+      InstanceBasedParams p;
+      p.k = static_cast<std::size_t>(t.integer("k", 8, 1, 64));
+      p.sigma = t.number("sigma", p.sigma, 1e-9, 10.0);
+      p.rho = t.number("rho", p.rho, 0.0, 10.0);
+      p.max_cases = static_cast<std::size_t>(t.integer("max_cases", 100000, 1, (1LL << 31) - 1));
+      p.initial_value = t.number("initial_value", 0.0, -1e12, 1e12);
+      return std::make_unique<InstanceBased>(bounds, p, skewing);
+    }
+    if (kind == "case-based") {
+      CaseBasedParams p;
+      p.cases = static_cast<std::size_t>(t.integer("cases", 1000, 1, 1LL << 26));
+      p.k = static_cast<std::size_t>(t.integer("k", 8, 1, 64));
+      p.sigma = t.number("sigma", p.sigma, 1e-9, 10.0);
+      p.eta = t.number("eta", p.eta, 0.0, 1.0);
+      p.learn_gradient = t.boolean("learn_gradient", true);
+      p.placement = t.string("placement", "random", {"random", "grid"}) == "grid" ? CasePlacement::grid
+                                                                                    : CasePlacement::random;
+      p.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, INT64_MAX));
+      p.initial_value = t.number("initial_value", 0.0, -1e12, 1e12);
+      return std::make_unique<CaseBased>(bounds, p, skewing);
+    }
     if (kind == "lookup-table") {
       LookupTableParams p;
       p.resolution = to_ints(t.integers("resolution", {10}, 1, 100000));

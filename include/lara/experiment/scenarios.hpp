@@ -56,8 +56,10 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
                                   std::uint64_t seed);
 
 /// An approximator over `bounds` from an [agent.approximator] table:
-/// `kind` = "cmac" (tilings, resolution, offsets, storage, hash_size, initial_value) or
-/// "lookup-table" (resolution, initial_value), each with an optional [skewing] sub-table
+/// `kind` = "cmac" (tilings, resolution, offsets, storage, hash_size, initial_value),
+/// "lookup-table" (resolution, initial_value), "instance-based" (k, sigma, rho, max_cases,
+/// initial_value) or "case-based" (cases, k, sigma, eta, learn_gradient, placement, seed,
+/// initial_value), each with an optional [skewing] sub-table
 /// (kind = identity | power | sigmoid, centre and strength: one number per input dimension,
 /// centres in the input's own units).
 std::unique_ptr<Approximator> make_approximator(const Config& table, const BoxSpace& bounds);
