@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Tasks posed in the rover world (rover_world.hpp): navigation from start to goal (thesis
+/// ch. 5, the SINS problem) and the Mars-rover mission of finding a rock at one of the target
+/// sites and bringing it to the base (thesis ch. 7). Both read only the state vector
+/// (`RoverStateIndex`), so reward and termination are functions of (x, u, x').
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/core/task.hpp"
+#include "lara/sim/rover_world.hpp"
+
+namespace lara {
+
+/// Navigation task parameters (SPEC section 7).
+struct NavigationTaskParams {
+  double goal_radius = 0.5;        ///< the trial ends when |p - goal| <= goal_radius, metres; > 0
+  double progress_weight = 1.0;    ///< reward per metre of progress towards the goal; >= 0
+  double time_penalty = 0.1;       ///< reward -time_penalty per second; >= 0
+  double collision_penalty = 1.0;  ///< reward -collision_penalty per collision; >= 0
+  double goal_reward = 10.0;       ///< added on reaching the goal; finite
+  int time_limit = 600;            ///< decisions per trial (60 s at 0.1 s); truncation; >= 1
+  double start_heading = 0.0;      ///< heading at the start, radians; finite
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+/// From layout().start to layout().goal. Reward of a decision:
+/// r = progress_weight * (d(x) - d(x')) - time_penalty * Delta
+///     - collision_penalty * (c(x') - c(x)) + [goal reached] goal_reward,
+/// with d the true distance to the goal and c the collision count. Terminal when the goal is
+/// reached; the time limit truncates.
+class NavigationTask final : public Task {
+ public:
+  /// Copies what it needs from `world` (goal, decision interval, start state); keeps no
+  /// reference.
+  NavigationTask(const RoverWorld& world, const NavigationTaskParams& params = {});
+
+  /// The world's start state: at rest at layout().start, heading start_heading, no rock.
+  void initial_state(Rng& rng, VectorRef x0) const override;
+  /// The reward of the class comment (u is not used).
+  double reward(const ConstVectorRef& x, const ConstVectorRef& u,
+                const ConstVectorRef& x_next) const override;
+  /// True within goal_radius of the goal.
+  bool is_terminal(const ConstVectorRef& x_next) const override;
+  /// Decisions per trial (default 600).
+  int time_limit() const override { return params_.time_limit; }
+
+  /// The validated parameters.
+  const NavigationTaskParams& params() const noexcept { return params_; }
+  /// The goal position, metres.
+  const Eigen::Vector2d& goal() const noexcept { return goal_; }
+  /// True distance from state x to the goal, metres.
+  double distance_to_goal(const ConstVectorRef& x) const;
+
+ private:
+  NavigationTaskParams params_;
+  Eigen::Vector2d goal_;
+  Eigen::VectorXd start_;
+  double dt_;
+};
+
+/// Mars-rover mission parameters (SPEC section 9).
+struct RoverMissionTaskParams {
+  /// The site that holds the rock; -1 (default) draws it at each trial start from the sites'
+  /// priors (the "satellite images"), through the initial-state stream.
+  int rock_site = -1;
+  double time_penalty = 0.1;       ///< reward -time_penalty per second; >= 0
+  double energy_weight = 0.1;      ///< reward -energy_weight per metre driven (energy); >= 0
+  double collision_penalty = 1.0;  ///< reward -collision_penalty per collision; >= 0
+  double pickup_reward = 5.0;      ///< added when the rock is picked up; finite
+  double delivery_reward = 20.0;   ///< added when it is unloaded at the base; finite
+  int time_limit = 3000;           ///< decisions per trial (300 s at 0.1 s); truncation; >= 1
+  double start_heading = 0.0;      ///< radians; finite
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+/// Find the rock at one of the target sites, pick it up (by touching that site) and carry it to
+/// the base (by touching the base): the world updates the rock's state, the task rewards it.
+/// Reward of a decision: -time_penalty * Delta - energy_weight * |p' - p|
+/// - collision_penalty * (c(x') - c(x)) + pickup_reward [picked up in this decision]
+/// + delivery_reward [delivered in this decision]. Terminal when the rock is delivered.
+class RoverMissionTask final : public Task {
+ public:
+  /// The world's layout must have at least one site with a positive total prior; a fixed
+  /// rock_site must index a site. Copies what it needs; keeps no reference.
+  RoverMissionTask(const RoverWorld& world, const RoverMissionTaskParams& params = {});
+
+  /// Starts at layout().start at rest with the rock on its site (drawn from the priors unless
+  /// fixed).
+  void initial_state(Rng& rng, VectorRef x0) const override;
+  /// The reward of the class comment (u is not used).
+  double reward(const ConstVectorRef& x, const ConstVectorRef& u,
+                const ConstVectorRef& x_next) const override;
+  /// True once the rock is delivered (RockState::Delivered).
+  bool is_terminal(const ConstVectorRef& x_next) const override;
+  /// Decisions per trial (default 3000).
+  int time_limit() const override { return params_.time_limit; }
+
+  /// The validated parameters.
+  const RoverMissionTaskParams& params() const noexcept { return params_; }
+  /// The normalised prior over sites.
+  const std::vector<double>& site_priors() const noexcept { return priors_; }
+
+ private:
+  RoverMissionTaskParams params_;
+  std::vector<double> priors_;
+  Eigen::VectorXd start_;
+  double dt_;
+};
+
+}  // namespace lara

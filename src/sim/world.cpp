@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lara/core/check.hpp"
+#include "lara/core/rng.hpp"
+
+namespace lara {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string indexed(const char* list, std::size_t i) {
+  return std::string("world.") + list + "[" + std::to_string(i) + "]";
+}
+
+// A disc lies inside the bounds when its centre is at least its radius from every wall.
+bool disc_inside(const WorldLayout& w, const Eigen::Vector2d& c, double r) {
+  return c.x() - r >= w.lower.x() && c.x() + r <= w.upper.x() && c.y() - r >= w.lower.y() &&
+         c.y() + r <= w.upper.y();
+}
+
+void check_disc(const WorldLayout& w, const std::string& field, const Eigen::Vector2d& c,
+                double r) {
+  LARA_CHECK(c.allFinite(), field, ".center must be finite, got ", format_vector(c));
+  LARA_CHECK(std::isfinite(r) && r > 0, field, ".radius must be positive, got ", r);
+  LARA_CHECK(disc_inside(w, c, r), field, " (center ", format_vector(c), ", radius ", r,
+             ") lies outside the bounds ", format_vector(w.lower), " - ", format_vector(w.upper));
+}
+
+void check_free_point(const WorldLayout& w, const char* field, const Eigen::Vector2d& p,
+                      double free_radius) {
+  LARA_CHECK(p.allFinite(), "world.", field, " must be finite, got ", format_vector(p));
+  LARA_CHECK(disc_inside(w, p, free_radius), "world.", field, " ", format_vector(p),
+             " must lie inside the bounds ", format_vector(w.lower), " - ",
+             format_vector(w.upper), " by at least ", free_radius, " m");
+  for (std::size_t i = 0; i < w.obstacles.size(); ++i) {
+    const Disc& o = w.obstacles[i];
+    LARA_CHECK((p - o.center).norm() >= o.radius + free_radius, "world.", field, " ",
+               format_vector(p), " overlaps ", indexed("obstacles", i), " (center ",
+               format_vector(o.center), ", radius ", o.radius, ") with free radius ",
+               free_radius, " m");
+  }
+}
+
+}  // namespace
+
+void WorldLayout::validate(double free_radius) const {
+  LARA_CHECK(std::isfinite(free_radius) && free_radius >= 0,
+             "free_radius must be non-negative, got ", free_radius);
+  LARA_CHECK(lower.allFinite() && upper.allFinite(), "world.bounds must be finite, got lower ",
+             format_vector(lower), ", upper ", format_vector(upper));
+  LARA_CHECK(lower.x() < upper.x() && lower.y() < upper.y(),
+             "world.bounds.lower must be below world.bounds.upper, got lower ",
+             format_vector(lower), ", upper ", format_vector(upper));
+  for (std::size_t i = 0; i < obstacles.size(); ++i)
+    check_disc(*this, indexed("obstacles", i), obstacles[i].center, obstacles[i].radius);
+  for (std::size_t i = 0; i < sites.size(); ++i) {
+    const TargetSite& s = sites[i];
+    check_disc(*this, indexed("sites", i), s.center, s.radius);
+    LARA_CHECK(std::isfinite(s.prior) && s.prior >= 0, indexed("sites", i),
+               ".prior must be non-negative, got ", s.prior);
+    for (std::size_t j = 0; j < obstacles.size(); ++j) {
+      LARA_CHECK((s.center - obstacles[j].center).norm() > obstacles[j].radius,
+                 indexed("sites", i), ".center ", format_vector(s.center), " lies inside ",
+                 indexed("obstacles", j));
+    }
+  }
+  check_disc(*this, "world.base", base.center, base.radius);
+  check_free_point(*this, "start", start, free_radius);
+  check_free_point(*this, "goal", goal, free_radius);
+}
+
+double WorldLayout::obstacle_density() const {
+  double sum = 0.0;
+  for (const Disc& o : obstacles) sum += kPi * o.radius * o.radius;
+  return sum / area();
+}
+
+bool operator==(const WorldLayout& a, const WorldLayout& b) {
+  return a.lower == b.lower && a.upper == b.upper && a.obstacles == b.obstacles &&
+         a.sites == b.sites && a.base == b.base && a.start == b.start && a.goal == b.goal;
+}
+
+void WorldGeneratorParams::validate() const {
+  LARA_CHECK(size.allFinite() && size.x() > 0 && size.y() > 0,
+             "world_generator.size must be positive, got ", format_vector(size));
+  LARA_CHECK(std::isfinite(clutter) && clutter >= 0 && clutter <= 0.5,
+             "world_generator.clutter must be in [0, 0.5], got ", clutter);
+  LARA_CHECK(std::isfinite(min_obstacle_radius) && min_obstacle_radius > 0,
+             "world_generator.min_obstacle_radius must be positive, got ", min_obstacle_radius);
+  LARA_CHECK(std::isfinite(max_obstacle_radius) && max_obstacle_radius >= min_obstacle_radius,
+             "world_generator.max_obstacle_radius must be at least min_obstacle_radius (",
+             min_obstacle_radius, "), got ", max_obstacle_radius);
+  LARA_CHECK(std::isfinite(obstacle_gap) && obstacle_gap >= 0,
+             "world_generator.obstacle_gap must be non-negative, got ", obstacle_gap);
+  LARA_CHECK(sites >= 0, "world_generator.sites must be non-negative, got ", sites);
+  LARA_CHECK(std::isfinite(site_radius) && site_radius > 0,
+             "world_generator.site_radius must be positive, got ", site_radius);
+  LARA_CHECK(std::isfinite(base_radius) && base_radius > 0,
+             "world_generator.base_radius must be positive, got ", base_radius);
+  LARA_CHECK(std::isfinite(start_goal_separation) && start_goal_separation >= 0,
+             "world_generator.start_goal_separation must be non-negative, got ",
+             start_goal_separation);
+  LARA_CHECK(std::isfinite(free_radius) && free_radius > 0,
+             "world_generator.free_radius must be positive, got ", free_radius);
+  LARA_CHECK(2 * free_radius < size.minCoeff() && 2 * base_radius <= size.minCoeff() &&
+                 2 * max_obstacle_radius <= size.minCoeff(),
+             "world_generator.size ", format_vector(size),
+             " is too small for free_radius, base_radius and max_obstacle_radius");
+  LARA_CHECK(max_attempts >= 1, "world_generator.max_attempts must be at least 1, got ",
+             max_attempts);
+}
+
+namespace {
+
+// Uniform point with every coordinate at least `margin` inside [lower, upper].
+Eigen::Vector2d uniform_point(Rng& rng, const Eigen::Vector2d& lower, const Eigen::Vector2d& upper,
+                              double margin) {
+  const double x = rng.uniform(lower.x() + margin, upper.x() - margin);
+  const double y = rng.uniform(lower.y() + margin, upper.y() - margin);
+  return {x, y};
+}
+
+[[noreturn]] void give_up(const WorldGeneratorParams& p, const char* what) {
+  throw std::runtime_error(detail::concat("world generator: could not place ", what, " in ",
+                                          p.max_attempts, " attempts (clutter ", p.clutter,
+                                          ", size ", format_vector(p.size),
+                                          ", start_goal_separation ", p.start_goal_separation,
+                                          ")"));
+}
+
+}  // namespace
+
+WorldLayout generate_world(const WorldGeneratorParams& params, std::uint64_t seed) {
+  params.validate();
+  Rng rng(seed, stream_id("world-generator"));
+  WorldLayout w;
+  w.lower = Eigen::Vector2d::Zero();
+  w.upper = params.size;
+  const double fr = params.free_radius;
+
+  // The base must fit around the start as well as the start's free disc.
+  // Start and goal are drawn as a pair, so a start near the centre cannot make a long
+  // separation impossible.
+  const double start_margin = std::max(fr, params.base_radius);
+  bool placed = false;
+  for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+    w.start = uniform_point(rng, w.lower, w.upper, start_margin);
+    w.goal = uniform_point(rng, w.lower, w.upper, fr);
+    placed = (w.goal - w.start).norm() >= params.start_goal_separation;
+  }
+  if (!placed) give_up(params, "the start and goal");
+  w.base = Disc{w.start, params.base_radius};
+
+  // Priors from "satellite images": uniform weights in [0.2, 1], normalised.
+  double prior_sum = 0.0;
+  for (int k = 0; k < params.sites; ++k) {
+    TargetSite site;
+    site.radius = params.site_radius;
+    placed = false;
+    const double margin = std::max(fr, params.site_radius);
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      site.center = uniform_point(rng, w.lower, w.upper, margin);
+      placed = (site.center - w.start).norm() >= 2 * fr && (site.center - w.goal).norm() >= 2 * fr;
+      for (const TargetSite& other : w.sites)
+        placed = placed && (site.center - other.center).norm() >= 2 * fr;
+    }
+    if (!placed) give_up(params, "a target site");
+    site.prior = rng.uniform(0.2, 1.0);
+    prior_sum += site.prior;
+    w.sites.push_back(site);
+  }
+  for (TargetSite& site : w.sites) site.prior /= prior_sum;
+
+  // Radii first (uniform, until their area reaches the target), then placement from the
+  // largest down: small discs fill the gaps that large ones leave, which makes dense worlds
+  // (clutter 0.4 and more) feasible for rejection sampling without changing the radius law.
+  const double target_area = params.clutter * w.area();
+  std::vector<double> radii;
+  for (double area = 0.0; area < target_area;) {
+    radii.push_back(rng.uniform(params.min_obstacle_radius, params.max_obstacle_radius));
+    area += kPi * radii.back() * radii.back();
+  }
+  std::sort(radii.begin(), radii.end(), [](double a, double b) { return a > b; });
+  for (const double r : radii) {
+    placed = false;
+    Disc o{Eigen::Vector2d::Zero(), r};
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      o.center = uniform_point(rng, w.lower, w.upper, r);
+      placed = (o.center - w.start).norm() >= r + fr && (o.center - w.goal).norm() >= r + fr;
+      for (std::size_t k = 0; placed && k < w.sites.size(); ++k)
+        placed = (o.center - w.sites[k].center).norm() >= r + fr;
+      for (std::size_t j = 0; placed && j < w.obstacles.size(); ++j) {
+        const Disc& other = w.obstacles[j];
+        placed = (o.center - other.center).norm() >= r + other.radius + params.obstacle_gap;
+      }
+    }
+    if (!placed) give_up(params, "an obstacle");
+    w.obstacles.push_back(o);
+  }
+  w.validate(fr);
+  return w;
+}
+
+}  // namespace lara

@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+lara_add_test_area(nav test_motor_schemas.cpp)
