@@ -9,7 +9,8 @@ pybind11_add_module(_core MODULE
   src/module.cpp
   src/bind_core.cpp
   src/bind_sim.cpp
-  src/bind_experiment.cpp)
+  src/bind_experiment.cpp
+  src/bind_world.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")

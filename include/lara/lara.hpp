@@ -29,6 +29,13 @@
 #include "lara/sim/double_integrator.hpp"
 #include "lara/sim/integrator.hpp"
 #include "lara/sim/pendulum.hpp"
+#include "lara/sim/ray_caster.hpp"
+#include "lara/sim/rover_tasks.hpp"
+#include "lara/sim/rover_world.hpp"
+#include "lara/sim/world.hpp"
+#include "lara/sim/world_svg.hpp"
+
+#include "lara/nav/motor_schemas.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"

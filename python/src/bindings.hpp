@@ -10,5 +10,6 @@ namespace lara::python {
 void bind_core(pybind11::module_& m);
 void bind_sim(pybind11::module_& m);
 void bind_experiment(pybind11::module_& m);
+void bind_world(pybind11::module_& m);
 
 }  // namespace lara::python

@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_core(m);
   lara::python::bind_sim(m);
   lara::python::bind_experiment(m);
+  lara::python::bind_world(m);
 }
