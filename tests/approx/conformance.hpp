@@ -61,6 +61,9 @@ struct Spec {
   /// Largest change of predict(q) that visit(q) may cause (infinity: not checked; 0 for the
   /// approximators whose visit() leaves values alone).
   double visit_tolerance = 0.0;
+  /// visit() may allocate (it moves cases in the memory, whose rebuilds allocate); the
+  /// allocation check then measures predict, active_set, evaluate and update without it.
+  bool visit_may_allocate = false;
   /// Optional: a 2-D approximator over [-1, 1]^2 to fit sin(pi x) cos(pi y).
   std::function<std::unique_ptr<Approximator>()> make_fit;
   /// The RMSE the fit must reach on a 41 x 41 grid (a measured figure plus a margin).
@@ -512,9 +515,9 @@ inline void run(const Spec& spec) {
     for (int i = 0; i < 64; ++i) qs.push_back(i % 4 == 3 ? outside(*a, rng) : inside(*a, rng));
     ActiveSet set;
     double sink = 0.0;
-    const auto pass = [&] {
+    const auto pass = [&](bool visit) {
       for (const Eigen::VectorXd& q : qs) {
-        a->visit(q);
+        if (visit) a->visit(q);
         a->active_set(q, set);
         sink += a->predict(q);
         const double f = a->evaluate(q, set);
@@ -522,9 +525,9 @@ inline void run(const Spec& spec) {
         sink += f;
       }
     };
-    pass();  // warm-up: the first visits may allocate cases or bookkeeping
+    pass(true);  // warm-up: the first visits may allocate cases or bookkeeping
     const std::size_t before = test::allocation_count();
-    pass();
+    pass(!spec.visit_may_allocate);
     const std::size_t allocations = test::allocation_count() - before;
     CHECK(allocations == 0);
     CHECK(std::isfinite(sink));

@@ -126,6 +126,19 @@ TEST_CASE("conformance: case-based, gradients, skewed, grid", "[unit][conformanc
   conformance::run(spec);
 }
 
+TEST_CASE("conformance: case-based, self-organising", "[unit][conformance]") {
+  conformance::Spec spec;
+  spec.label = "case-based-self-organising";
+  spec.make = [] { return std::make_unique<CaseBased>(box3(), params(300, 6, 0.15, 0.05, true)); };
+  spec.make_other_shape = [] { return std::make_unique<CaseBased>(box3(), params(300, 6, 0.15, 0.1, true)); };
+  spec.nonnegative_weights = false;
+  // Moving cases keeps each case's local model but changes the kernel weights, so visit()
+  // may change f(q); its exact motion is checked by the eta test below.
+  spec.visit_tolerance = std::numeric_limits<double>::infinity();
+  spec.visit_may_allocate = true;
+  conformance::run(spec);
+}
+
 TEST_CASE("case-based: parameters are validated, naming the field", "[unit]") {
   const auto rejects = [](CaseBasedParams p, const char* field) {
     CHECK_THROWS_WITH(CaseBased(square(), p), Catch::Matchers::Contains(field));
