@@ -56,3 +56,28 @@ def test_plot_rejects_a_folder_without_summary(tmp_path):
     assert lara.plot.main([str(tmp_path), "--out", str(tmp_path / "x.png")]) == 2
     with pytest.raises(ValueError, match="must end in .png or .svg"):
         lara.plot.plot_learning_curves([tmp_path], tmp_path / "x.pdf")
+
+
+@needs_cli
+def test_a_killed_run_resumes_to_the_same_bytes(tmp_path):
+    # A run long enough to be caught midway: SIGKILL it once a replication file exists, then
+    # --resume, and compare with an uninterrupted run of the same file.
+    import signal
+    import time
+    exp = ROOT / "experiments" / "double-integrator-case.toml"
+    args = ["--replications", "24", "--jobs", "1", "--quiet"]
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    subprocess.run([CLI, "run", str(exp), "--out", str(whole), *args], check=True)
+    proc = subprocess.Popen([CLI, "run", str(exp), "--out", str(cut), *args])
+    deadline = time.monotonic() + 60
+    while not list((cut / "replications").glob("rep-*.csv")) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done = len(list((cut / "replications").glob("rep-*.csv")))
+    assert 1 <= done < 24, "the run was not caught midway"
+    assert not (cut / "trials.csv").exists()
+    subprocess.run([CLI, "run", str(exp), "--out", str(cut), *args, "--resume"], check=True)
+    for name in ("trials.csv", "summary.csv"):
+        assert (cut / name).read_bytes() == (whole / name).read_bytes()
+    assert not list((cut / "replications").glob("*.tmp.*"))  # the killed writer's leftovers are swept

@@ -340,6 +340,10 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
     for (const char* f : {"trials.csv", "summary.csv", "timing.csv"}) fs::remove(dir + "/" + f, ec);
   }
   fs::create_directories(dir + "/replications");
+  // A killed writer may leave its temporary file (never a partial result file); sweep them.
+  for (const auto& entry : fs::directory_iterator(dir + "/replications")) {
+    if (entry.path().filename().string().find(".tmp.") != std::string::npos) fs::remove(entry.path());
+  }
   if (!spec.record_trials.empty()) fs::create_directories(dir + "/trajectories");
   write_text_atomic(manifest_path, manifest_json(spec, "running", started, "", jobs).dump(2) + "\n");
 
