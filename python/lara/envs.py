@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from lara import _core
 
-__all__ = ["DoubleIntegratorEnv", "PendulumEnv"]
+__all__ = ["DoubleIntegratorEnv", "PendulumEnv", "RoverNavigationEnv"]
 
 
 def _canvas(height: int, width: int) -> np.ndarray:
@@ -140,5 +140,71 @@ class PendulumEnv(_LaraEnv):
         return img
 
 
+class RoverNavigationEnv(_LaraEnv):
+    """Navigation from start to goal in a generated Box2D world (SPEC sections 6 and 7).
+
+    Every ``reset(seed=...)`` draws a new world from the generator at the given ``clutter``
+    (obstacle area density), unless ``world_seed`` fixes the world. Observation: odometry
+    pose and velocity, goal vector, bump count, carrying flag, the range rays and one detection
+    flag per target site (the world's observation layout; unbounded where odometry drifts).
+    Action: the commanded velocity (vx, vy), at most 1 m/s. Reward: progress toward the goal,
+    minus time and collision penalties, plus a goal bonus; the goal terminates the trial.
+    """
+
+    def __init__(self, render_mode: Optional[str] = None, clutter: float = 0.1, world_seed: Optional[int] = None):
+        self._generator = _core.WorldGeneratorParams()
+        self._generator.clutter = float(clutter)
+        self._generator.validate()
+        self._world_seed = world_seed
+        self._build(0 if world_seed is None else int(world_seed))
+        size = self._env.observation_layout.size
+        obs = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float64)
+        super().__init__(self._env, self._task, obs, render_mode)
+
+    def _build(self, seed: int) -> None:
+        self._layout = _core.generate_world(self._generator, seed)
+        self._env = _core.RoverWorld(self._layout)
+        self._task = _core.NavigationTask(self._env)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+        gymnasium.Env.reset(self, seed=seed)
+        if self._world_seed is None:
+            self._build(int(self.np_random.integers(0, 2**62)))
+        options = dict(options or {})
+        if set(options) - {"state"}:
+            raise ValueError(f"unknown reset options {sorted(set(options) - {'state'})}; the only option is 'state'")
+        state = np.asarray(options["state"], dtype=np.float64) if "state" in options else self._env.start_state()
+        self._env.reset(state, int(self.np_random.integers(0, 2**62)))
+        self._steps = 0
+        return self._observation(), {"state": np.array(self._env.state)}
+
+    @property
+    def layout(self):
+        """The current world."""
+        return self._layout
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        size = 200
+        img = _canvas(size, size)
+        lo, hi = np.asarray(self._layout.lower), np.asarray(self._layout.upper)
+        scale = (size - 1) / float(np.max(hi - lo))
+        yy, xx = np.mgrid[0:size, 0:size]
+        wx, wy = lo[0] + xx / scale, hi[1] - yy / scale  # image rows grow downwards
+
+        def disc(center, radius, colour):
+            c = np.asarray(center)
+            img[(wx - c[0]) ** 2 + (wy - c[1]) ** 2 <= radius * radius] = colour
+
+        for o in self._layout.obstacles:
+            disc(o.center, o.radius, (90, 90, 90))
+        disc(self._layout.goal, 0.5, (0, 160, 0))
+        state = self._env.state
+        disc(state[:2], self._env.params.rover.radius, (200, 40, 40))
+        return img
+
+
 gymnasium.register(id="lara/DoubleIntegrator-v0", entry_point="lara.envs:DoubleIntegratorEnv")
+gymnasium.register(id="lara/RoverNavigation-v0", entry_point="lara.envs:RoverNavigationEnv")
 gymnasium.register(id="lara/Pendulum-v0", entry_point="lara.envs:PendulumEnv")

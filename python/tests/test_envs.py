@@ -8,6 +8,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import lara  # noqa: E402
 import lara.envs  # noqa: E402,F401  (registers the environments)
+import lara.world  # noqa: E402
 
 
 @pytest.mark.parametrize("make", [
@@ -16,6 +17,8 @@ import lara.envs  # noqa: E402,F401  (registers the environments)
     lambda: gymnasium.make("lara/Pendulum-v0", render_mode="rgb_array"),
     lambda: gymnasium.make("lara/Pendulum-v0", preset="gymnasium-v1"),
     lambda: gymnasium.make("lara/Pendulum-v0", preset="doya"),
+    lambda: gymnasium.make("lara/RoverNavigation-v0", render_mode="rgb_array"),
+    lambda: gymnasium.make("lara/RoverNavigation-v0", clutter=0.2, world_seed=5),
 ])
 def test_environments_pass_check_env(make):
     env = make()
@@ -61,3 +64,25 @@ def test_leaving_the_box_terminates_with_the_exit_reward():
     env.reset(seed=0)
     _, reward, terminated, truncated, _ = env.step(np.array([1.0], dtype=np.float32))
     assert terminated and not truncated and reward == -50.0
+
+
+def test_rover_navigation_worlds_follow_the_seed_and_frames_are_pictures(tmp_path):
+    env = gymnasium.make("lara/RoverNavigation-v0", render_mode="rgb_array", clutter=0.15)
+    a, _ = env.reset(seed=4)
+    layout_a = lara.world.world_to_json(env.unwrapped.layout)
+    b, _ = env.reset(seed=4)
+    np.testing.assert_array_equal(a, b)
+    assert lara.world.world_to_json(env.unwrapped.layout) == layout_a
+    env.reset(seed=5)
+    assert lara.world.world_to_json(env.unwrapped.layout) != layout_a
+    # Drive toward the goal for a while; the frames are RGB pictures with the world in them.
+    env.reset(seed=4)
+    frame = env.render()
+    assert frame.shape == (200, 200, 3) and frame.dtype == np.uint8
+    assert (frame == (0, 160, 0)).all(axis=2).any()  # the goal is drawn
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    png = tmp_path / "frame.png"
+    plt.imsave(png, frame)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
