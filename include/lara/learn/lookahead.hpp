@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Model-based lookahead with real-time DP backups (SPEC section 3; thesis ch. 6): V over the
+/// state is approximated by any Approximator; a model, known or learned from experience,
+/// predicts each candidate action's outcome, the agent takes
+///   u* = argmax_u  r(s, u) + gamma V(s'(s, u))
+/// and backs V(s) up toward that value at every visited state.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/approx/approximator.hpp"
+#include "lara/core/agent.hpp"
+#include "lara/core/rng.hpp"
+#include "lara/learn/dynamic_programming.hpp"
+#include "lara/learn/one_step_search.hpp"
+#include "lara/memory/case_memory.hpp"
+
+namespace lara {
+
+/// What the lookahead agent plans with.
+class TransitionModel {
+ public:
+  virtual ~TransitionModel() = default;
+  /// Predicts x' (written into `x_next`), the reward and the terminal flag of (x, u); returns
+  /// false when the model cannot predict yet (a learned model with no experience).
+  virtual bool predict(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next, ModelOutcome& out) = 0;
+  /// Learns from one observed transition; a known model ignores it.
+  virtual void observe(const ConstVectorRef& x, const ConstVectorRef& u, double reward, const ConstVectorRef& x_next,
+                       bool terminal) {
+    static_cast<void>(x), static_cast<void>(u), static_cast<void>(reward), static_cast<void>(x_next),
+        static_cast<void>(terminal);
+  }
+  /// Transitions remembered (0 for a known model).
+  virtual std::size_t size() const noexcept { return 0; }
+};
+
+/// The exact model of a deterministic simulator and task (see KnownModel: it steps its own
+/// scratch simulator, which must not be the environment of the running trial).
+class KnownTransitionModel final : public TransitionModel {
+ public:
+  /// Keeps references to `simulator` and `task`; both must outlive the model.
+  KnownTransitionModel(Environment& simulator, const Task& task) : model_(simulator, task) {}
+  bool predict(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next, ModelOutcome& out) override {
+    out = model_.transition(x, u, x_next);
+    return true;
+  }
+
+ private:
+  KnownModel model_;
+};
+
+/// Parameters of the learned model; validated at construction.
+struct LearnedModelParams {
+  int k = 4;                  ///< neighbours averaged, in [1, 64]
+  double sigma = 0.05;        ///< kernel width in the unit box of (x, u); > 0
+  /// A transition closer than this (unit box of (x, u)) to a remembered one refines it (running
+  /// mean) instead of being stored; >= 0.
+  double rho = 0.01;
+  std::size_t max_cases = 100000;  ///< remembered transitions at most; further ones only refine
+  /// No prediction (predict() returns false) when the nearest remembered transition is farther
+  /// than this in the unit box of (x, u): the agent then scores the action as unexplored. > 0.
+  double reach = 0.1;
+};
+
+/// A model learned from experience with the case memory: remembered transitions (x, u) ->
+/// (x' - x, r, terminal) indexed by (x, u) scaled into the unit box; a prediction is the
+/// kernel-weighted average (w_i = exp(-d_i^2 / sigma^2), normalised) of the k nearest — a local
+/// constant fit of the state change, the reward and the terminal probability (terminal when
+/// it exceeds 1/2). Beyond `reach` of any experience it declines to predict.
+class LearnedTransitionModel final : public TransitionModel {
+ public:
+  LearnedTransitionModel(BoxSpace states, BoxSpace actions, const LearnedModelParams& params = {});
+  bool predict(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next, ModelOutcome& out) override;
+  void observe(const ConstVectorRef& x, const ConstVectorRef& u, double reward, const ConstVectorRef& x_next,
+               bool terminal) override;
+  std::size_t size() const noexcept override { return memory_.size(); }
+
+ private:
+  void key(const ConstVectorRef& x, const ConstVectorRef& u);
+  BoxSpace states_, actions_, joint_;
+  LearnedModelParams params_;
+  CaseMemory<Eigen::Dynamic> memory_;
+  std::vector<Eigen::VectorXd> delta_;  // per case id: mean state change
+  std::vector<double> reward_, terminal_, count_;
+  Eigen::VectorXd q_, unit_;
+  std::vector<Neighbor> neighbors_;
+};
+
+/// Parameters of the lookahead agent; validated at construction.
+struct LookaheadParams {
+  double alpha = 0.5;        ///< step of the backup V(s) += alpha * step_size_scale * (target - V(s)); (0, 1]
+  double gamma = 1.0;        ///< discount in [0, 1]
+  ActionSearchParams search; ///< candidates (exploration applies too, though V's optimism usually suffices)
+};
+
+/// A learning agent in the sense of thesis table 2: its knowledge (V and, with a learned
+/// model, the model) changes with experience, and its policy is the fixed rule "look one step
+/// ahead through the model". Perception is perfect (s = z).
+class LookaheadAgent final : public Agent {
+ public:
+  /// `v` must be built over `observations`.
+  LookaheadAgent(std::unique_ptr<Approximator> v, std::unique_ptr<TransitionModel> model, BoxSpace observations,
+                 BoxSpace actions, const LookaheadParams& params, std::uint64_t seed);
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
+  std::string name() const override { return "lookahead"; }
+  std::size_t memory_size() const override { return v_->size() + model_->size(); }
+  const Approximator& value_function() const noexcept { return *v_; }
+  const TransitionModel& model() const noexcept { return *model_; }
+
+ private:
+  void act(const ConstVectorRef& z, VectorRef u);
+  // An action the model cannot predict scores V(z): with optimistic initial values that makes
+  // unexplored actions attractive, so exploration comes from V, not from random moves.
+  std::unique_ptr<Approximator> v_;
+  std::unique_ptr<TransitionModel> model_;
+  BoxSpace observations_, actions_;
+  LookaheadParams params_;
+  OneStepSearch search_;
+  Rng rng_;
+  ActiveSet active_;
+  Eigen::VectorXd z_prev_, u_prev_, x_next_;
+};
+
+}  // namespace lara
