@@ -7,6 +7,7 @@
 #include "lara/approx/instance_based.hpp"
 #include "lara/approx/lookup_table.hpp"
 #include "lara/core/check.hpp"
+#include "lara/learn/lookahead.hpp"
 #include "lara/learn/reactive_agent.hpp"
 #include "lara/learn/sarsa.hpp"
 
@@ -49,6 +50,7 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
     if (options.substeps) params.substeps = *options.substeps;
     Scenario s;
     s.problem = std::string(name);
+    s.options = options;
     s.environment = std::make_unique<Pendulum>(params);
     s.task = std::make_unique<PendulumTask>(params);
     return s;
@@ -59,6 +61,7 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
     if (options.substeps) params.substeps = *options.substeps;
     Scenario s;
     s.problem = std::string(name);
+    s.options = options;
     s.environment = std::make_unique<DoubleIntegrator>(params);
     s.task = std::make_unique<DoubleIntegratorTask>(params);
     return s;
@@ -68,8 +71,8 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
 }
 
 std::vector<std::string> agent_names(std::string_view problem) {
-  if (problem == "double-integrator") return {"lqr", "sarsa", "zero"};
-  return {"sarsa", "zero"};
+  if (problem == "double-integrator") return {"lookahead", "lqr", "sarsa", "zero"};
+  return {"lookahead", "sarsa", "zero"};
 }
 
 std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario) {
@@ -197,6 +200,49 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
       return std::make_unique<SarsaAgent>(std::move(q), env.observation_space(), env.action_space(), p, seed);
     } catch (const std::invalid_argument& e) {
       params.fail("name", std::string("(sarsa): ") + e.what());
+    }
+  }
+  if (name == "lookahead") {
+    const Environment& env = *scenario.environment;
+    LookaheadParams p;
+    p.alpha = params.number("alpha", p.alpha, 0.0, 1.0);
+    p.gamma = params.number("gamma", p.gamma, 0.0, 1.0);
+    const Config search = params.table("search");
+    p.search.candidates = parse_candidate_kind(search.string("candidates", "grid", {"grid", "random"}));
+    p.search.count = static_cast<int>(search.integer("count", p.search.count, 1, 100000));
+    p.search.refine_iterations = static_cast<int>(search.integer("refine_iterations", 0, 0, 64));
+    p.search.exploration = parse_exploration_kind(search.string("exploration", "greedy", {"greedy", "epsilon-greedy", "boltzmann"}));
+    p.search.epsilon = search.number("epsilon", 0.0, 0.0, 1.0);
+    p.search.temperature = search.number("temperature", 1.0, 1e-12, 1e12);
+    const Config model = params.table("model");
+    std::unique_ptr<TransitionModel> m;
+    if (model.string("kind", "known", {"known", "learned"}) == "known") {
+      // The model steps a scratch copy of the problem, never the trial's own environment.
+      auto scratch = std::make_shared<Scenario>(make_problem(scenario.problem, scenario.options));
+      struct Owning final : TransitionModel {
+        explicit Owning(std::shared_ptr<Scenario> s) : scratch(std::move(s)), known(*scratch->environment, *scratch->task) {}
+        bool predict(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef xn, ModelOutcome& o) override {
+          return known.predict(x, u, xn, o);
+        }
+        std::shared_ptr<Scenario> scratch;
+        KnownTransitionModel known;
+      };
+      m = std::make_unique<Owning>(std::move(scratch));
+    } else {
+      LearnedModelParams mp;
+      mp.k = static_cast<int>(model.integer("k", mp.k, 1, 64));
+      mp.sigma = model.number("sigma", mp.sigma, 1e-9, 10.0);
+      mp.rho = model.number("rho", mp.rho, 0.0, 10.0);
+      mp.reach = model.number("reach", mp.reach, 1e-9, 10.0);
+      mp.max_cases = static_cast<std::size_t>(model.integer("max_cases", 100000, 1, 1LL << 31));
+      m = std::make_unique<LearnedTransitionModel>(env.state_space(), env.action_space(), mp);
+    }
+    auto v = make_approximator(params.table("approximator"), env.observation_space());
+    try {
+      return std::make_unique<LookaheadAgent>(std::move(v), std::move(m), env.observation_space(), env.action_space(),
+                                              p, seed);
+    } catch (const std::invalid_argument& e) {
+      params.fail("name", std::string("(lookahead): ") + e.what());
     }
   }
   if (name == "zero") return std::make_unique<ReactiveAgent>(ReactiveAgent::zero());

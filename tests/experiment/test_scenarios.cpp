@@ -37,5 +37,5 @@ TEST_CASE("scenarios: unknown names list the known ones", "[unit]") {
   CHECK_THROWS_WITH(make_problem("moon-lander"),
                     "unknown problem 'moon-lander'; known problems: double-integrator, pendulum");
   Scenario s = make_problem("double-integrator");
-  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("known agents: lqr, sarsa, zero"));
+  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("known agents: lookahead, lqr, sarsa, zero"));
 }

@@ -23,18 +23,19 @@
 
 namespace lara {
 
-/// A problem instance: an environment and the task posed in it.
-struct Scenario {
-  std::string problem;                        ///< registry name, e.g. "double-integrator"
-  std::unique_ptr<Environment> environment;
-  std::unique_ptr<Task> task;
-};
-
 /// Overrides of a problem's defaults that apply to every simulator.
 struct ProblemOptions {
   std::optional<std::string> preset;         ///< a problem's named variant (pendulum: swingup, gymnasium-v1, doya)
   std::optional<IntegratorKind> integrator;  ///< default: the problem's own (RK4)
   std::optional<int> substeps;               ///< integrator sub-steps per decision
+};
+
+/// A problem instance: an environment and the task posed in it.
+struct Scenario {
+  std::string problem;                        ///< registry name, e.g. "double-integrator"
+  ProblemOptions options;                     ///< the options it was built with
+  std::unique_ptr<Environment> environment;
+  std::unique_ptr<Task> task;
 };
 
 /// The registered problem names.
