@@ -125,6 +125,19 @@ Skewing make_skewing(const Config& t, const BoxSpace& bounds) {
   return Skewing(std::move(maps));
 }
 
+// An [agent.search] table; `exploration` is the agent's default rule.
+ActionSearchParams read_search(const Config& t, ExplorationKind exploration) {
+  ActionSearchParams p;
+  p.candidates = parse_candidate_kind(t.string("candidates", "grid", {"grid", "random"}));
+  p.count = static_cast<int>(t.integer("count", p.count, 1, 100000));
+  p.refine_iterations = static_cast<int>(t.integer("refine_iterations", 0, 0, 64));
+  p.exploration = parse_exploration_kind(
+      t.string("exploration", to_string(exploration), {"greedy", "epsilon-greedy", "boltzmann"}));
+  p.epsilon = t.number("epsilon", p.epsilon, 0.0, 1.0);
+  p.temperature = t.number("temperature", p.temperature, 1e-12, 1e12);
+  return p;
+}
+
 }  // namespace
 
 std::unique_ptr<Approximator> make_approximator(const Config& t, const BoxSpace& bounds) {
@@ -186,14 +199,7 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
     p.lambda = params.number("lambda", p.lambda, 0.0, 1.0);
     p.traces = parse_trace_kind(params.string("traces", "replacing", {"replacing", "accumulating"}));
     p.trace_cutoff = params.number("trace_cutoff", p.trace_cutoff, 0.0, 0.999);
-    const Config search = params.table("search");
-    p.search.candidates = parse_candidate_kind(search.string("candidates", "grid", {"grid", "random"}));
-    p.search.count = static_cast<int>(search.integer("count", p.search.count, 1, 100000));
-    p.search.refine_iterations = static_cast<int>(search.integer("refine_iterations", 0, 0, 64));
-    p.search.exploration =
-        parse_exploration_kind(search.string("exploration", "epsilon-greedy", {"greedy", "epsilon-greedy", "boltzmann"}));
-    p.search.epsilon = search.number("epsilon", p.search.epsilon, 0.0, 1.0);
-    p.search.temperature = search.number("temperature", p.search.temperature, 1e-12, 1e12);
+    p.search = read_search(params.table("search"), ExplorationKind::EpsilonGreedy);
     const BoxSpace joint = product(env.observation_space(), env.action_space());
     auto q = make_approximator(params.table("approximator"), joint);
     try {
@@ -207,13 +213,7 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
     LookaheadParams p;
     p.alpha = params.number("alpha", p.alpha, 0.0, 1.0);
     p.gamma = params.number("gamma", p.gamma, 0.0, 1.0);
-    const Config search = params.table("search");
-    p.search.candidates = parse_candidate_kind(search.string("candidates", "grid", {"grid", "random"}));
-    p.search.count = static_cast<int>(search.integer("count", p.search.count, 1, 100000));
-    p.search.refine_iterations = static_cast<int>(search.integer("refine_iterations", 0, 0, 64));
-    p.search.exploration = parse_exploration_kind(search.string("exploration", "greedy", {"greedy", "epsilon-greedy", "boltzmann"}));
-    p.search.epsilon = search.number("epsilon", 0.0, 0.0, 1.0);
-    p.search.temperature = search.number("temperature", 1.0, 1e-12, 1e12);
+    p.search = read_search(params.table("search"), ExplorationKind::Greedy);
     const Config model = params.table("model");
     std::unique_ptr<TransitionModel> m;
     if (model.string("kind", "known", {"known", "learned"}) == "known") {
