@@ -156,6 +156,14 @@ int list() {
     for (const auto& agent : lara::agent_names(problem)) std::printf(" %s", agent.c_str());
     std::printf("\n");
   }
+  std::printf("presets ([problem] preset = ...):\n");
+  for (const auto& problem : lara::problem_names()) {
+    const auto presets = lara::preset_names(problem);
+    if (presets.empty()) continue;
+    std::printf("  %s:", problem.c_str());
+    for (const auto& preset : presets) std::printf(" %s", preset.c_str());
+    std::printf("\n");
+  }
   namespace fs = std::filesystem;
   std::vector<std::string> files;
   std::error_code ec;
