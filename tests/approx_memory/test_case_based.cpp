@@ -65,7 +65,13 @@ double brute_predict(const CaseBased& a, const Eigen::VectorXd& q) {
   return f;
 }
 
-double target(const Eigen::VectorXd& q) { return std::sin(q(0)) + 0.05 * q(1) - 0.1 * q(2); }
+// A smooth target over the first three inputs (fewer when the input has fewer).
+double target(const Eigen::VectorXd& q) {
+  const double weights[] = {0.0, 0.05, -0.1};
+  double f = std::sin(q(0));
+  for (Eigen::Index d = 1; d < std::min<Eigen::Index>(q.size(), 3); ++d) f += weights[d] * q(d);
+  return f;
+}
 
 void train(Approximator& a, Rng& rng, int steps, double alpha = 0.3) {
   ActiveSet set;
