@@ -39,10 +39,20 @@ void BM_FullStep(benchmark::State& state) {
   long long steps = 0;
   std::uint64_t trial = 0;
   for (auto _ : state) {
+    // A fresh agent every 1000 trials: with gamma = 1 and bootstrapped truncation, a greedy
+    // agent whose policy leaves a residual cost sees its values drift down without bound and,
+    // after some 10^4 trials, prefers leaving the box in one step (docs/design.md, open
+    // problems) -- one-decision trials would measure the per-trial overhead, not the step.
+    if (trial % 1000 == 999) {
+      state.PauseTiming();
+      agent = make_cmac_agent(*s.environment);
+      state.ResumeTiming();
+    }
     lara::Rng rng(0, ++trial);
     steps += lara::run_episode(*s.environment, *s.task, *agent, rng).steps;
   }
   state.counters["steps"] = static_cast<double>(steps);
+  state.counters["steps_per_trial"] = static_cast<double>(steps) / static_cast<double>(trial);
 }
 BENCHMARK(BM_FullStep)->Unit(benchmark::kMicrosecond);
 

@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/approx/approximator.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "lara/core/binary_io.hpp"
@@ -13,6 +14,31 @@ double Approximator::predict(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   UnitPoint u;
   map_.map_checked(q, u, kind(), "predict");
   return do_predict(u);
+}
+
+void Approximator::predict_tails(const Eigen::Ref<const Eigen::VectorXd>& head,
+                                 const Eigen::Ref<const Eigen::MatrixXd>& tails, double* out) const {
+  const Eigen::Index n = input_dim(), nh = head.size();
+  if (nh + tails.rows() != n || !head.allFinite() || !tails.allFinite()) {
+    // Name the first bad entry of the first bad input, through the usual message.
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(nh + tails.rows());
+    q.head(nh) = head;
+    for (Eigen::Index j = 0; j < std::max<Eigen::Index>(tails.cols(), 1); ++j) {
+      if (tails.cols() > 0) q.tail(tails.rows()) = tails.col(j);
+      map_.validate(q, kind(), "predict_tails");
+    }
+  }
+  UnitPoint u(n);
+  for (Eigen::Index d = 0; d < nh; ++d) u(d) = map_.map_coord(d, head(d));
+  do_predict_tails(u, nh, tails, out);
+}
+
+void Approximator::do_predict_tails(UnitPoint& u, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                                    double* out) const {
+  for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+    for (Eigen::Index r = 0; r < tails.rows(); ++r) u(head_dim + r) = map_.map_coord(head_dim + r, tails(r, j));
+    out[j] = do_predict(u);
+  }
 }
 
 void Approximator::active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const {

@@ -42,7 +42,8 @@ double SarsaAgent::choose(const ConstVectorRef& z, VectorRef u, bool explore) {
   observations_.validate(z, "observation");
   const Eigen::Index nz = observations_.dim();
   q_in_.head(nz) = z;
-  return search_.select(
+  return search_.select_batched(
+      [this, &z](const Eigen::MatrixXd& candidates, double* values) { q_->predict_tails(z, candidates, values); },
       [this, nz](const Eigen::Ref<const Eigen::VectorXd>& cand) {
         q_in_.tail(q_in_.size() - nz) = cand;
         return q_->predict(q_in_);

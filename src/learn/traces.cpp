@@ -3,6 +3,7 @@
 #include "lara/learn/traces.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "lara/core/check.hpp"
 
@@ -45,20 +46,25 @@ void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
 }
 
 void EligibilityTraces::decay(double factor, double cutoff) {
-  std::size_t out = 0;
-  for (std::size_t k = 0; k < index_.size(); ++k) {
+  // A dropped trace is replaced by the last one (examined next), so live traces never shift and
+  // only a moved trace's slot is rewritten. The order of the traces is not observable in the
+  // update: indices are distinct, so each parameter receives one independent addition.
+  std::size_t n = index_.size(), k = 0;
+  while (k < n) {
     const double e = trace_[k] * factor;
-    if (std::abs(e) < cutoff) {
-      slot_[index_[k]] = -1;
+    if (!(std::abs(e) < cutoff)) {
+      trace_[k++] = e;
       continue;
     }
-    index_[out] = index_[k];
-    trace_[out] = e;
-    slot_[index_[out]] = static_cast<std::int32_t>(out);
-    ++out;
+    slot_[index_[k]] = -1;
+    if (k < --n) {
+      index_[k] = index_[n];
+      trace_[k] = trace_[n];
+      slot_[index_[k]] = static_cast<std::int32_t>(k);
+    }
   }
-  index_.resize(out);
-  trace_.resize(out);
+  index_.resize(n);
+  trace_.resize(n);
 }
 
 void EligibilityTraces::clear() noexcept {

@@ -262,6 +262,37 @@ inline void run(const Spec& spec) {
     CHECK_THROWS_WITH(a->evaluate(bad, set), Catch::Matchers::Contains("q[0]"));
   }
 
+  SECTION("predict_tails equals predict on every assembled input, for every split") {
+    train(*a, rng, 300);
+    const Eigen::Index n = a->input_dim();
+    int differing = 0;
+    for (Eigen::Index head = 0; head <= n; ++head) {
+      for (int round = 0; round < 20; ++round) {
+        const Eigen::VectorXd h = (round % 4 == 3 ? outside(*a, rng) : inside(*a, rng)).head(head);
+        Eigen::MatrixXd tails(n - head, 7);
+        for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+          tails.col(j) = (j % 3 == 2 ? outside(*a, rng) : inside(*a, rng)).tail(n - head);
+        }
+        double out[7];
+        a->predict_tails(h, tails, out);
+        for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+          Eigen::VectorXd q(n);
+          q << h, tails.col(j);
+          if (!same_bits(out[j], a->predict(q))) ++differing;
+        }
+      }
+    }
+    CHECK(differing == 0);
+    const Eigen::VectorXd h = inside(*a, rng).head(n - 1);
+    Eigen::MatrixXd tails = Eigen::MatrixXd::Zero(1, 3);
+    tails(0, 2) = std::numeric_limits<double>::infinity();
+    double out[3];
+    CHECK_THROWS_WITH(a->predict_tails(h, tails, out), Catch::Matchers::Contains("predict_tails") &&
+                                                         Catch::Matchers::Contains("q[" + std::to_string(n - 1) + "]"));
+    CHECK_THROWS_WITH(a->predict_tails(h, Eigen::MatrixXd::Zero(2, 3), out),
+                      Catch::Matchers::Contains("must have " + std::to_string(n) + " entries"));
+  }
+
   if (spec.linear) {
     SECTION("predict equals the weighted sum of the active parameters") {
       train(*a, rng, 500);
@@ -520,6 +551,9 @@ inline void run(const Spec& spec) {
         if (visit) a->visit(q);
         a->active_set(q, set);
         sink += a->predict(q);
+        double tail_value = 0.0;
+        a->predict_tails(q.head(q.size() - 1), q.tail(1), &tail_value);
+        sink += tail_value;
         const double f = a->evaluate(q, set);
         a->update(set, 0.1 * a->step_size_scale() * (detail::target_function(q) - f));
         sink += f;

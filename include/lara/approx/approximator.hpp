@@ -128,6 +128,13 @@ class Approximator {
 
   /// f(q). Throws std::invalid_argument for a q of the wrong size or with a non-finite entry.
   double predict(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  /// f([head; tails.col(j)]) into out[j] for every column j: many inputs that share their first
+  /// entries (for Q(s, u): one state and K candidate actions), with the shared part validated
+  /// and mapped once. head.size() + tails.rows() must equal input_dim(); every out[j] equals
+  /// predict() of that input bit for bit. Throws std::invalid_argument like predict, naming the
+  /// entry of the assembled input. Never allocates.
+  void predict_tails(const Eigen::Ref<const Eigen::VectorXd>& head, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                     double* out) const;
   /// Fills `out` (cleared first, capacity kept) with the indices and weights of the parameters
   /// that produce f(q); reserves max_active_size() entries when `out` has less capacity.
   void active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const;
@@ -196,6 +203,12 @@ class Approximator {
 
   /// f at the point u of the skewed unit box (input_dim() entries in [0, 1]).
   virtual double do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const = 0;
+  /// predict_tails() with the head already validated and mapped into the first entries of `u`
+  /// (which has input_dim() entries; the rest are scratch) and `tails` validated but not mapped.
+  /// By default maps each tail into `u` and calls do_predict; an approximator that can reuse
+  /// work on the head (the CMAC's partial tile keys) overrides it. Must equal do_predict exactly.
+  virtual void do_predict_tails(UnitPoint& u, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                                double* out) const;
   /// Appends the active set at u to `out` (already cleared, with max_active_size() capacity).
   virtual void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const = 0;
   /// evaluate() at u, `out` prepared as for do_active_set; by default do_active_set then

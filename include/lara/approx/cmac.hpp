@@ -59,6 +59,10 @@ class Cmac final : public Approximator {
   double do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const override {
     return coder_.predict_unit(u.data());
   }
+  void do_predict_tails(UnitPoint& u, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                        double* out) const override {
+    coder_.predict_tails_unit(u.data(), head_dim, tails, out);
+  }
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override { coder_.visit_unit(u.data()); }

@@ -5,6 +5,8 @@
 /// members are `inline` so that they stay inlinable for the extern-template instantiations.
 #pragma once
 
+#include <algorithm>
+
 #include "lara/approx/tile_coder.hpp"
 #include "lara/core/check.hpp"
 
@@ -108,6 +110,81 @@ inline void TileCoder<D>::tiles_n(const double* u, std::uint32_t* out) const noe
 template <int D>
 inline double TileCoder<D>::predict_unit(const double* u) const noexcept {
   return with_dim([&](auto n) { return this->template predict_n<decltype(n)::value>(u); });
+}
+
+template <int D>
+template <int N, bool Hashed>
+inline void TileCoder<D>::predict_tails_n(const double* u_head, Eigen::Index head_dim,
+                                          const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                                          double* out) const noexcept {
+  const Eigen::Index n = N == Eigen::Dynamic ? map_.dim() : N;
+  // The caller guarantees 0 <= head_dim <= n; saying so lets the compiler see the bounds.
+  head_dim = std::clamp<Eigen::Index>(head_dim, 0, n);
+  const auto stride = static_cast<std::size_t>(n);
+  const double* theta = theta_.data();
+  // The head's share of each tiling's key (the key is a sum over dimensions, see key_of).
+  std::uint64_t base[kMaxTilings];
+  const double* off = offsets_.data();
+  for (int t = 0; t < tilings_; ++t, off += stride) {
+    std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
+    for (Eigen::Index d = 0; d < head_dim; ++d) {
+      const auto k = static_cast<std::size_t>(d);
+      key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
+    }
+    base[t] = key;
+  }
+  // Candidates in chunks, tilings in the outer loop: each out[j] is still summed over the
+  // tilings in order (the same bits as predict_unit), but the chunk's sums are independent
+  // chains, so the additions overlap instead of waiting on each other.
+  constexpr Eigen::Index kChunk = 32;
+  double u[kChunk][kBuffer];
+  double sum[kChunk];  // local, so that the compiler need not assume `out` aliases theta
+  for (Eigen::Index first = 0; first < tails.cols(); first += kChunk) {
+    const Eigen::Index count = std::min(kChunk, tails.cols() - first);
+    for (Eigen::Index j = 0; j < count; ++j) {
+      for (Eigen::Index d = head_dim; d < n; ++d) u[j][d] = map_.map_coord(d, tails(d - head_dim, first + j));
+      sum[j] = 0.0;
+    }
+    const bool one_tail = n - head_dim == 1;  // the common case: one action dimension
+    off = offsets_.data();
+    for (int t = 0; t < tilings_; ++t, off += stride) {
+      if (one_tail) {
+        const Eigen::Index last = n - 1;
+        const auto k = static_cast<std::size_t>(last);
+        const double scale = scale_[k], o = off[last];
+        const std::uint64_t step = stride_[k];
+        for (Eigen::Index j = 0; j < count; ++j) {
+          const std::uint64_t key =
+              base[t] + static_cast<std::uint64_t>(static_cast<std::int64_t>(u[j][last] * scale + o)) * step;
+          sum[j] += theta[Hashed ? slot(key) : key];
+        }
+        continue;
+      }
+      for (Eigen::Index j = 0; j < count; ++j) {
+        std::uint64_t key = base[t];
+        for (Eigen::Index d = head_dim; d < n; ++d) {
+          const auto k = static_cast<std::size_t>(d);
+          key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u[j][d] * scale_[k] + off[d])) * stride_[k];
+        }
+        sum[j] += theta[Hashed ? slot(key) : key];
+      }
+    }
+    for (Eigen::Index j = 0; j < count; ++j) out[first + j] = sum[j];
+  }
+}
+
+template <int D>
+inline void TileCoder<D>::predict_tails_unit(const double* u_head, Eigen::Index head_dim,
+                                             const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                                             double* out) const noexcept {
+  with_dim([&](auto n) {
+    constexpr int kN = decltype(n)::value;
+    if (hashed_) {
+      this->template predict_tails_n<kN, true>(u_head, head_dim, tails, out);
+    } else {
+      this->template predict_tails_n<kN, false>(u_head, head_dim, tails, out);
+    }
+  });
 }
 
 template <int D>

@@ -252,6 +252,13 @@ class TileCoder : public TileCoderBase {
 
   /// f at a point u[0..dim()) of the skewed unit box (not validated).
   double predict_unit(const double* u) const noexcept;
+  /// f at [u_head; map(tails.col(j))] into out[j] for every column j, for one point of the
+  /// skewed unit box whose first `head_dim` entries u_head are shared (already mapped) and whose
+  /// remaining entries come from the validated, unmapped `tails`: the head's contribution to
+  /// every tile key is computed once. Equals predict_unit of each point bit for bit (tile keys
+  /// are integers, and the tilings are summed in the same order).
+  void predict_tails_unit(const double* u_head, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                          double* out) const noexcept;
   /// The exact tile keys of u, one per tiling, into `out[0..tilings())`.
   void keys_unit(const double* u, std::uint64_t* out) const noexcept;
   /// The parameter indices of u's tiles into `out[0..tilings())`.
@@ -266,6 +273,9 @@ class TileCoder : public TileCoderBase {
   double predict_n(const double* u) const noexcept;
   template <int N>
   void keys_n(const double* u, std::uint64_t* out) const noexcept;
+  template <int N, bool Hashed>
+  void predict_tails_n(const double* u_head, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                       double* out) const noexcept;
   template <int N>
   void tiles_n(const double* u, std::uint32_t* out) const noexcept;
   // Calls f(std::integral_constant<int, N>{}) with the N above.

@@ -69,6 +69,14 @@ class OneStepSearch {
   /// exploration, the random candidates and the tie-breaking.
   template <class Score>
   double select(const Score& score, Rng& rng, Eigen::Ref<Eigen::VectorXd> u, bool explore = true);
+  /// The same, with the candidates scored in one call: `score_all(candidates, values)` writes
+  /// the score of column i of the (action dim x candidate_count()) matrix into values[i], and
+  /// must agree with `score` (still used by the refinement). Lets an approximator share the
+  /// state's part of the work among the candidates (Approximator::predict_tails). Draws the
+  /// same random numbers as select().
+  template <class ScoreAll, class Score>
+  double select_batched(const ScoreAll& score_all, const Score& score, Rng& rng, Eigen::Ref<Eigen::VectorXd> u,
+                        bool explore = true);
 
  private:
   void fill_random(Rng& rng);
@@ -82,14 +90,22 @@ class OneStepSearch {
 
 template <class Score>
 double OneStepSearch::select(const Score& score, Rng& rng, Eigen::Ref<Eigen::VectorXd> u, bool explore) {
+  return select_batched(
+      [&score](const Eigen::MatrixXd& candidates, double* values) {
+        for (Eigen::Index i = 0; i < candidates.cols(); ++i) values[i] = score(candidates.col(i));
+      },
+      score, rng, u, explore);
+}
+
+template <class ScoreAll, class Score>
+double OneStepSearch::select_batched(const ScoreAll& score_all, const Score& score, Rng& rng,
+                                     Eigen::Ref<Eigen::VectorXd> u, bool explore) {
   LARA_ASSERT(u.size() == actions_.dim());
   if (params_.candidates == CandidateKind::Random) fill_random(rng);
   const int n = candidate_count();
+  score_all(static_cast<const Eigen::MatrixXd&>(candidates_), values_.data());
   double best = -INFINITY;
-  for (int i = 0; i < n; ++i) {
-    values_[static_cast<std::size_t>(i)] = score(candidates_.col(i));
-    best = std::max(best, values_[static_cast<std::size_t>(i)]);
-  }
+  for (int i = 0; i < n; ++i) best = std::max(best, values_[static_cast<std::size_t>(i)]);
   int chosen = -1;
   if (explore && params_.exploration == ExplorationKind::EpsilonGreedy && params_.epsilon > 0.0 &&
       rng.uniform() < params_.epsilon) {
