@@ -3,9 +3,12 @@
 // The full agent-environment step of a learning agent (issue 4): double integrator, SARSA(lambda)
 // with a CMAC of 8 tilings over (p, v, u), K = 9 grid candidates, replacing traces; with the
 // breakdown into its parts, each measured in the same run:
-//   search      scoring the 9 candidates (9 predictions) and choosing
-//   update      the TD update over the live traces, their decay, and marking the new pair
-//   environment one RK4 decision of the simulator with the task's reward
+//   search        scoring the 9 candidates and choosing (BM_Search)
+//   environment   run_episode with an agent that does nothing: one RK4 decision, the reward
+//                 and the loop's own work (BM_EpisodeLoop)
+//   update        the rest: the TD update over the live traces, their decay, marking the pair
+// and the same full step for SARSA over instance- and case-based memories holding 10k cases,
+// with their ratio to the CMAC's step.
 //   build/release/bench/bench_learn
 #include <benchmark/benchmark.h>
 
@@ -13,7 +16,9 @@
 #include <map>
 #include <memory>
 
+#include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
+#include "lara/approx/instance_based.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/experiment/scenarios.hpp"
 #include "lara/learn/sarsa.hpp"
@@ -32,10 +37,49 @@ std::unique_ptr<lara::SarsaAgent> make_cmac_agent(const lara::Environment& env) 
                                             env.action_space(), p, 1);
 }
 
+lara::SarsaParams memory_agent_params() {
+  lara::SarsaParams p;
+  p.lambda = 0.9;
+  p.search.count = 9;
+  p.search.exploration = lara::ExplorationKind::Greedy;
+  return p;
+}
+
+constexpr std::size_t kMemoryCases = 10000;
+
+// Instance-based Q holding kMemoryCases instances: filled by visits at random inputs with a
+// density radius of 0.02 (in the unit box: room for ~10^5), then kept full by LRU eviction.
+std::unique_ptr<lara::SarsaAgent> make_instance_agent(const lara::Environment& env) {
+  const lara::BoxSpace joint = lara::product(env.observation_space(), env.action_space());
+  lara::InstanceBasedParams ip;
+  ip.k = 8;
+  ip.sigma = 0.1;
+  ip.rho = 0.02;
+  ip.max_cases = kMemoryCases;
+  auto q = std::make_unique<lara::InstanceBased>(joint, ip);
+  lara::Rng rng(7);
+  while (q->size() < kMemoryCases) q->visit(joint.sample(rng));
+  return std::make_unique<lara::SarsaAgent>(std::move(q), env.observation_space(), env.action_space(),
+                                            memory_agent_params(), 1);
+}
+
+// Case-based Q with a budget of kMemoryCases self-organising cases.
+std::unique_ptr<lara::SarsaAgent> make_case_agent(const lara::Environment& env) {
+  const lara::BoxSpace joint = lara::product(env.observation_space(), env.action_space());
+  lara::CaseBasedParams cp;
+  cp.cases = kMemoryCases;
+  cp.k = 8;
+  cp.sigma = 0.1;
+  return std::make_unique<lara::SarsaAgent>(std::make_unique<lara::CaseBased>(joint, cp),
+                                            env.observation_space(), env.action_space(), memory_agent_params(), 1);
+}
+
+using AgentFactory = std::unique_ptr<lara::SarsaAgent> (*)(const lara::Environment&);
+
 // Whole learning trials; reports ns per decision.
-void BM_FullStep(benchmark::State& state) {
+void full_step(benchmark::State& state, AgentFactory make) {
   lara::Scenario s = lara::make_problem("double-integrator");
-  auto agent = make_cmac_agent(*s.environment);
+  auto agent = make(*s.environment);
   long long steps = 0;
   std::uint64_t trial = 0;
   for (auto _ : state) {
@@ -45,7 +89,7 @@ void BM_FullStep(benchmark::State& state) {
     // problems) -- one-decision trials would measure the per-trial overhead, not the step.
     if (trial % 1000 == 999) {
       state.PauseTiming();
-      agent = make_cmac_agent(*s.environment);
+      agent = make(*s.environment);
       state.ResumeTiming();
     }
     lara::Rng rng(0, ++trial);
@@ -54,11 +98,13 @@ void BM_FullStep(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["steps_per_trial"] = static_cast<double>(steps) / static_cast<double>(trial);
 }
-BENCHMARK(BM_FullStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, cmac, make_cmac_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, instance_10k, make_instance_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, case_10k, make_case_agent)->Unit(benchmark::kMicrosecond);
 
-void BM_Search(benchmark::State& state) {
+void search(benchmark::State& state, AgentFactory make) {
   lara::Scenario s = lara::make_problem("double-integrator");
-  auto agent = make_cmac_agent(*s.environment);
+  auto agent = make(*s.environment);
   Eigen::VectorXd z(2), u(1);
   z << 0.3, -0.2;
   for (auto _ : state) {
@@ -66,40 +112,33 @@ void BM_Search(benchmark::State& state) {
     benchmark::DoNotOptimize(agent->greedy_action(z, u));
   }
 }
-BENCHMARK(BM_Search);
+BENCHMARK_CAPTURE(search, cmac, make_cmac_agent);
+BENCHMARK_CAPTURE(search, instance_10k, make_instance_agent);
+BENCHMARK_CAPTURE(search, case_10k, make_case_agent);
 
-void BM_AgentStep(benchmark::State& state) {
-  // search + update: the agent's whole share of a decision.
-  lara::Scenario s = lara::make_problem("double-integrator");
-  auto agent = make_cmac_agent(*s.environment);
-  Eigen::VectorXd z(2), u(1);
-  z << 0.3, -0.2;
-  agent->start(z, u);
-  double p = 0.3;
-  for (auto _ : state) {
-    p = p > 0.9 ? -0.9 : p + 0.0137;
-    z(0) = p;
-    agent->step(-0.01, z, u);
-  }
-}
-BENCHMARK(BM_AgentStep);
+// An agent that always applies u = 0: run_episode with it costs the environment, the reward
+// and the loop, and nothing of a learner.
+class IdleAgent final : public lara::Agent {
+ public:
+  void start(const lara::ConstVectorRef&, lara::VectorRef u) override { u.setZero(); }
+  void step(double, const lara::ConstVectorRef&, lara::VectorRef u) override { u.setZero(); }
+  void end(double, const lara::ConstVectorRef&, lara::Outcome) override {}
+  std::string name() const override { return "idle"; }
+  std::size_t memory_size() const override { return 0; }
+};
 
-void BM_Environment(benchmark::State& state) {
+void BM_EpisodeLoop(benchmark::State& state) {
   lara::Scenario s = lara::make_problem("double-integrator");
-  lara::Environment& env = *s.environment;
-  const lara::Task& task = *s.task;
-  lara::Rng rng(0);
-  Eigen::VectorXd x(2), u = Eigen::VectorXd::Constant(1, 0.1), prev(2);
-  x << 0.1, 0.0;
-  env.reset(x, rng);
+  IdleAgent agent;
+  long long steps = 0;
+  std::uint64_t trial = 0;
   for (auto _ : state) {
-    prev = env.state();
-    env.step(u);
-    benchmark::DoNotOptimize(task.reward(prev, u, env.state()));
-    if (task.is_terminal(env.state())) env.reset(x, rng);
+    lara::Rng rng(0, ++trial);
+    steps += lara::run_episode(*s.environment, *s.task, agent, rng).steps;
   }
+  state.counters["steps"] = static_cast<double>(steps);
 }
-BENCHMARK(BM_Environment);
+BENCHMARK(BM_EpisodeLoop)->Unit(benchmark::kMicrosecond);
 
 class BreakdownReporter : public benchmark::ConsoleReporter {
  public:
@@ -115,14 +154,16 @@ class BreakdownReporter : public benchmark::ConsoleReporter {
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    const double full = ns_["BM_FullStep"], search = ns_["BM_Search"], agent = ns_["BM_AgentStep"],
-                 env = ns_["BM_Environment"];
-    std::printf("\nCPU time per decision (goal: full step <= 400 ns):\n");
-    std::printf("  full step (in run_episode)  %8.1f ns\n", full);
-    std::printf("  search (9 candidates)       %8.1f ns  %5.1f%%\n", search, 100 * search / full);
-    std::printf("  update (agent - search)     %8.1f ns  %5.1f%%\n", agent - search, 100 * (agent - search) / full);
-    std::printf("  environment + reward        %8.1f ns  %5.1f%%\n", env, 100 * env / full);
-    std::printf("  loop overhead (rest)        %8.1f ns  %5.1f%%\n", full - agent - env, 100 * (full - agent - env) / full);
+    const double full = ns_["full_step/cmac"], search = ns_["search/cmac"], env = ns_["BM_EpisodeLoop"];
+    std::printf("\nCPU time per decision, CMAC agent (goal: full step <= 400 ns):\n");
+    std::printf("  full step (in run_episode)     %8.1f ns  %s\n", full, full <= 400.0 ? "meets the goal" : "above the goal");
+    std::printf("  search (9 candidates)          %8.1f ns  %5.1f%%\n", search, 100 * search / full);
+    std::printf("  update (the rest)              %8.1f ns  %5.1f%%\n", full - search - env, 100 * (full - search - env) / full);
+    std::printf("  environment, reward and loop   %8.1f ns  %5.1f%%\n", env, 100 * env / full);
+    for (const char* kind : {"instance_10k", "case_10k"}) {
+      const double f = ns_[std::string("full_step/") + kind], sr = ns_[std::string("search/") + kind];
+      std::printf("SARSA with %-13s full step %9.1f ns (%5.1fx the CMAC's), search %9.1f ns\n", kind, f, f / full, sr);
+    }
   }
 
  private:

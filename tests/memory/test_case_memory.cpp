@@ -291,6 +291,23 @@ TEST_CASE("case memory: growth by single inserts keeps the tree shallow", "[unit
   }
 }
 
+TEST_CASE("case memory: points that no split separates do not rebuild at every insert", "[unit]") {
+  // 20000 inserts at three nearly equal points (an agent resting at its goal, with no density
+  // radius). Without the quarter-of-the-size rule each insert rebuilt the subtree it unbalanced
+  // (13415 partial rebuilds, ~130 us per insert); with it, 699.
+  lara::CaseMemory<3> memory;
+  for (int i = 0; i < 20000; ++i) {
+    memory.insert(static_cast<CaseId>(i), Eigen::Vector3d(0.5, 0.5, 0.5 + 1e-12 * (i % 3)));
+  }
+  const CaseMemoryStats s = memory.stats();
+  INFO("partial rebuilds " << s.partial_rebuilds << ", depth " << s.depth);
+  CHECK(s.partial_rebuilds < 1000);
+  CHECK_NOTHROW(memory.verify_structure());
+  const std::vector<Neighbor> near = memory.k_nearest(Eigen::Vector3d(0.5, 0.5, 0.5), 4);
+  REQUIRE(near.size() == 4);
+  for (std::size_t i = 0; i < near.size(); ++i) CHECK(near[i].id == 3 * i);  // i % 3 == 0: distance 0, id order
+}
+
 TEST_CASE("case memory: copies are independent and queries do not depend on history", "[unit]") {
   lara::Rng rng(11);
   lara::CaseMemory<3> a, b(CaseMemoryParams{2, 0.6, 0.1});

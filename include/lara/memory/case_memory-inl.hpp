@@ -323,9 +323,11 @@ void CaseMemory<Dim>::place(std::uint32_t slot, CaseId id, const double* point) 
       ++counts.high;
       next = node.right;
     }
+    if (counts.changes != ~std::uint32_t{0}) ++counts.changes;
     if (scapegoat == kNone) {
       const std::size_t total = std::size_t{counts.low} + counts.high;
-      if (total >= min_rebuild && std::max(counts.low, counts.high) > balance * static_cast<double>(total)) {
+      if (total >= min_rebuild && 4 * std::size_t{counts.changes} >= total &&
+          std::max(counts.low, counts.high) > balance * static_cast<double>(total)) {
         scapegoat = index;
       }
     }
@@ -364,11 +366,13 @@ void CaseMemory<Dim>::unlink(std::uint32_t slot) {
   std::uint32_t parent = node.parent;
   while (parent != kNone) {
     const Node& up = nodes_[parent];
+    Counts& counts = counts_[parent];
     if (up.left == child) {
-      --counts_[parent].low;
+      --counts.low;
     } else {
-      --counts_[parent].high;
+      --counts.high;
     }
+    if (counts.changes != ~std::uint32_t{0}) ++counts.changes;
     child = parent;
     parent = up.parent;
   }

@@ -35,7 +35,9 @@
 /// * *partial* — every inner node counts the points on its two sides; when an insertion
 ///   makes one side hold more than `balance` (default 0.75) of a subtree of at least
 ///   `2 * leaf_size` points, the highest such subtree is rebuilt by nanoflann from its points
-///   (the scapegoat rule). Uniform growth from empty triggers this a few times in 100k
+///   (the scapegoat rule), provided the subtree has seen inserts and removals of at least a
+///   quarter of its size since it was built — without that, points that no split separates
+///   (equal coordinates) would rebuild it at every insert. Uniform growth from empty triggers this a few times in 100k
 ///   inserts; adversarial orders (sorted inserts, clusters) trigger it as often as needed to
 ///   keep the depth O(log n);
 /// * *full* — when the removals and moves since the last full rebuild exceed
@@ -244,6 +246,10 @@ class CaseMemory {
   struct Counts {
     std::uint32_t low = 0;
     std::uint32_t high = 0;
+    // Inserts and removals below the node since it was built or split: a subtree is rebuilt
+    // for balance only after changes of a quarter of its size, which bounds the rebuild work
+    // per change even when the points cannot be split (many equal coordinates).
+    std::uint32_t changes = 0;
   };
 
   template <class Collector>
