@@ -161,6 +161,7 @@ class BreakdownReporter : public benchmark::ConsoleReporter {
     std::printf("  update (the rest)              %8.1f ns  %5.1f%%\n", full - search - env, 100 * (full - search - env) / full);
     std::printf("  environment, reward and loop   %8.1f ns  %5.1f%%\n", env, 100 * env / full);
     for (const char* kind : {"instance_10k", "case_10k"}) {
+      if (ns_.count(std::string("full_step/") + kind) == 0) continue;  // filtered out
       const double f = ns_[std::string("full_step/") + kind], sr = ns_[std::string("search/") + kind];
       std::printf("SARSA with %-13s full step %9.1f ns (%5.1fx the CMAC's), search %9.1f ns\n", kind, f, f / full, sr);
     }

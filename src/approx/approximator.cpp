@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
@@ -76,13 +77,39 @@ void Approximator::update(const ActiveSet& set, double alpha_delta) {
 
 void Approximator::update(const std::uint32_t* index, const double* weight, std::size_t n,
                           double alpha_delta) {
-  LARA_CHECK(std::isfinite(alpha_delta), kind(), " update: alpha_delta must be finite, got ", alpha_delta);
-  // One branch-free pass for the largest index keeps the check cheap and the update atomic.
-  std::uint32_t largest = 0;
-  for (std::size_t i = 0; i < n; ++i) largest = index[i] > largest ? index[i] : largest;
-  LARA_CHECK(n == 0 || largest < parameter_count(), kind(), " update: index ", largest,
-             " is not below parameter_count() = ", parameter_count());
+  check_update(index, n, alpha_delta, "update");
   do_update(index, weight, n, alpha_delta);
+}
+
+void Approximator::update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
+                                    double decay) {
+  check_update(index, n, alpha_delta, "update_and_decay");
+  LARA_CHECK(std::isfinite(decay), kind(), " update_and_decay: decay must be finite, got ", decay);
+  do_update_and_decay(index, trace, n, alpha_delta, decay);
+}
+
+void Approximator::do_update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
+                                       double decay) {
+  do_update(index, trace, n, alpha_delta);
+  for (std::size_t i = 0; i < n; ++i) trace[i] *= decay;
+}
+
+void Approximator::check_update(const std::uint32_t* index, std::size_t n, double alpha_delta, const char* op) const {
+  LARA_CHECK(std::isfinite(alpha_delta), kind(), " ", op, ": alpha_delta must be finite, got ", alpha_delta);
+  // One branch-free (vectorisable) pass counting bad indices keeps the check cheap and the
+  // update atomic; the first bad index is looked up only to report it.
+  const std::size_t count = parameter_count();
+  if (count <= UINT32_MAX) {
+    const auto limit = static_cast<std::uint32_t>(count);
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < n; ++i) bad += index[i] >= limit ? 1 : 0;
+    if (bad > 0) {
+      std::size_t i = 0;
+      while (index[i] < limit) ++i;
+      LARA_CHECK(false, kind(), " ", op, ": index ", index[i], " (entry ", i, ") is not below parameter_count() = ",
+                 count);
+    }
+  }
 }
 
 double Approximator::parameter(std::uint32_t index) const {

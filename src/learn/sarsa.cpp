@@ -77,8 +77,9 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
     const double delta = reward + params_.gamma * q_next - q_->predict(q_sa_);
-    apply(delta);
-    traces_.decay(params_.gamma * params_.lambda, params_.trace_cutoff);
+    q_->update_and_decay(traces_.indices(), traces_.mutable_values(), traces_.size(),
+                         params_.alpha * q_->step_size_scale() * delta, params_.gamma * params_.lambda);
+    traces_.drop_below(params_.trace_cutoff);
   }
   begin_pair(z, u);
 }

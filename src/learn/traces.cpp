@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Core>
+
 #include "lara/core/check.hpp"
 
 namespace lara {
@@ -46,20 +48,29 @@ void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
 }
 
 void EligibilityTraces::decay(double factor, double cutoff) {
+  Eigen::Map<Eigen::ArrayXd>(trace_.data(), static_cast<Eigen::Index>(trace_.size())) *= factor;
+  drop_below(cutoff);
+}
+
+void EligibilityTraces::drop_below(double cutoff) {
+  // A vectorised look for the smallest trace first; the scan only when it is below the cutoff.
   // A dropped trace is replaced by the last one (examined next), so live traces never shift and
   // only a moved trace's slot is rewritten. The order of the traces is not observable in the
   // update: indices are distinct, so each parameter receives one independent addition.
-  std::size_t n = index_.size(), k = 0;
+  std::size_t n = index_.size();
+  if (n == 0) return;
+  double* trace = trace_.data();
+  if (!(Eigen::Map<const Eigen::ArrayXd>(trace, static_cast<Eigen::Index>(n)).abs().minCoeff() < cutoff)) return;
+  std::size_t k = 0;
   while (k < n) {
-    const double e = trace_[k] * factor;
-    if (!(std::abs(e) < cutoff)) {
-      trace_[k++] = e;
+    if (!(std::abs(trace[k]) < cutoff)) {
+      ++k;
       continue;
     }
     slot_[index_[k]] = -1;
     if (k < --n) {
       index_[k] = index_[n];
-      trace_[k] = trace_[n];
+      trace[k] = trace[n];
       slot_[index_[k]] = static_cast<std::int32_t>(k);
     }
   }

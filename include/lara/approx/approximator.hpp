@@ -153,6 +153,11 @@ class Approximator {
   /// The same over raw parallel arrays of `n` entries (for a learner's own trace storage).
   void update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta);
 
+  /// update(index, trace, n, alpha_delta) and then trace_i *= decay for every entry, in one pass
+  /// over the arrays: the step of a learner with eligibility traces. Validated like update();
+  /// on an error neither the parameters nor the traces change.
+  void update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta, double decay);
+
   /// The factor the learner multiplies its step size alpha by before update(), so that alpha
   /// means the same fraction of the error for every approximator: 1/T for a CMAC with T
   /// tilings (its active weights are 1 and there are T of them), 1 for the lookup table.
@@ -222,6 +227,9 @@ class Approximator {
   /// update() with validated arguments: every index < parameter_count(), alpha_delta finite.
   virtual void do_update(const std::uint32_t* index, const double* weight, std::size_t n,
                          double alpha_delta) = 0;
+  /// update_and_decay() with validated arguments; by default do_update, then the decay.
+  virtual void do_update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
+                                   double decay);
   /// Parameter `index` < parameter_count().
   virtual double do_parameter(std::uint32_t index) const = 0;
 
@@ -236,6 +244,7 @@ class Approximator {
   virtual std::function<void()> read_payload(BinaryReader& in, std::uint32_t version) = 0;
 
  private:
+  void check_update(const std::uint32_t* index, std::size_t n, double alpha_delta, const char* op) const;
   void load_from(BinaryReader in, std::uint32_t version);
 
   InputMap map_;

@@ -30,6 +30,11 @@ class EligibilityTraces {
   void mark(const ActiveSet& active, TraceKind kind);
   /// e_i *= factor for every trace, and drops the traces that fall below `cutoff`.
   void decay(double factor, double cutoff);
+  /// Drops the traces whose magnitude is below `cutoff` (decay() without the scaling, for a
+  /// learner that scales them in Approximator::update_and_decay).
+  void drop_below(double cutoff);
+  /// The traces, writable (same order as indices()), for Approximator::update_and_decay.
+  double* mutable_values() noexcept { return trace_.data(); }
   void clear() noexcept;
   std::size_t size() const noexcept { return index_.size(); }
   const std::uint32_t* indices() const noexcept { return index_.data(); }
