@@ -213,6 +213,7 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
     LookaheadParams p;
     p.alpha = params.number("alpha", p.alpha, 0.0, 1.0);
     p.gamma = params.number("gamma", p.gamma, 0.0, 1.0);
+    p.horizon = static_cast<int>(params.integer("horizon", p.horizon, 1, 1000));
     p.search = read_search(params.table("search"), ExplorationKind::Greedy);
     const Config model = params.table("model");
     std::unique_ptr<TransitionModel> m;

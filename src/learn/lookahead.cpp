@@ -93,24 +93,39 @@ LookaheadAgent::LookaheadAgent(std::unique_ptr<Approximator> v, std::unique_ptr<
   LARA_CHECK(std::isfinite(params_.alpha) && params_.alpha > 0 && params_.alpha <= 1,
              "lookahead.alpha must be in (0, 1], got ", params_.alpha);
   LARA_CHECK(params_.gamma >= 0 && params_.gamma <= 1, "lookahead.gamma must be in [0, 1], got ", params_.gamma);
+  LARA_CHECK(params_.horizon >= 1 && params_.horizon <= 1000, "lookahead.horizon must be in [1, 1000], got ",
+             params_.horizon);
   LARA_CHECK(v_->input_dim() == observations_.dim(), "lookahead: the value function takes ", v_->input_dim(),
              " inputs; the observations have ", observations_.dim());
   z_prev_.resize(observations_.dim());
   u_prev_.resize(actions_.dim());
   x_next_.resize(observations_.dim());
+  x_ahead_.resize(observations_.dim());
   active_.reserve(v_->max_active_size());
+}
+
+double LookaheadAgent::score(const ConstVectorRef& z, const ConstVectorRef& u, double here) {
+  double total = 0.0, discount = 1.0;
+  x_ahead_ = z;
+  for (int h = 0; h < params_.horizon; ++h) {
+    ModelOutcome o;
+    if (!model_->predict(x_ahead_, u, x_next_, o)) {
+      // Nothing known from the start: no preference (V(z)); later: bootstrap where it stops.
+      return h == 0 ? here : total + discount * v_->predict(x_ahead_);
+    }
+    total += discount * o.reward;
+    if (o.terminal) return total;
+    discount *= params_.gamma;
+    x_ahead_ = x_next_;
+  }
+  return total + discount * v_->predict(x_ahead_);
 }
 
 void LookaheadAgent::act(const ConstVectorRef& z, VectorRef u) {
   observations_.validate(z, "observation");
   const double here = v_->predict(z);
   const double best = search_.select(
-      [&](const Eigen::Ref<const Eigen::VectorXd>& cand) {
-        ModelOutcome o;
-        if (!model_->predict(z, cand, x_next_, o)) return here;  // nothing known: no preference
-        return o.reward + (o.terminal ? 0.0 : params_.gamma * v_->predict(x_next_));
-      },
-      rng_, u);
+      [&](const Eigen::Ref<const Eigen::VectorXd>& cand) { return score(z, cand, here); }, rng_, u);
   // Real-time DP: back V(z) up toward the value of the chosen lookahead.
   v_->visit(z);
   const double f = v_->evaluate(z, active_);

@@ -1,4 +1,4 @@
-set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp pendulum.cpp)
+set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp pendulum.cpp sensor.cpp)
 list(APPEND LARA_AREA_SOURCES world.cpp world_json.cpp ray_caster.cpp rover_world.cpp rover_tasks.cpp world_svg.cpp)
 find_package(box2d REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -58,6 +58,45 @@ TEST_CASE("lookahead: with the known model it learns V and keeps the car in the 
   CHECK(in_box >= 10);       // measured 12: it still leaves the box while V is being learned
 }
 
+TEST_CASE("lookahead: holding candidates for several decisions removes the one-step myopia", "[unit]") {
+  // One decision moves the car 0.05 s: through a V of 10x10 tiles, one-step lookahead sees
+  // almost no difference between forces. Holding each candidate for 5 decisions does.
+  Scenario s = make_problem("double-integrator");
+  Scenario scratch = make_problem("double-integrator");
+  const BoxSpace& states = s.environment->observation_space();
+  LookaheadParams p = greedy_params();
+  p.alpha = 0.2;
+  p.gamma = 0.98;
+  p.horizon = 5;
+  LookaheadAgent agent(state_cmac(states),
+                       std::make_unique<KnownTransitionModel>(*scratch.environment, *scratch.task), states,
+                       s.environment->action_space(), p, 3);
+  int in_box = 0;
+  const EpisodeResult last = learn(agent, s, 40, 25, in_box);
+  INFO("last cost " << last.cost() << ", in the box in trials 26-40: " << in_box);
+  CHECK(last.cost() < 1.8);  // measured 1.59; LQR optimum 1.44
+  CHECK(in_box == 15);
+}
+
+TEST_CASE("lookahead: with a learned model and horizon 10 it learns to bring the car to rest", "[unit]") {
+  Scenario s = make_problem("double-integrator");
+  const BoxSpace& states = s.environment->observation_space();
+  LookaheadParams p = greedy_params();
+  p.alpha = 0.2;
+  p.gamma = 0.98;
+  p.horizon = 10;
+  LookaheadAgent agent(state_cmac(states),
+                       std::make_unique<LearnedTransitionModel>(states, s.environment->action_space()), states,
+                       s.environment->action_space(), p, 3);
+  int in_box = 0;
+  const EpisodeResult last = learn(agent, s, 50, 40, in_box);
+  INFO("last cost " << last.cost() << ", in the box in trials 41-50: " << in_box << ", model size "
+                    << agent.model().size());
+  CHECK(last.outcome == Outcome::Truncated);
+  CHECK(last.cost() < 2.0);  // measured 1.61 (model of 1798 transitions); doing nothing costs 10
+  CHECK(in_box >= 9);        // measured 10
+}
+
 TEST_CASE("lookahead: the learned model predicts the double integrator from experience", "[unit]") {
   Scenario s = make_problem("double-integrator");
   const BoxSpace& states = s.environment->state_space();
@@ -108,6 +147,12 @@ TEST_CASE("lookahead: bad parameters are rejected naming the field", "[unit]") {
                                    std::make_unique<LearnedTransitionModel>(states, s.environment->action_space()),
                                    states, s.environment->action_space(), p, 0),
                     Catch::Matchers::Contains("lookahead.alpha must be in (0, 1], got 2"));
+  p = greedy_params();
+  p.horizon = 0;
+  CHECK_THROWS_WITH(LookaheadAgent(state_cmac(states),
+                                   std::make_unique<LearnedTransitionModel>(states, s.environment->action_space()),
+                                   states, s.environment->action_space(), p, 0),
+                    Catch::Matchers::Contains("lookahead.horizon must be in [1, 1000], got 0"));
   LearnedTransitionModel model(states, s.environment->action_space());
   CHECK_THROWS_WITH(model.observe(Eigen::Vector2d(0, 0), Eigen::VectorXd::Zero(1), std::nan(""), Eigen::Vector2d(0, 0), false),
                     Catch::Matchers::Contains("model reward must be finite"));

@@ -97,6 +97,13 @@ class LearnedTransitionModel final : public TransitionModel {
 struct LookaheadParams {
   double alpha = 0.5;        ///< step of the backup V(s) += alpha * step_size_scale * (target - V(s)); (0, 1]
   double gamma = 1.0;        ///< discount in [0, 1]
+  /// Decisions each candidate is held for in the lookahead, in [1, 1000]: the score of u is
+  ///   sum_{h<H} gamma^h r_h + gamma^H V(s_H)
+  /// along the model's prediction of holding u for H decisions (truncated at a predicted
+  /// terminal state, and bootstrapped from V where a learned model stops predicting). H = 1 is
+  /// the one-step lookahead; a larger H lets V's differences show when one decision moves the
+  /// state less than V's resolution (the double integrator moves 0.05 s per decision).
+  int horizon = 1;
   ActionSearchParams search; ///< candidates (exploration applies too, though V's optimism usually suffices)
 };
 
@@ -118,6 +125,7 @@ class LookaheadAgent final : public Agent {
 
  private:
   void act(const ConstVectorRef& z, VectorRef u);
+  double score(const ConstVectorRef& z, const ConstVectorRef& u, double here);
   // An action the model cannot predict scores V(z): with optimistic initial values that makes
   // unexplored actions attractive, so exploration comes from V, not from random moves.
   std::unique_ptr<Approximator> v_;
@@ -127,7 +135,7 @@ class LookaheadAgent final : public Agent {
   OneStepSearch search_;
   Rng rng_;
   ActiveSet active_;
-  Eigen::VectorXd z_prev_, u_prev_, x_next_;
+  Eigen::VectorXd z_prev_, u_prev_, x_next_, x_ahead_;
 };
 
 }  // namespace lara
