@@ -42,6 +42,52 @@ void Approximator::do_predict_tails(UnitPoint& u, Eigen::Index head_dim, const E
   }
 }
 
+std::unique_ptr<PreparedTails> Approximator::prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const {
+  LARA_CHECK(tails.rows() >= 1 && tails.rows() <= input_dim(), kind(), " prepare_tails: tails must have 1 to ",
+             input_dim(), " rows, got ", tails.rows());
+  for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+    for (Eigen::Index r = 0; r < tails.rows(); ++r) {
+      LARA_CHECK(std::isfinite(tails(r, j)), kind(), " prepare_tails: tails(", r, ", ", j, ") must be finite, got ",
+                 tails(r, j));
+    }
+  }
+  return do_prepare_tails(tails);
+}
+
+void Approximator::predict_prepared(const Eigen::Ref<const Eigen::VectorXd>& head, const PreparedTails& tails,
+                                    double* out) const {
+  LARA_CHECK(tails.owner_ == this, kind(), " predict_prepared: the tails were prepared by another approximator");
+  const Eigen::Index n = input_dim(), nh = head.size();
+  LARA_CHECK(nh + tails.tail_dim() == n, kind(), " predict_prepared: head must have ", n - tails.tail_dim(),
+             " entries, got ", nh);
+  if (!head.allFinite()) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+    q.head(nh) = head;
+    map_.validate(q, kind(), "predict_prepared");
+  }
+  UnitPoint u(n);
+  for (Eigen::Index d = 0; d < nh; ++d) u(d) = map_.map_coord(d, head(d));
+  do_predict_prepared(u, tails, out);
+}
+
+std::unique_ptr<PreparedTails> Approximator::do_prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const {
+  const Eigen::Index head_dim = input_dim() - tails.rows();
+  Eigen::MatrixXd unit(tails.rows(), tails.cols());
+  for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+    for (Eigen::Index r = 0; r < tails.rows(); ++r) unit(r, j) = map_.map_coord(head_dim + r, tails(r, j));
+  }
+  return std::make_unique<DefaultTails>(this, std::move(unit));
+}
+
+void Approximator::do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const {
+  const auto& mapped = static_cast<const DefaultTails&>(tails).unit;
+  const Eigen::Index head_dim = input_dim() - mapped.rows();
+  for (Eigen::Index j = 0; j < mapped.cols(); ++j) {
+    for (Eigen::Index r = 0; r < mapped.rows(); ++r) u(head_dim + r) = mapped(r, j);
+    out[j] = do_predict(u);
+  }
+}
+
 void Approximator::active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const {
   UnitPoint u;
   map_.map_checked(q, u, kind(), "active_set");

@@ -3,10 +3,33 @@
 #include "lara/approx/cmac.hpp"
 
 #include <memory>
+#include <vector>
 
 #include "lara/core/binary_io.hpp"
 
 namespace lara {
+
+namespace {
+
+// Each candidate's share of every tile key, at [t * count + j].
+struct CmacTails final : PreparedTails {
+  CmacTails(const Approximator* owner, Eigen::Index tail_dim, Eigen::Index count, std::vector<std::uint64_t> shares)
+      : PreparedTails(owner, tail_dim, count), key_shares(std::move(shares)) {}
+  std::vector<std::uint64_t> key_shares;
+};
+
+}  // namespace
+
+std::unique_ptr<PreparedTails> Cmac::do_prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const {
+  std::vector<std::uint64_t> shares(static_cast<std::size_t>(coder_.tilings() * tails.cols()));
+  coder_.tail_key_shares(input_dim() - tails.rows(), tails, shares.data());
+  return std::make_unique<CmacTails>(this, tails.rows(), tails.cols(), std::move(shares));
+}
+
+void Cmac::do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const {
+  const auto& prepared = static_cast<const CmacTails&>(tails);
+  coder_.predict_shares_unit(u.data(), input_dim() - tails.tail_dim(), prepared.key_shares.data(), tails.count(), out);
+}
 
 void Cmac::do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {
   // Tiles go to the stack and are appended within the reserved capacity: no allocation, and

@@ -29,6 +29,7 @@ SarsaAgent::SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, B
   q_sa_.resize(n);
   u_next_.resize(actions_.dim());
   active_.reserve(q_->max_active_size());
+  if (params_.search.candidates == CandidateKind::Grid) grid_ = q_->prepare_tails(search_.candidates());
   traces_.reserve(q_->parameter_count());
 }
 
@@ -43,7 +44,13 @@ double SarsaAgent::choose(const ConstVectorRef& z, VectorRef u, bool explore) {
   const Eigen::Index nz = observations_.dim();
   q_in_.head(nz) = z;
   return search_.select_batched(
-      [this, &z](const Eigen::MatrixXd& candidates, double* values) { q_->predict_tails(z, candidates, values); },
+      [this, &z](const Eigen::MatrixXd& candidates, double* values) {
+        if (grid_) {
+          q_->predict_prepared(z, *grid_, values);
+        } else {
+          q_->predict_tails(z, candidates, values);
+        }
+      },
       [this, nz](const Eigen::Ref<const Eigen::VectorXd>& cand) {
         q_in_.tail(q_in_.size() - nz) = cand;
         return q_->predict(q_in_);
@@ -77,9 +84,17 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
     const double delta = reward + params_.gamma * q_next - q_->predict(q_sa_);
-    q_->update_and_decay(traces_.indices(), traces_.mutable_values(), traces_.size(),
-                         params_.alpha * q_->step_size_scale() * delta, params_.gamma * params_.lambda);
-    traces_.drop_below(params_.trace_cutoff);
+    const double alpha_delta = params_.alpha * q_->step_size_scale() * delta;
+    const double factor = params_.gamma * params_.lambda;
+    if (double* theta = q_->linear_parameters()) {
+      // The traces' indices come from q_'s own active sets, so only the increment needs the
+      // check update() would make.
+      LARA_CHECK(std::isfinite(alpha_delta), "sarsa: the TD update is not finite (delta = ", delta, ")");
+      traces_.apply_and_decay(theta, alpha_delta, factor, params_.trace_cutoff);
+    } else {
+      q_->update_and_decay(traces_.indices(), traces_.mutable_values(), traces_.size(), alpha_delta, factor);
+      traces_.drop_below(params_.trace_cutoff);
+    }
   }
   begin_pair(z, u);
 }

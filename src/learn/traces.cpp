@@ -78,6 +78,29 @@ void EligibilityTraces::drop_below(double cutoff) {
   trace_.resize(n);
 }
 
+void EligibilityTraces::apply_and_decay(double* theta, double alpha_delta, double factor, double cutoff) noexcept {
+  // As update, decay and drop_below in turn, in one pass: a dropped trace's place is taken by
+  // the last one, which is then applied and decayed at that place (each exactly once).
+  std::size_t n = index_.size(), k = 0;
+  while (k < n) {
+    const std::uint32_t i = index_[k];
+    theta[i] += alpha_delta * trace_[k];
+    const double e = trace_[k] * factor;
+    if (!(std::abs(e) < cutoff)) {
+      trace_[k++] = e;
+      continue;
+    }
+    slot_[i] = -1;
+    if (k < --n) {
+      index_[k] = index_[n];
+      trace_[k] = trace_[n];
+      slot_[index_[k]] = static_cast<std::int32_t>(k);
+    }
+  }
+  index_.resize(n);
+  trace_.resize(n);
+}
+
 void EligibilityTraces::clear() noexcept {
   for (std::uint32_t i : index_) slot_[i] = -1;
   index_.clear();

@@ -273,12 +273,17 @@ inline void run(const Spec& spec) {
         for (Eigen::Index j = 0; j < tails.cols(); ++j) {
           tails.col(j) = (j % 3 == 2 ? outside(*a, rng) : inside(*a, rng)).tail(n - head);
         }
-        double out[7];
+        double out[7], prepared_out[7];
         a->predict_tails(h, tails, out);
+        if (head < n) {
+          const std::unique_ptr<PreparedTails> prepared = a->prepare_tails(tails);
+          a->predict_prepared(h, *prepared, prepared_out);
+        }
         for (Eigen::Index j = 0; j < tails.cols(); ++j) {
           Eigen::VectorXd q(n);
           q << h, tails.col(j);
           if (!same_bits(out[j], a->predict(q))) ++differing;
+          if (head < n && !same_bits(prepared_out[j], out[j])) ++differing;
         }
       }
     }
@@ -291,6 +296,15 @@ inline void run(const Spec& spec) {
                                                          Catch::Matchers::Contains("q[" + std::to_string(n - 1) + "]"));
     CHECK_THROWS_WITH(a->predict_tails(h, Eigen::MatrixXd::Zero(2, 3), out),
                       Catch::Matchers::Contains("must have " + std::to_string(n) + " entries"));
+    CHECK_THROWS_WITH(a->prepare_tails(tails), Catch::Matchers::Contains("tails(0, 2) must be finite"));
+    const std::unique_ptr<PreparedTails> prepared = a->prepare_tails(Eigen::MatrixXd::Zero(1, 3));
+    const std::unique_ptr<Approximator> other = a->clone();
+    CHECK_THROWS_WITH(other->predict_prepared(h, *prepared, out), Catch::Matchers::Contains("another approximator"));
+    Eigen::VectorXd bad_head = h;
+    bad_head(0) = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH(a->predict_prepared(bad_head, *prepared, out), Catch::Matchers::Contains("q[0]"));
+    CHECK_THROWS_WITH(a->predict_prepared(h.head(n - 2), *prepared, out),
+                      Catch::Matchers::Contains("head must have " + std::to_string(n - 1) + " entries"));
   }
 
   if (spec.linear) {
@@ -391,6 +405,23 @@ inline void run(const Spec& spec) {
                     std::invalid_argument);
     CHECK(bad.weight == weights);
     CHECK(a->to_bytes() == before);
+  }
+
+  SECTION("linear_parameters, when offered, is the array that update() changes") {
+    train(*a, rng, 100);
+    std::unique_ptr<Approximator> b = a->clone();
+    double* theta = b->linear_parameters();
+    if (theta != nullptr) {
+      ActiveSet set;
+      const Eigen::VectorXd q = inside(*a, rng);
+      a->visit(q);
+      b->visit(q);
+      a->active_set(q, set);
+      a->update(set, 0.3);
+      for (std::size_t k = 0; k < set.size(); ++k) theta[set.index[k]] += 0.3 * set.weight[k];
+      CHECK(a->to_bytes() == b->to_bytes());
+      CHECK(b->linear_parameters() == theta);  // stable while the approximator lives
+    }
   }
 
   SECTION("update rejects bad arguments and leaves the parameters unchanged") {
@@ -582,6 +613,7 @@ inline void run(const Spec& spec) {
     for (int i = 0; i < 64; ++i) qs.push_back(i % 4 == 3 ? outside(*a, rng) : inside(*a, rng));
     ActiveSet set;
     double sink = 0.0;
+    const std::unique_ptr<PreparedTails> prepared = a->prepare_tails(Eigen::MatrixXd::Constant(1, 1, 0.25));
     const auto pass = [&](bool visit) {
       for (const Eigen::VectorXd& q : qs) {
         if (visit) a->visit(q);
@@ -589,6 +621,8 @@ inline void run(const Spec& spec) {
         sink += a->predict(q);
         double tail_value = 0.0;
         a->predict_tails(q.head(q.size() - 1), q.tail(1), &tail_value);
+        sink += tail_value;
+        a->predict_prepared(q.head(q.size() - 1), *prepared, &tail_value);
         sink += tail_value;
         const double f = a->evaluate(q, set);
         a->update(set, 0.1 * a->step_size_scale() * (detail::target_function(q) - f));

@@ -2,6 +2,9 @@
 // SPDX-FileCopyrightText: lara contributors
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <vector>
+
 #include "lara/learn/traces.hpp"
 
 using namespace lara;
@@ -44,4 +47,25 @@ TEST_CASE("traces: decay drops traces below the cut-off and keeps lookups consis
   CHECK(t.trace(0) == 0.0);
   CHECK(parse_trace_kind("accumulating") == TraceKind::Accumulating);
   CHECK_THROWS_WITH(parse_trace_kind("dutch"), Catch::Matchers::Contains("'dutch'"));
+}
+
+TEST_CASE("traces: apply_and_decay equals update, decay and drop in turn, bit for bit", "[unit]") {
+  EligibilityTraces fused, plain;
+  fused.reserve(64);
+  plain.reserve(64);
+  std::vector<double> theta_fused(64, 0.5), theta_plain(64, 0.5);
+  for (int step = 0; step < 30; ++step) {
+    ActiveSet a;
+    for (std::uint32_t k = 0; k < 4; ++k) a.push_back((step * 7 + k * 13) % 64, 1.0 / (1 + k));
+    fused.mark(a, TraceKind::Accumulating);
+    plain.mark(a, TraceKind::Accumulating);
+    const double alpha_delta = 0.1 * std::sin(step + 1.0);
+    for (std::size_t k = 0; k < plain.size(); ++k) theta_plain[plain.indices()[k]] += alpha_delta * plain.values()[k];
+    plain.decay(0.7, 0.02);
+    fused.apply_and_decay(theta_fused.data(), alpha_delta, 0.7, 0.02);
+    REQUIRE(fused.size() == plain.size());
+    for (std::uint32_t i = 0; i < 64; ++i) REQUIRE(fused.trace(i) == plain.trace(i));
+  }
+  CHECK(theta_fused == theta_plain);
+  CHECK(fused.size() > 0);
 }

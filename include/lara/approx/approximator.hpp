@@ -101,6 +101,30 @@ struct ActiveSet {
   }
 };
 
+class Approximator;
+
+/// The tails of predict_tails() prepared once for many calls (for Q(s, u): a fixed grid of
+/// candidate actions): validated, mapped, and whatever else the approximator can precompute
+/// (the CMAC: each candidate's share of every tile key). Made by Approximator::prepare_tails;
+/// valid for the approximator that made it.
+class PreparedTails {
+ public:
+  virtual ~PreparedTails() = default;
+  /// Number of tails (candidates).
+  Eigen::Index count() const noexcept { return count_; }
+  /// Entries per tail.
+  Eigen::Index tail_dim() const noexcept { return tail_dim_; }
+
+ protected:
+  PreparedTails(const Approximator* owner, Eigen::Index tail_dim, Eigen::Index count)
+      : owner_(owner), tail_dim_(tail_dim), count_(count) {}
+
+ private:
+  friend class Approximator;
+  const Approximator* owner_;
+  Eigen::Index tail_dim_, count_;
+};
+
 /// The abstract function approximator f: R^n -> R (thesis ch. 4.2-4.3). See the file comment
 /// for the learner's protocol, the error policy and the threading and allocation guarantees.
 ///
@@ -135,6 +159,14 @@ class Approximator {
   /// entry of the assembled input. Never allocates.
   void predict_tails(const Eigen::Ref<const Eigen::VectorXd>& head, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                      double* out) const;
+  /// Validates and prepares `tails` (1 <= tails.rows() <= input_dim(), finite) for
+  /// predict_prepared(); allocates.
+  std::unique_ptr<PreparedTails> prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const;
+  /// predict_tails(head, tails, out) for tails prepared by this approximator's prepare_tails():
+  /// bit for bit the same values, with the tails' share of the work done once. Throws
+  /// std::invalid_argument for a head of the wrong size or not finite, or tails prepared by
+  /// another approximator. Never allocates.
+  void predict_prepared(const Eigen::Ref<const Eigen::VectorXd>& head, const PreparedTails& tails, double* out) const;
   /// Fills `out` (cleared first, capacity kept) with the indices and weights of the parameters
   /// that produce f(q); reserves max_active_size() entries when `out` has less capacity.
   void active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const;
@@ -157,6 +189,13 @@ class Approximator {
   /// over the arrays: the step of a learner with eligibility traces. Validated like update();
   /// on an error neither the parameters nor the traces change.
   void update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta, double decay);
+
+  /// The parameter array itself, when update() is exactly theta_i += alpha_delta * weight_i on
+  /// an array of parameter_count() entries whose size never changes (the lookup table, the
+  /// CMAC, the case-based memory); nullptr otherwise (the instance-based memory). A learner may
+  /// then apply its traced updates itself, fused with its own bookkeeping; it must keep to
+  /// indices of active sets and finite increments, as update() would check.
+  virtual double* linear_parameters() noexcept { return nullptr; }
 
   /// The factor the learner multiplies its step size alpha by before update(), so that alpha
   /// means the same fraction of the error for every approximator: 1/T for a CMAC with T
@@ -214,6 +253,18 @@ class Approximator {
   /// work on the head (the CMAC's partial tile keys) overrides it. Must equal do_predict exactly.
   virtual void do_predict_tails(UnitPoint& u, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                                 double* out) const;
+  /// prepare_tails() of validated tails; by default keeps their mapped values (DefaultTails).
+  virtual std::unique_ptr<PreparedTails> do_prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const;
+  /// predict_prepared() with the head validated and mapped into the first entries of `u`; by
+  /// default assembles each point from DefaultTails and calls do_predict. An approximator that
+  /// overrides do_prepare_tails overrides this too.
+  virtual void do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const;
+  /// The default prepared tails: their mapped values, tail_dim() x count(), column per tail.
+  struct DefaultTails : PreparedTails {
+    DefaultTails(const Approximator* owner, Eigen::MatrixXd mapped)
+        : PreparedTails(owner, mapped.rows(), mapped.cols()), unit(std::move(mapped)) {}
+    Eigen::MatrixXd unit;
+  };
   /// Appends the active set at u to `out` (already cleared, with max_active_size() capacity).
   virtual void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const = 0;
   /// evaluate() at u, `out` prepared as for do_active_set; by default do_active_set then

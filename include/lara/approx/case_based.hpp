@@ -107,6 +107,8 @@ class CaseBased final : public Approximator {
   std::size_t capacity() const noexcept override { return params_.cases; }
   /// N * stride().
   std::size_t parameter_count() const noexcept override { return theta_.size(); }
+  /// The case values and scaled gradients (see the layout above).
+  double* linear_parameters() noexcept override { return theta_.data(); }
   /// k * stride().
   std::size_t max_active_size() const noexcept override { return params_.k * stride_; }
   /// "case-based(1000 cases, k=8, sigma=0.1, eta=0.05, gradients)".

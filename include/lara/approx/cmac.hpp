@@ -38,6 +38,8 @@ class Cmac final : public Approximator {
   /// The T parameter indices of q's tiles into `out[0..tilings())`.
   void tiles(const Eigen::Ref<const Eigen::VectorXd>& q, std::uint32_t* out) const { coder_.tiles(q, out); }
 
+  /// The tile parameters (dense or hashed slots).
+  double* linear_parameters() noexcept override { return coder_.mutable_parameters(); }
   /// 1/T: the T active weights are 1, so alpha * (1/T) * delta moves f(q) by alpha * delta.
   double step_size_scale() const noexcept override { return 1.0 / static_cast<double>(coder_.tilings()); }
   /// Dense: all T * N parameters; hashed: the slots claimed by visit().
@@ -63,6 +65,8 @@ class Cmac final : public Approximator {
                         double* out) const override {
     coder_.predict_tails_unit(u.data(), head_dim, tails, out);
   }
+  std::unique_ptr<PreparedTails> do_prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const override;
+  void do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const override;
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override { coder_.visit_unit(u.data()); }

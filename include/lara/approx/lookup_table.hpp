@@ -47,6 +47,8 @@ class LookupTable final : public Approximator {
   std::uint32_t cell(const Eigen::Ref<const Eigen::VectorXd>& q) const;
   /// All cell values, by flat index.
   const std::vector<double>& values() const noexcept { return values_; }
+  /// The cell values.
+  double* linear_parameters() noexcept override { return values_.data(); }
 
   /// The number of cells (all are in use).
   std::size_t size() const noexcept override { return values_.size(); }

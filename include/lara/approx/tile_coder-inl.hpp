@@ -174,6 +174,73 @@ inline void TileCoder<D>::predict_tails_n(const double* u_head, Eigen::Index hea
 }
 
 template <int D>
+inline void TileCoder<D>::head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
+  const auto stride = static_cast<std::size_t>(dim());
+  const double* off = offsets_.data();
+  for (int t = 0; t < tilings_; ++t, off += stride) {
+    std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
+    for (Eigen::Index d = 0; d < head_dim; ++d) {
+      const auto k = static_cast<std::size_t>(d);
+      key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
+    }
+    base[t] = key;
+  }
+}
+
+template <int D>
+void TileCoder<D>::tail_key_shares(Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                                   std::uint64_t* out) const noexcept {
+  const Eigen::Index n = dim();
+  const auto stride = static_cast<std::size_t>(n);
+  for (Eigen::Index j = 0; j < tails.cols(); ++j) {
+    const double* off = offsets_.data();
+    for (int t = 0; t < tilings_; ++t, off += stride) {
+      std::uint64_t share = 0;
+      for (Eigen::Index d = head_dim; d < n; ++d) {
+        const auto k = static_cast<std::size_t>(d);
+        const double u = map_.map_coord(d, tails(d - head_dim, j));
+        share += static_cast<std::uint64_t>(static_cast<std::int64_t>(u * scale_[k] + off[d])) * stride_[k];
+      }
+      out[static_cast<std::size_t>(t) * static_cast<std::size_t>(tails.cols()) + static_cast<std::size_t>(j)] = share;
+    }
+  }
+}
+
+template <int D>
+template <bool Hashed>
+inline void TileCoder<D>::predict_shares(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares,
+                                         Eigen::Index count, double* out) const noexcept {
+  std::uint64_t base[kMaxTilings];
+  head_keys(u_head, head_dim, base);
+  const double* theta = theta_.data();
+  const auto stride = static_cast<std::size_t>(count);
+  constexpr Eigen::Index kChunk = 32;
+  double sum[kChunk];  // per chunk; the tilings in order for each candidate, as predict_unit
+  for (Eigen::Index first = 0; first < count; first += kChunk) {
+    const Eigen::Index m = std::min(kChunk, count - first);
+    for (Eigen::Index j = 0; j < m; ++j) sum[j] = 0.0;
+    for (int t = 0; t < tilings_; ++t) {
+      const std::uint64_t* share = shares + static_cast<std::size_t>(t) * stride + static_cast<std::size_t>(first);
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const std::uint64_t key = base[t] + share[j];
+        sum[j] += theta[Hashed ? slot(key) : key];
+      }
+    }
+    for (Eigen::Index j = 0; j < m; ++j) out[first + j] = sum[j];
+  }
+}
+
+template <int D>
+inline void TileCoder<D>::predict_shares_unit(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares,
+                                              Eigen::Index count, double* out) const noexcept {
+  if (hashed_) {
+    predict_shares<true>(u_head, head_dim, shares, count, out);
+  } else {
+    predict_shares<false>(u_head, head_dim, shares, count, out);
+  }
+}
+
+template <int D>
 inline void TileCoder<D>::predict_tails_unit(const double* u_head, Eigen::Index head_dim,
                                              const Eigen::Ref<const Eigen::MatrixXd>& tails,
                                              double* out) const noexcept {

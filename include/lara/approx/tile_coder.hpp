@@ -144,6 +144,8 @@ class TileCoderBase {
   double parameter(std::uint32_t index) const;
   /// All parameters, by index.
   const std::vector<double>& parameters() const noexcept { return theta_; }
+  /// The same, writable (Approximator::linear_parameters).
+  double* mutable_parameters() noexcept { return theta_.data(); }
   /// The key held by each hashed slot (kEmptySlot when free); empty for dense storage.
   const std::vector<std::uint64_t>& slot_keys() const noexcept { return keys_; }
 
@@ -268,6 +270,15 @@ class TileCoder : public TileCoderBase {
   /// are integers, and the tilings are summed in the same order).
   void predict_tails_unit(const double* u_head, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                           double* out) const noexcept;
+  /// The share of the validated, unmapped tails (input dimensions head_dim..dim()) in every
+  /// tile key: for tiling t and tail j, sum over those dimensions of c_{t,d} * stride_d, into
+  /// out[t * tails.cols() + j]. Work predict_shares_unit() then skips.
+  void tail_key_shares(Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
+                       std::uint64_t* out) const noexcept;
+  /// predict_tails_unit() for tails given by their key shares (tail_key_shares()): `count`
+  /// values into out, bit for bit the same.
+  void predict_shares_unit(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares,
+                           Eigen::Index count, double* out) const noexcept;
   /// The exact tile keys of u, one per tiling, into `out[0..tilings())`.
   void keys_unit(const double* u, std::uint64_t* out) const noexcept;
   /// The parameter indices of u's tiles into `out[0..tilings())`.
@@ -282,6 +293,11 @@ class TileCoder : public TileCoderBase {
   double predict_n(const double* u) const noexcept;
   template <int N>
   void keys_n(const double* u, std::uint64_t* out) const noexcept;
+  // Each tiling's key share of the head u_head[0..head_dim), t * N included, into base.
+  void head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept;
+  template <bool Hashed>
+  void predict_shares(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares, Eigen::Index count,
+                      double* out) const noexcept;
   template <int N, bool Hashed>
   void predict_tails_n(const double* u_head, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                        double* out) const noexcept;

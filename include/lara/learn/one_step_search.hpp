@@ -60,6 +60,9 @@ class OneStepSearch {
 
   const ActionSearchParams& params() const noexcept { return params_; }
   const BoxSpace& actions() const noexcept { return actions_; }
+  /// The candidates, one per column (fixed for grid candidates; redrawn at every decision for
+  /// random ones).
+  const Eigen::MatrixXd& candidates() const noexcept { return candidates_; }
   /// Candidates scored per decision (before refinement).
   int candidate_count() const noexcept { return static_cast<int>(candidates_.cols()); }
 

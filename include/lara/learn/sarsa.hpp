@@ -70,6 +70,7 @@ class SarsaAgent final : public Agent {
   void apply(double delta);
 
   std::unique_ptr<Approximator> q_;
+  std::unique_ptr<PreparedTails> grid_;  // the fixed grid of candidates, prepared for q_
   BoxSpace observations_, actions_;
   SarsaParams params_;
   OneStepSearch search_;

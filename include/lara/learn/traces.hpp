@@ -33,6 +33,9 @@ class EligibilityTraces {
   /// Drops the traces whose magnitude is below `cutoff` (decay() without the scaling, for a
   /// learner that scales them in Approximator::update_and_decay).
   void drop_below(double cutoff);
+  /// In one pass: theta[i] += alpha_delta * e_i for every trace, then decay(factor, cutoff) —
+  /// for an approximator's linear_parameters(). Every index must be below the array's size.
+  void apply_and_decay(double* theta, double alpha_delta, double factor, double cutoff) noexcept;
   /// The traces, writable (same order as indices()), for Approximator::update_and_decay.
   double* mutable_values() noexcept { return trace_.data(); }
   void clear() noexcept;
