@@ -8,9 +8,13 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   src/module.cpp
   src/bind_core.cpp
+  src/bind_episode.cpp
   src/bind_sim.cpp
   src/bind_experiment.cpp
-  src/bind_world.cpp)
+  src/bind_world.cpp
+  src/bind_approx.cpp
+  src/bind_memory.cpp
+  src/bind_learn.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")

@@ -64,7 +64,17 @@ void bind_core(py::module_& m) {
       }, py::arg("y"))
       .def("sample", &BoxSpace::sample, py::arg("rng"))
       .def(py::self == py::self)
-      .def("__repr__", [](const BoxSpace& b) { return "BoxSpace(dim=" + std::to_string(b.dim()) + ")"; });
+      .def("__repr__", [](const BoxSpace& b) { return "BoxSpace(dim=" + std::to_string(b.dim()) + ")"; })
+      .def(py::pickle(
+          [](const BoxSpace& b) {
+            std::vector<std::string> names;
+            for (Eigen::Index i = 0; i < b.dim(); ++i) names.push_back(b.name(i));
+            return py::make_tuple(b.low(), b.high(), names);
+          },
+          [](const py::tuple& t) {
+            return BoxSpace(t[0].cast<Eigen::VectorXd>(), t[1].cast<Eigen::VectorXd>(),
+                            t[2].cast<std::vector<std::string>>());
+          }));
 
   py::enum_<Outcome>(m, "Outcome")
       .value("TERMINATED", Outcome::Terminated)

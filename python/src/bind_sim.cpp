@@ -30,7 +30,7 @@ void bind_sim(py::module_& m) {
       .def_readwrite("integrator", &DoubleIntegratorParams::integrator)
       .def("validate", &DoubleIntegratorParams::validate);
 
-  py::class_<DoubleIntegrator>(m, "DoubleIntegrator",
+  py::class_<DoubleIntegrator, Environment>(m, "DoubleIntegrator",
                                "A car on a frictionless line: p' = v, v' = u / m, perfect perception.")
       .def(py::init<const DoubleIntegratorParams&>(), py::arg("params") = DoubleIntegratorParams{})
       .def_property_readonly("params", &DoubleIntegrator::params)
@@ -71,7 +71,7 @@ void bind_sim(py::module_& m) {
       .def_readwrite("position_weight", &DoubleIntegratorTaskParams::position_weight)
       .def_readwrite("action_weight", &DoubleIntegratorTaskParams::action_weight);
 
-  py::class_<DoubleIntegratorTask>(m, "DoubleIntegratorTask", "Reward -(p^2 + u^2) dt; leaving the box ends the trial.")
+  py::class_<DoubleIntegratorTask, Task>(m, "DoubleIntegratorTask", "Reward -(p^2 + u^2) dt; leaving the box ends the trial.")
       .def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
            py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
       .def("reward", [](const DoubleIntegratorTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
@@ -109,7 +109,7 @@ void bind_sim(py::module_& m) {
       .def_readwrite("random_start", &PendulumParams::random_start)
       .def_readwrite("trig_observation", &PendulumParams::trig_observation);
 
-  py::class_<Pendulum>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
+  py::class_<Pendulum, Environment>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
       .def_property_readonly("params", &Pendulum::params)
       .def_property_readonly("state_space", &Pendulum::state_space)
@@ -130,7 +130,7 @@ void bind_sim(py::module_& m) {
         return z;
       }, "The observation of the current state.");
 
-  py::class_<PendulumTask>(m, "PendulumTask", "The swing-up task of a preset: start, reward, time limit.")
+  py::class_<PendulumTask, Task>(m, "PendulumTask", "The swing-up task of a preset: start, reward, time limit.")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
       .def("is_terminal", [](const PendulumTask&, const Eigen::VectorXd&) { return false; }, py::arg("x"))
       .def("reward", [](const PendulumTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,

@@ -163,7 +163,7 @@ void bind_world(py::module_& m) {
       .def_readwrite("end", &RaySegment::to)
       .def_readwrite("hit", &RaySegment::hit);
 
-  py::class_<RoverWorld>(m, "RoverWorld", "The Box2D rover world (an Environment).")
+  py::class_<RoverWorld, Environment>(m, "RoverWorld", "The Box2D rover world (an Environment).")
       .def(py::init<WorldLayout, const RoverWorldParams&>(), py::arg("layout"),
            py::arg("params") = RoverWorldParams{})
       .def_property_readonly("state_space", &RoverWorld::state_space)
@@ -212,7 +212,7 @@ void bind_world(py::module_& m) {
       .def_readwrite("goal_reward", &NavigationTaskParams::goal_reward)
       .def_readwrite("time_limit", &NavigationTaskParams::time_limit)
       .def_readwrite("start_heading", &NavigationTaskParams::start_heading);
-  py::class_<NavigationTask>(m, "NavigationTask")
+  py::class_<NavigationTask, Task>(m, "NavigationTask")
       .def(py::init<const RoverWorld&, const NavigationTaskParams&>(), py::arg("world"),
            py::arg("params") = NavigationTaskParams{}, py::keep_alive<1, 2>())
       .def("reward", [](const NavigationTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
@@ -235,7 +235,7 @@ void bind_world(py::module_& m) {
       .def_readwrite("delivery_reward", &RoverMissionTaskParams::delivery_reward)
       .def_readwrite("time_limit", &RoverMissionTaskParams::time_limit)
       .def_readwrite("start_heading", &RoverMissionTaskParams::start_heading);
-  py::class_<RoverMissionTask>(m, "RoverMissionTask")
+  py::class_<RoverMissionTask, Task>(m, "RoverMissionTask")
       .def(py::init<const RoverWorld&, const RoverMissionTaskParams&>(), py::arg("world"),
            py::arg("params") = RoverMissionTaskParams{}, py::keep_alive<1, 2>())
       .def("reward", [](const RoverMissionTask& t, const Eigen::VectorXd& x,

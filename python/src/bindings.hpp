@@ -8,8 +8,12 @@
 namespace lara::python {
 
 void bind_core(pybind11::module_& m);
+void bind_episode(pybind11::module_& m);
 void bind_sim(pybind11::module_& m);
 void bind_experiment(pybind11::module_& m);
 void bind_world(pybind11::module_& m);
+void bind_approx(pybind11::module_& m);
+void bind_memory(pybind11::module_& m);
+void bind_learn(pybind11::module_& m);
 
 }  // namespace lara::python

@@ -6,10 +6,15 @@
 #include "lara/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "lara's compiled core: spaces, seeded generators, simulators and runners.";
+  m.doc() = "lara's compiled core: spaces, seeded generators, simulators, approximators, the case memory, agents, "
+          "dynamic programming and runners.";
   m.attr("__version__") = lara::kVersion;
   lara::python::bind_core(m);
+  lara::python::bind_episode(m);  // the contracts: bases of the simulators, tasks and agents
   lara::python::bind_sim(m);
+  lara::python::bind_approx(m);
+  lara::python::bind_memory(m);
+  lara::python::bind_learn(m);
   lara::python::bind_experiment(m);
   lara::python::bind_world(m);
 }

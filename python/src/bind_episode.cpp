@@ -1,0 +1,354 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+// lara._core contracts: the Environment, Task and Agent base classes, the adapters that run
+// Python-defined environments, tasks and agents inside lara's C++ episode loop, and
+// run_episode itself.
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "contracts.hpp"
+#include "lara/core/check.hpp"
+#include "lara/core/episode.hpp"
+#include "lara/core/rng.hpp"
+
+namespace py = pybind11;
+
+namespace lara::python {
+
+namespace {
+
+py::array_t<double> to_numpy(const ConstVectorRef& v) {
+  py::array_t<double> a(v.size());
+  std::copy(v.data(), v.data() + v.size(), a.mutable_data());
+  return a;
+}
+
+/// Copies a Python result into `out`, requiring out.size() finite entries; the ValueError names
+/// `what` (e.g. "env.step() result").
+void read_vector(py::handle value, VectorRef out, const char* what) {
+  F64Array a = as_vector(value, out.size(), what);
+  std::copy(a.data(), a.data() + out.size(), out.data());
+}
+
+void check_outcome_is_finite(double r, const char* what) {
+  if (!std::isfinite(r)) throw py::value_error(std::string(what) + " must be finite, got " + std::to_string(r));
+}
+
+}  // namespace
+
+BoxSpace box_from(py::handle space, const std::string& what) {
+  if (py::isinstance<BoxSpace>(space)) return space.cast<BoxSpace>();
+  if (py::hasattr(space, "low") && py::hasattr(space, "high")) {
+    F64Array low = as_f64(space.attr("low"), (what + ".low").c_str());
+    F64Array high = as_f64(space.attr("high"), (what + ".high").c_str());
+    if (low.ndim() != 1 || high.ndim() != 1 || low.shape(0) != high.shape(0)) {
+      throw py::value_error(what + ".low and .high must be 1-D arrays of one length");
+    }
+    return BoxSpace(Eigen::Map<const Eigen::VectorXd>(low.data(), low.shape(0)),
+                    Eigen::Map<const Eigen::VectorXd>(high.data(), high.shape(0)));
+  }
+  throw py::type_error(what + " must be a lara.BoxSpace or have low and high arrays");
+}
+
+// ---- PythonEnvironment ------------------------------------------------------------------------
+
+PythonEnvironment::PythonEnvironment(py::object env) : env_(std::move(env)) {
+  for (const char* name : {"state_space", "action_space", "reset", "step"}) {
+    if (!py::hasattr(env_, name)) {
+      throw py::type_error(std::string("a Python environment needs '") + name + "' (see lara.PythonEnvironment)");
+    }
+  }
+  states_ = box_from(env_.attr("state_space"), "env.state_space");
+  actions_ = box_from(env_.attr("action_space"), "env.action_space");
+  observations_ = py::hasattr(env_, "observation_space") ? box_from(env_.attr("observation_space"), "env.observation_space")
+                                                         : states_;
+  if (py::hasattr(env_, "decision_interval")) dt_ = env_.attr("decision_interval").cast<double>();
+  lara::check_finite(dt_, "env.decision_interval");
+  has_observe_ = py::hasattr(env_, "observe");
+  x_ = Eigen::VectorXd::Zero(states_.dim());
+}
+
+PythonEnvironment::~PythonEnvironment() {
+  py::gil_scoped_acquire gil;
+  env_ = py::object();
+}
+
+void PythonEnvironment::reset(const ConstVectorRef& x, Rng& /*rng: a Python environment seeds itself*/) {
+  states_.validate(x, "state");
+  py::gil_scoped_acquire gil;
+  env_.attr("reset")(to_numpy(x));
+  x_ = x;
+}
+
+void PythonEnvironment::step(const ConstVectorRef& u) {
+  actions_.validate(u, "action");
+  py::gil_scoped_acquire gil;
+  py::object x = env_.attr("step")(to_numpy(u));
+  read_vector(x, x_, "env.step() result (the new state)");
+}
+
+void PythonEnvironment::observe(VectorRef z) {
+  if (!has_observe_) {
+    z = x_;
+    return;
+  }
+  py::gil_scoped_acquire gil;
+  read_vector(env_.attr("observe")(), z, "env.observe() result");
+}
+
+// ---- PythonTask -------------------------------------------------------------------------------
+
+PythonTask::PythonTask(py::object task) : task_(std::move(task)) {
+  for (const char* name : {"initial_state", "reward", "is_terminal", "time_limit"}) {
+    if (!py::hasattr(task_, name)) {
+      throw py::type_error(std::string("a Python task needs '") + name + "' (see lara.PythonTask)");
+    }
+  }
+  time_limit_ = task_.attr("time_limit").cast<int>();
+  if (time_limit_ < 1) throw py::value_error("task.time_limit must be >= 1, got " + std::to_string(time_limit_));
+}
+
+PythonTask::~PythonTask() {
+  py::gil_scoped_acquire gil;
+  task_ = py::object();
+}
+
+void PythonTask::initial_state(Rng& rng, VectorRef x0) const {
+  py::gil_scoped_acquire gil;
+  read_vector(task_.attr("initial_state")(rng), x0, "task.initial_state() result");
+}
+
+double PythonTask::reward(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& x_next) const {
+  py::gil_scoped_acquire gil;
+  const double r = task_.attr("reward")(to_numpy(x), to_numpy(u), to_numpy(x_next)).cast<double>();
+  check_outcome_is_finite(r, "task.reward() result");
+  return r;
+}
+
+bool PythonTask::is_terminal(const ConstVectorRef& x_next) const {
+  py::gil_scoped_acquire gil;
+  return py::bool_(task_.attr("is_terminal")(to_numpy(x_next)));
+}
+
+// ---- PythonAgent ------------------------------------------------------------------------------
+
+PythonAgent::PythonAgent(py::object agent, Eigen::Index action_dim) : agent_(std::move(agent)), action_dim_(action_dim) {
+  for (const char* name : {"start", "step", "end"}) {
+    if (!py::hasattr(agent_, name)) {
+      throw py::type_error(std::string("a Python agent needs '") + name + "' (start(z) -> u, step(reward, z) -> u, "
+                           "end(reward, z, outcome))");
+    }
+  }
+}
+
+PythonAgent::~PythonAgent() {
+  py::gil_scoped_acquire gil;
+  agent_ = py::object();
+}
+
+void PythonAgent::start(const ConstVectorRef& z, VectorRef u) {
+  py::gil_scoped_acquire gil;
+  read_vector(agent_.attr("start")(to_numpy(z)), u, "agent.start() result (the action)");
+}
+
+void PythonAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  py::gil_scoped_acquire gil;
+  read_vector(agent_.attr("step")(reward, to_numpy(z)), u, "agent.step() result (the action)");
+}
+
+void PythonAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  py::gil_scoped_acquire gil;
+  agent_.attr("end")(reward, to_numpy(z), outcome);
+}
+
+std::string PythonAgent::name() const {
+  py::gil_scoped_acquire gil;
+  if (py::hasattr(agent_, "name")) return py::str(agent_.attr("name"));
+  return py::str(agent_.get_type().attr("__name__"));
+}
+
+// ---- bindings ---------------------------------------------------------------------------------
+
+void bind_episode(py::module_& m) {
+  m.def("derive_seed", &derive_seed, py::arg("base"), py::arg("stream"),
+        "The seed of a sub-stream: what the experiment runner uses for replication seeds "
+        "(derive_seed(seed, r)) and agent seeds (derive_seed(s_r, stream_id('agent'))).");
+  m.def("stream_id", [](const std::string& name) { return stream_id(name); }, py::arg("name"),
+        "The stable stream id of a component name (FNV-1a).");
+  m.def("product", &product, py::arg("a"), py::arg("b"), "The Cartesian product a x b of two boxes.");
+  // Baselines of the per-call overhead benchmark (bench/bench_python.py): a call that does
+  // nothing, and one that takes the same two array arguments as step_into.
+  m.def("_noop", [] {}, "Does nothing (benchmark baseline).");
+  m.def("_noop_arrays",
+        [](const py::array_t<double, py::array::c_style>&, py::array_t<double, py::array::c_style>&) {},
+        py::arg("u").noconvert(), py::arg("out").noconvert(),
+        "Takes two float64 arrays and does nothing (benchmark baseline of step_into).");
+
+  py::class_<Environment>(m, "Environment",
+                          "An environment (SPEC section 1): state x, actions in a box, dynamics x' = F(x, u), "
+                          "sensation z = H(x). Base of the simulators and of PythonEnvironment.")
+      .def_property_readonly("state_space", &Environment::state_space, "The nominal region of x.")
+      .def_property_readonly("action_space", &Environment::action_space, "The action box (step clamps into it).")
+      .def_property_readonly("observation_space", &Environment::observation_space, "The range of z.")
+      .def_property_readonly("decision_interval", &Environment::decision_interval, "Seconds per decision.")
+      .def_property_readonly("state", &Environment::state, "A copy of the current state x.")
+      .def("reset", [](Environment& e, py::handle x, std::uint64_t seed) {
+        F64Array v = as_vector(x, e.state_space().dim(), "state");
+        Rng rng(seed);
+        e.reset(Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), rng);
+      }, py::arg("x"), py::arg("seed") = 0, "Set the state to x (validated); `seed` seeds any noise.")
+      .def("step", [](Environment& e, py::handle u) {
+        F64Array v = as_vector(u, e.action_space().dim(), "action");
+        e.step(Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)));
+        return e.state();
+      }, py::arg("u"), "One decision under action u (clamped); returns a copy of the new state.")
+      .def("step_into", [](Environment& e, const py::array_t<double, py::array::c_style>& u,
+                           py::array_t<double, py::array::c_style>& out) {
+        const Eigen::Index n = e.state_space().dim();
+        if (u.ndim() != 1 || u.shape(0) != e.action_space().dim()) {
+          throw py::value_error("u must have shape (" + std::to_string(e.action_space().dim()) + ",), got " + shape_string(u));
+        }
+        if (out.ndim() != 1 || out.shape(0) != n) {
+          throw py::value_error("out must have shape (" + std::to_string(n) + ",), got " + shape_string(out));
+        }
+        double* o = out.mutable_data();  // raises ValueError for a read-only array
+        e.step(Eigen::Map<const Eigen::VectorXd>(u.data(), u.shape(0)));
+        const Eigen::VectorXd& x = e.state();
+        std::copy(x.data(), x.data() + n, o);
+      }, py::arg("u").noconvert(), py::arg("out").noconvert(),
+           "One decision under u, writing the new state into the caller's float64 array `out` (no "
+           "allocation: the fast path for Python agents). u and out must be C-contiguous float64 arrays "
+           "of the action and state dimension (TypeError for another dtype, ValueError for a shape).")
+      .def("observe", [](Environment& e) {
+        Eigen::VectorXd z(e.observation_space().dim());
+        e.observe(z);
+        return z;
+      }, "The sensation z of the current state.");
+
+  py::class_<PythonEnvironment, Environment>(
+      m, "PythonEnvironment",
+      "An Environment written in Python, usable wherever lara takes one (run_episode, KnownModel, "
+      "TransitionTable, KnownTransitionModel). The wrapped object provides\n\n"
+      "* state_space, action_space (lara.BoxSpace, or objects with low/high arrays), read once;\n"
+      "* optionally observation_space (default: state_space) and decision_interval (default 1.0);\n"
+      "* reset(x): start at state x (a float64 array);\n"
+      "* step(u): advance one decision under the clamped action u and return the new state;\n"
+      "* optionally observe() -> z (default: z = the state).\n\n"
+      "Results are validated (shape, finiteness) and errors raised in Python propagate unchanged.")
+      .def(py::init<py::object>(), py::arg("env"))
+      .def_property_readonly("object", &PythonEnvironment::object, "The wrapped Python object.");
+
+  py::class_<Task>(m, "Task",
+                   "A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.")
+      .def("initial_state", [](const Task& t, const Rng& rng, Eigen::Index dim) {
+        Eigen::VectorXd x(dim);
+        Rng r = rng;
+        t.initial_state(r, x);
+        return x;
+      }, py::arg("rng"), py::arg("dim"), "The start state (of `dim` entries) drawn from a copy of `rng`.")
+      .def("reward", [](const Task& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, const Eigen::VectorXd& xn) {
+        return t.reward(x, u, xn);
+      }, py::arg("x"), py::arg("u"), py::arg("x_next"), "The reward of a transition.")
+      .def("is_terminal", [](const Task& t, const Eigen::VectorXd& x) { return t.is_terminal(x); }, py::arg("x_next"),
+           "Whether the trial ends in x_next.")
+      .def_property_readonly("time_limit", &Task::time_limit, "Decisions per trial.");
+
+  py::class_<PythonTask, Task>(
+      m, "PythonTask",
+      "A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, "
+      "reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).")
+      .def(py::init<py::object>(), py::arg("task"))
+      .def_property_readonly("object", &PythonTask::object, "The wrapped Python object.");
+
+  py::class_<AgentBox>(m, "Agent",
+                       "A C++ agent (thesis table 2) driven by start/step/end. Agents cannot be pickled: "
+                       "their C++ side has no serialisation; save what they learned (e.g. SarsaAgent.q).")
+      .def("start", [](AgentBox& b, py::handle z) {
+        F64Array v = as_vector(z, b.observations.dim(), "z");
+        Eigen::VectorXd u = Eigen::VectorXd::Zero(b.actions.dim());
+        b.agent->start(Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), u);
+        return u;
+      }, py::arg("z"), "A trial begins with sensation z; returns the first action.")
+      .def("step", [](AgentBox& b, double reward, py::handle z) {
+        lara::check_finite(reward, "reward");
+        F64Array v = as_vector(z, b.observations.dim(), "z");
+        Eigen::VectorXd u = Eigen::VectorXd::Zero(b.actions.dim());
+        b.agent->step(reward, Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), u);
+        return u;
+      }, py::arg("reward"), py::arg("z"), "Reward r arrived with sensation z; returns the next action.")
+      .def("end", [](AgentBox& b, double reward, py::handle z, Outcome outcome) {
+        lara::check_finite(reward, "reward");
+        F64Array v = as_vector(z, b.observations.dim(), "z");
+        b.agent->end(reward, Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), outcome);
+      }, py::arg("reward"), py::arg("z"), py::arg("outcome"), "The trial ended (TERMINATED or TRUNCATED).")
+      .def_property_readonly("name", [](const AgentBox& b) { return b.agent->name(); }, "A short name.")
+      .def_property_readonly("memory_size", [](const AgentBox& b) { return b.agent->memory_size(); },
+                             "Parameters or cases in use by what the agent learned.")
+      .def_property_readonly("observation_space", [](const AgentBox& b) { return b.observations; })
+      .def_property_readonly("action_space", [](const AgentBox& b) { return b.actions; })
+      .def("__reduce_ex__", [](py::object self, int) -> py::object {
+        throw py::type_error("cannot pickle '" + py::str(self.get_type().attr("__name__")).cast<std::string>() +
+                             "': lara's C++ agents have no serialisation (their traces and random streams "
+                             "are not saved); pickle or save what they learned instead (e.g. agent.q)");
+      }, py::arg("protocol"));
+
+  m.def(
+      "run_episode",
+      [](py::object env, py::object task, py::object agent, std::uint64_t seed, std::uint64_t stream, int max_steps) {
+        std::unique_ptr<PythonEnvironment> own_env;
+        std::unique_ptr<PythonTask> own_task;
+        std::unique_ptr<PythonAgent> own_agent;
+        Environment* e = nullptr;
+        const Task* t = nullptr;
+        Agent* a = nullptr;
+        if (py::isinstance<Environment>(env)) {
+          e = env.cast<Environment*>();
+        } else {
+          own_env = std::make_unique<PythonEnvironment>(env);
+          e = own_env.get();
+        }
+        if (py::isinstance<Task>(task)) {
+          t = task.cast<const Task*>();
+        } else {
+          own_task = std::make_unique<PythonTask>(task);
+          t = own_task.get();
+        }
+        if (py::isinstance<AgentBox>(agent)) {
+          AgentBox& box = agent.cast<AgentBox&>();
+          if (box.actions.dim() != e->action_space().dim() || box.observations.dim() != e->observation_space().dim()) {
+            throw py::value_error("agent's observation/action dimensions (" + std::to_string(box.observations.dim()) +
+                                  ", " + std::to_string(box.actions.dim()) + ") differ from the environment's (" +
+                                  std::to_string(e->observation_space().dim()) + ", " +
+                                  std::to_string(e->action_space().dim()) + ")");
+          }
+          a = box.agent.get();
+        } else {
+          own_agent = std::make_unique<PythonAgent>(agent, e->action_space().dim());
+          a = own_agent.get();
+        }
+        if (max_steps < 0) throw py::value_error("max_steps must be >= 0, got " + std::to_string(max_steps));
+        EpisodeOptions options;
+        options.max_steps = max_steps;
+        Rng rng(seed, stream);
+        // The loop runs without the GIL; adapters of Python objects take it for each call.
+        py::gil_scoped_release release;
+        return run_episode(*e, *t, *a, rng, options);
+      },
+      py::arg("env"), py::arg("task"), py::arg("agent"), py::arg("seed") = 0, py::arg("stream") = 0,
+      py::arg("max_steps") = 0,
+      "Run one trial of lara's C++ episode loop (SPEC section 1) with generator Rng(seed, stream) and "
+      "return its EpisodeResult. Each of env, task and agent may be a lara object (a simulator, a task, a "
+      "C++ agent) or a Python object following the PythonEnvironment / PythonTask / Agent protocol "
+      "(agent: start(z) -> u, step(reward, z) -> u, end(reward, z, outcome)). The experiment runner's "
+      "trial t of replication r uses seed s_r and stream t. max_steps = 0 uses the task's time limit. "
+      "The GIL is released while only C++ code runs.");
+}
+
+}  // namespace lara::python

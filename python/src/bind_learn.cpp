@@ -1,0 +1,376 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+// lara._core learning: one-step search configuration, SARSA(lambda), the model-based lookahead
+// agent, the LQR, the regular grid and the dynamic-programming reference solver.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "bindings.hpp"
+#include "contracts.hpp"
+#include "fields.hpp"
+#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/dynamic_programming.hpp"
+#include "lara/learn/grid.hpp"
+#include "lara/learn/lookahead.hpp"
+#include "lara/learn/lqr.hpp"
+#include "lara/learn/one_step_search.hpp"
+#include "lara/learn/sarsa.hpp"
+#include "lara/learn/traces.hpp"
+
+namespace py = pybind11;
+
+namespace lara::python {
+
+namespace {
+
+struct SarsaBox : TypedAgentBox<SarsaAgent> {};
+struct LookaheadBox : TypedAgentBox<LookaheadAgent> {};
+struct LqrBox : TypedAgentBox<LqrAgent> {};
+struct ValueGreedyBox : TypedAgentBox<ValueGreedyAgent> {};
+
+std::unique_ptr<TransitionModel> copy_model(const TransitionModel& model) {
+  if (auto* known = dynamic_cast<const KnownTransitionModel*>(&model)) return std::make_unique<KnownTransitionModel>(*known);
+  if (auto* learned = dynamic_cast<const LearnedTransitionModel*>(&model)) {
+    return std::make_unique<LearnedTransitionModel>(*learned);
+  }
+  throw py::type_error("model must be a KnownTransitionModel or a LearnedTransitionModel");
+}
+
+Eigen::VectorXd vec(py::handle obj, Eigen::Index n, const char* name) {
+  F64Array a = as_vector(obj, n, name);
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
+}
+
+}  // namespace
+
+void bind_learn(py::module_& m) {
+  // ---- one-step search and SARSA ----------------------------------------------------------------
+  py::enum_<CandidateKind>(m, "CandidateKind", "How one-step search generates candidate actions.")
+      .value("GRID", CandidateKind::Grid, "K evenly spaced values per action dimension, bounds included")
+      .value("RANDOM", CandidateKind::Random, "K actions drawn uniformly at every decision");
+  py::enum_<ExplorationKind>(m, "ExplorationKind", "How a candidate is chosen from its score.")
+      .value("GREEDY", ExplorationKind::Greedy, "the best score (random tie-breaking)")
+      .value("EPSILON_GREEDY", ExplorationKind::EpsilonGreedy, "random with probability epsilon, else greedy")
+      .value("BOLTZMANN", ExplorationKind::Boltzmann, "probability proportional to exp(score / temperature)");
+  py::enum_<TraceKind>(m, "TraceKind", "Eligibility traces: replacing (e = w) or accumulating (e += w).")
+      .value("REPLACING", TraceKind::Replacing)
+      .value("ACCUMULATING", TraceKind::Accumulating);
+
+  py::class_<ActionSearchParams> search(m, "ActionSearchParams", "One-step search over continuous actions (SPEC section 5).");
+  search.def_readwrite("candidates", &ActionSearchParams::candidates, "GRID (default) or RANDOM.")
+      .def_readwrite("count", &ActionSearchParams::count, "K: values per dimension (grid, >= 2) or samples (>= 1); default 9.")
+      .def_readwrite("refine_iterations", &ActionSearchParams::refine_iterations,
+                     "Passes of local pattern search around a greedy choice; default 0.")
+      .def_readwrite("exploration", &ActionSearchParams::exploration, "GREEDY, EPSILON_GREEDY (default) or BOLTZMANN.")
+      .def_readwrite("epsilon", &ActionSearchParams::epsilon, "In [0, 1]; default 0.")
+      .def_readwrite("temperature", &ActionSearchParams::temperature, "Boltzmann temperature > 0; default 1.");
+  def_fields(search, {"candidates", "count", "refine_iterations", "exploration", "epsilon", "temperature"});
+
+  py::class_<SarsaParams> sarsa_params(m, "SarsaParams", "SARSA(lambda) parameters (SPEC section 5).");
+  sarsa_params.def_readwrite("alpha", &SarsaParams::alpha, "Step size in (0, 1]; default 0.5.")
+      .def_readwrite("gamma", &SarsaParams::gamma, "Discount in [0, 1]; default 1.")
+      .def_readwrite("lambda_", &SarsaParams::lambda, "Trace decay in [0, 1]; default 0.9 ('lambda' is a keyword).")
+      .def_readwrite("traces", &SarsaParams::traces, "REPLACING (default) or ACCUMULATING.")
+      .def_readwrite("trace_cutoff", &SarsaParams::trace_cutoff, "Traces below this are dropped; in [0, 1); default 1e-3.")
+      .def_readwrite("search", &SarsaParams::search, "The one-step search (ActionSearchParams).")
+      .def("validate", &SarsaParams::validate, "Raise ValueError naming the first bad field.");
+  def_fields(sarsa_params, {"alpha", "gamma", "lambda_", "traces", "trace_cutoff", "search"});
+
+  py::class_<SarsaBox, AgentBox>(m, "SarsaAgent",
+                                 "Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections "
+                                 "3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it "
+                                 "back through agent.q).")
+      .def(py::init([](const Approximator& q, BoxSpace observations, BoxSpace actions, const SarsaParams& params,
+                       std::uint64_t seed) {
+             auto box = std::make_unique<SarsaBox>();
+             box->agent = std::make_unique<SarsaAgent>(q.clone(), observations, actions, params, seed);
+             box->observations = std::move(observations);
+             box->actions = std::move(actions);
+             return box;
+           }),
+           py::arg("q"), py::arg("observations"), py::arg("actions"), py::arg("params") = SarsaParams{},
+           py::arg("seed") = 0,
+           "q must be built over product(observations, actions); ValueError for a bad parameter or dimension.")
+      .def_property_readonly("q", [](SarsaBox& b) -> Approximator& { return b.get().q(); },
+                             py::return_value_policy::reference_internal, "The agent's own Q approximator.")
+      .def_property("learning", [](const SarsaBox& b) { return b.get().learning(); },
+                    [](SarsaBox& b, bool on) { b.get().set_learning(on); },
+                    "Learning and exploration on (default) or off (greedy on a frozen Q).")
+      .def_property_readonly("params", [](const SarsaBox& b) { return b.get().params(); })
+      .def("value", [](const SarsaBox& b, py::handle z, py::handle u) {
+        return b.get().value(vec(z, b.observations.dim(), "z"), vec(u, b.actions.dim(), "u"));
+      }, py::arg("z"), py::arg("u"), "Q(z, u) of the current estimate.")
+      .def("greedy_action", [](SarsaBox& b, py::handle z) {
+        Eigen::VectorXd u(b.actions.dim());
+        const double v = b.get().greedy_action(vec(z, b.observations.dim(), "z"), u);
+        return py::make_tuple(u, v);
+      }, py::arg("z"), "(u, Q(z, u)) of the greedy action at z (no exploration).")
+      .def_property_readonly("trace_count", [](const SarsaBox& b) { return b.get().traces().size(); },
+                             "Live eligibility traces.");
+
+  // ---- lookahead ------------------------------------------------------------------------------
+  py::class_<ModelOutcome>(m, "ModelOutcome", "Reward and terminal flag of one model transition.")
+      .def_readonly("reward", &ModelOutcome::reward)
+      .def_readonly("terminal", &ModelOutcome::terminal);
+
+  py::class_<TransitionModel>(m, "TransitionModel", "What the lookahead agent plans with.")
+      .def("predict", [](TransitionModel& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) -> py::object {
+        check_vector(x, x.size(), "x");
+        check_vector(u, u.size(), "u");
+        Eigen::VectorXd x_next(x.size());
+        ModelOutcome out;
+        if (!t.predict(x, u, x_next, out)) return py::none();
+        return py::make_tuple(x_next, out.reward, out.terminal);
+      }, py::arg("x"), py::arg("u"), "(x_next, reward, terminal), or None when the model cannot predict yet.")
+      .def("observe", [](TransitionModel& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, double r,
+                         const Eigen::VectorXd& x_next, bool terminal) { t.observe(x, u, r, x_next, terminal); },
+           py::arg("x"), py::arg("u"), py::arg("reward"), py::arg("x_next"), py::arg("terminal"),
+           "Learn from one transition (a known model ignores it).")
+      .def_property_readonly("size", &TransitionModel::size, "Transitions remembered.");
+
+  py::class_<KnownTransitionModel, TransitionModel>(m, "KnownTransitionModel",
+                                                    "The exact model of a deterministic simulator and task.")
+      .def(py::init<Environment&, const Task&>(), py::arg("simulator"), py::arg("task"), py::keep_alive<1, 2>(),
+           py::keep_alive<1, 3>(),
+           "Steps `simulator` (a scratch instance, not the environment of the running trial) to predict.");
+
+  py::class_<LearnedModelParams> lm_params(m, "LearnedModelParams", "Parameters of the learned transition model.");
+  lm_params.def_readwrite("k", &LearnedModelParams::k, "Neighbours averaged, in [1, 64]; default 4.")
+      .def_readwrite("sigma", &LearnedModelParams::sigma, "Kernel width in the unit box of (x, u); default 0.05.")
+      .def_readwrite("rho", &LearnedModelParams::rho, "Refine instead of store within this; default 0.01.")
+      .def_readwrite("max_cases", &LearnedModelParams::max_cases, "Remembered transitions at most; default 100000.")
+      .def_readwrite("reach", &LearnedModelParams::reach, "No prediction beyond this from experience; default 0.1.");
+  def_fields(lm_params, {"k", "sigma", "rho", "max_cases", "reach"});
+
+  py::class_<LearnedTransitionModel, TransitionModel>(m, "LearnedTransitionModel",
+                                                      "A model learned from experience in the case memory.")
+      .def(py::init<BoxSpace, BoxSpace, const LearnedModelParams&>(), py::arg("states"), py::arg("actions"),
+           py::arg("params") = LearnedModelParams{});
+
+  py::class_<LookaheadParams> la_params(m, "LookaheadParams", "Parameters of the lookahead agent.");
+  la_params.def_readwrite("alpha", &LookaheadParams::alpha, "Backup step in (0, 1]; default 0.5.")
+      .def_readwrite("gamma", &LookaheadParams::gamma, "Discount in [0, 1]; default 1.")
+      .def_readwrite("search", &LookaheadParams::search, "Candidate actions (ActionSearchParams).");
+  def_fields(la_params, {"alpha", "gamma", "search"});
+
+  py::class_<LookaheadBox, AgentBox>(m, "LookaheadAgent",
+                                     "Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis "
+                                     "ch. 6). Owns copies of `v` and of `model`.")
+      .def(py::init([](const Approximator& v, const TransitionModel& model, BoxSpace observations, BoxSpace actions,
+                       const LookaheadParams& params, std::uint64_t seed) {
+             auto box = std::make_unique<LookaheadBox>();
+             box->agent = std::make_unique<LookaheadAgent>(v.clone(), copy_model(model), observations, actions, params, seed);
+             box->observations = std::move(observations);
+             box->actions = std::move(actions);
+             return box;
+           }),
+           py::arg("v"), py::arg("model"), py::arg("observations"), py::arg("actions"),
+           py::arg("params") = LookaheadParams{}, py::arg("seed") = 0, py::keep_alive<1, 3>(),
+           "v must be built over `observations`.")
+      .def_property_readonly("value_function", [](LookaheadBox& b) -> const Approximator& { return b.get().value_function(); },
+                             py::return_value_policy::reference_internal, "The agent's own V approximator.")
+      .def_property_readonly("model_size", [](const LookaheadBox& b) { return b.get().model().size(); },
+                             "Transitions its model remembers.");
+
+  // ---- LQR ------------------------------------------------------------------------------------
+  py::class_<LqrProblem> lqr_problem(m, "LqrProblem",
+                                     "x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.");
+  lqr_problem.def_readwrite("A", &LqrProblem::A)
+      .def_readwrite("B", &LqrProblem::B)
+      .def_readwrite("Q", &LqrProblem::Q)
+      .def_readwrite("R", &LqrProblem::R)
+      .def_readwrite("Qf", &LqrProblem::Qf, "Terminal weight; empty means zero.")
+      .def_readwrite("horizon", &LqrProblem::horizon, "N >= 1.");
+  def_fields(lqr_problem, {"A", "B", "Q", "R", "Qf", "horizon"});
+
+  py::class_<FiniteHorizonLqr>(m, "FiniteHorizonLqr", "The finite-horizon LQR by the backward Riccati recursion (SPEC section 2).")
+      .def(py::init<LqrProblem>(), py::arg("problem"), "Solves the problem; ValueError for inconsistent dimensions.")
+      .def_property_readonly("horizon", &FiniteHorizonLqr::horizon)
+      .def_property_readonly("state_dim", &FiniteHorizonLqr::state_dim)
+      .def_property_readonly("action_dim", &FiniteHorizonLqr::action_dim)
+      .def("gain", &FiniteHorizonLqr::gain, py::arg("t"), "K_t, t in [0, N).")
+      .def("cost_to_go", &FiniteHorizonLqr::cost_to_go, py::arg("t"), "P_t, t in [0, N].")
+      .def("cost", [](const FiniteHorizonLqr& l, py::handle x, int t) { return l.cost(vec(x, l.state_dim(), "x"), t); },
+           py::arg("x"), py::arg("t") = 0, "The optimal cost x' P_t x.")
+      .def("action", [](const FiniteHorizonLqr& l, py::handle x, int t) { return l.action(vec(x, l.state_dim(), "x"), t); },
+           py::arg("x"), py::arg("t"), "The optimal action -K_t x.")
+      .def_property_readonly("problem", &FiniteHorizonLqr::problem);
+
+  m.def("double_integrator_lqr", &double_integrator_lqr, py::arg("env"), py::arg("task"),
+        "The finite-horizon LQR of the double-integrator task: the reference optimum.");
+
+  py::class_<LqrBox, AgentBox>(m, "LqrAgent", "Applies the time-varying LQR gains, counting decisions from start().")
+      .def(py::init([](const FiniteHorizonLqr& lqr) {
+             auto box = std::make_unique<LqrBox>();
+             const Eigen::Index n = lqr.state_dim(), k = lqr.action_dim();
+             box->agent = std::make_unique<LqrAgent>(lqr);
+             const double inf = std::numeric_limits<double>::infinity();
+             // An LQR acts on any state; its boxes only carry the dimensions.
+             box->observations = BoxSpace(Eigen::VectorXd::Constant(n, -inf), Eigen::VectorXd::Constant(n, inf));
+             box->actions = BoxSpace(Eigen::VectorXd::Constant(k, -inf), Eigen::VectorXd::Constant(k, inf));
+             return box;
+           }),
+           py::arg("lqr"))
+      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); });
+
+  // ---- grid and dynamic programming ----------------------------------------------------------
+  py::class_<RegularGrid>(m, "RegularGrid",
+                          "Evenly spaced nodes over a box (bounds included), multilinear interpolation; flat index "
+                          "runs fastest along dimension 0 (SPEC section 2).")
+      .def(py::init<BoxSpace, std::vector<int>>(), py::arg("box"), py::arg("nodes"))
+      .def(py::init<BoxSpace, int>(), py::arg("box"), py::arg("nodes_per_dim"))
+      .def_property_readonly("dim", &RegularGrid::dim)
+      .def_property_readonly("size", &RegularGrid::size, "Number of nodes.")
+      .def("__len__", &RegularGrid::size)
+      .def_property_readonly("node_counts", &RegularGrid::node_counts)
+      .def_property_readonly("box", &RegularGrid::box)
+      .def("spacing", &RegularGrid::spacing, py::arg("i"))
+      .def("node", py::overload_cast<Eigen::Index>(&RegularGrid::node, py::const_), py::arg("flat"),
+           "The coordinates of node `flat`.")
+      .def("nodes", [](const RegularGrid& g) {
+        py::array_t<double> out({static_cast<py::ssize_t>(g.size()), static_cast<py::ssize_t>(g.dim())});
+        Eigen::VectorXd x(g.dim());
+        for (Eigen::Index s = 0; s < g.size(); ++s) {
+          g.node(s, x);
+          for (Eigen::Index d = 0; d < g.dim(); ++d) out.mutable_at(s, d) = x(d);
+        }
+        return out;
+      }, "Every node's coordinates, an (size, dim) array in flat order.")
+      .def("multi_index", py::overload_cast<Eigen::Index>(&RegularGrid::multi_index, py::const_), py::arg("flat"))
+      .def("flat_index", &RegularGrid::flat_index, py::arg("multi"))
+      .def("interpolate", [](const RegularGrid& g, py::handle values, py::handle x) -> py::object {
+        F64Array v = as_vector(values, g.size(), "values");
+        const Eigen::Map<const Eigen::VectorXd> vals(v.data(), g.size());
+        Points p = as_points(x, g.dim(), "x");
+        if (!p.batch) return py::float_(g.interpolate(vals, Eigen::Map<const Eigen::VectorXd>(p.data(), g.dim())));
+        py::array_t<double> out(p.rows);
+        GridCorners corners;
+        for (py::ssize_t i = 0; i < p.rows; ++i) {
+          g.corners(Eigen::Map<const Eigen::VectorXd>(p.data() + i * g.dim(), g.dim()), corners);
+          out.mutable_data()[i] = RegularGrid::interpolate(vals, corners);
+        }
+        return std::move(out);
+      }, py::arg("values"), py::arg("x"), "Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).");
+
+  py::class_<KnownModel>(m, "KnownModel",
+                         "A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The "
+                         "simulator is its scratch space: use an instance that is not running a trial.")
+      .def(py::init<Environment&, const Task&>(), py::arg("simulator"), py::arg("task"), py::keep_alive<1, 2>(),
+           py::keep_alive<1, 3>())
+      .def("transition", [](KnownModel& k, const Eigen::VectorXd& x, const Eigen::VectorXd& u) {
+        Eigen::VectorXd x_next(k.state_space().dim());
+        const ModelOutcome out = k.transition(x, u, x_next);
+        return py::make_tuple(x_next, out.reward, out.terminal);
+      }, py::arg("x"), py::arg("u"), "(x_next, reward, terminal) of one transition.");
+
+  py::class_<TransitionTable>(m, "TransitionTable",
+                              "Every (state node, candidate action) transition of a known model, precomputed "
+                              "(S A model steps; the GIL is released while it is built).")
+      .def(py::init([](KnownModel& model, RegularGrid states, RegularGrid actions) {
+             py::gil_scoped_release release;
+             return std::make_unique<TransitionTable>(model, std::move(states), std::move(actions));
+           }),
+           py::arg("model"), py::arg("states"), py::arg("actions"))
+      .def_property_readonly("states", &TransitionTable::states)
+      .def_property_readonly("actions", &TransitionTable::actions)
+      .def_property_readonly("state_count", &TransitionTable::state_count)
+      .def_property_readonly("action_count", &TransitionTable::action_count)
+      .def_property_readonly("clamped_count", &TransitionTable::clamped_count,
+                             "Successors clamped into the grid's box (a sign the grid is too small).")
+      .def_property_readonly("memory_bytes", &TransitionTable::memory_bytes)
+      .def("reward", [](const TransitionTable& t, Eigen::Index s, Eigen::Index a) {
+        if (s < 0 || s >= t.state_count() || a < 0 || a >= t.action_count()) throw py::index_error("node or action out of range");
+        return t.reward(s, a);
+      }, py::arg("s"), py::arg("a"))
+      .def("terminal", [](const TransitionTable& t, Eigen::Index s, Eigen::Index a) {
+        if (s < 0 || s >= t.state_count() || a < 0 || a >= t.action_count()) throw py::index_error("node or action out of range");
+        return t.terminal(s, a);
+      }, py::arg("s"), py::arg("a"));
+
+  py::class_<FiniteHorizonParams> fh(m, "FiniteHorizonParams", "Finite-horizon value iteration.");
+  fh.def_readwrite("horizon", &FiniteHorizonParams::horizon, "N >= 1; default 200.")
+      .def_readwrite("gamma", &FiniteHorizonParams::gamma, "In (0, 1]; default 1.");
+  def_fields(fh, {"horizon", "gamma"});
+  py::class_<ValueIterationParams> vi(m, "ValueIterationParams", "Discounted value iteration.");
+  vi.def_readwrite("gamma", &ValueIterationParams::gamma, "In [0, 1); default 0.95.")
+      .def_readwrite("tolerance", &ValueIterationParams::tolerance, "> 0; default 1e-6.")
+      .def_readwrite("max_iterations", &ValueIterationParams::max_iterations, ">= 1; default 100000.");
+  def_fields(vi, {"gamma", "tolerance", "max_iterations"});
+  py::class_<PolicyIterationParams> pi(m, "PolicyIterationParams", "Discounted policy iteration.");
+  pi.def_readwrite("gamma", &PolicyIterationParams::gamma)
+      .def_readwrite("evaluation_tolerance", &PolicyIterationParams::evaluation_tolerance)
+      .def_readwrite("max_evaluation_sweeps", &PolicyIterationParams::max_evaluation_sweeps)
+      .def_readwrite("max_improvements", &PolicyIterationParams::max_improvements)
+      .def_readwrite("improvement_threshold", &PolicyIterationParams::improvement_threshold);
+  def_fields(pi, {"gamma", "evaluation_tolerance", "max_evaluation_sweeps", "max_improvements", "improvement_threshold"});
+
+  py::class_<DpConvergence>(m, "DpConvergence", "How a solve ended.")
+      .def_readonly("iterations", &DpConvergence::iterations)
+      .def_readonly("evaluation_sweeps", &DpConvergence::evaluation_sweeps)
+      .def_readonly("residual", &DpConvergence::residual)
+      .def_readonly("converged", &DpConvergence::converged);
+
+  py::class_<DpSolution>(m, "DpSolution", "Values and greedy policy on the state grid (per stage for a finite horizon).")
+      .def_property_readonly("state_grid", &DpSolution::state_grid)
+      .def_property_readonly("action_grid", &DpSolution::action_grid)
+      .def_property_readonly("gamma", &DpSolution::gamma)
+      .def_property_readonly("horizon", &DpSolution::horizon, "N, or 0 for a stationary solution.")
+      .def_property_readonly("finite_horizon", &DpSolution::finite_horizon)
+      .def("values", &DpSolution::values, py::arg("t") = 0, "Node values of V_t (an array, flat grid order).")
+      .def("policy", [](const DpSolution& s, int t) {
+        const std::vector<int>& p = s.policy(t);
+        return py::array_t<int>(static_cast<py::ssize_t>(p.size()), p.data());
+      }, py::arg("t") = 0, "Greedy action index per node at decision t (an int array into action_grid).")
+      .def("policy_action", &DpSolution::policy_action, py::arg("node"), py::arg("t") = 0)
+      .def("value", [](const DpSolution& s, py::handle x, int t) {
+        return s.value(vec(x, s.state_grid().dim(), "x"), t);
+      }, py::arg("x"), py::arg("t") = 0, "V_t(x) by interpolation.")
+      .def_property_readonly("convergence", &DpSolution::convergence);
+
+  m.def("finite_horizon_value_iteration", [](const TransitionTable& t, const FiniteHorizonParams& p) {
+    py::gil_scoped_release release;
+    return finite_horizon_value_iteration(t, p);
+  }, py::arg("table"), py::arg("params") = FiniteHorizonParams{}, "N sweeps of value iteration (GIL released).");
+  m.def("value_iteration", [](const TransitionTable& t, const ValueIterationParams& p) {
+    py::gil_scoped_release release;
+    return value_iteration(t, p);
+  }, py::arg("table"), py::arg("params") = ValueIterationParams{}, "Discounted value iteration (GIL released).");
+  m.def("policy_iteration", [](const TransitionTable& t, const PolicyIterationParams& p) {
+    py::gil_scoped_release release;
+    return policy_iteration(t, p);
+  }, py::arg("table"), py::arg("params") = PolicyIterationParams{}, "Discounted policy iteration (GIL released).");
+
+  py::class_<ValueGreedyParams> vg(m, "ValueGreedyParams", "Local search of the DP-greedy agent's action.");
+  vg.def_readwrite("refine_iterations", &ValueGreedyParams::refine_iterations)
+      .def_readwrite("refine_passes", &ValueGreedyParams::refine_passes)
+      .def_readwrite("refine_radius", &ValueGreedyParams::refine_radius);
+  def_fields(vg, {"refine_iterations", "refine_passes", "refine_radius"});
+
+  py::class_<ValueGreedyBox, AgentBox>(m, "ValueGreedyAgent",
+                                       "Acts greedily on a DP solution by one-step lookahead through a KnownModel.")
+      .def(py::init([](KnownModel& model, const DpSolution& solution, const ValueGreedyParams& params) {
+             auto box = std::make_unique<ValueGreedyBox>();
+             box->agent = std::make_unique<ValueGreedyAgent>(model, solution, params);
+             box->observations = solution.state_grid().box();
+             box->actions = solution.action_grid().box();
+             return box;
+           }),
+           py::arg("model"), py::arg("solution"), py::arg("params") = ValueGreedyParams{}, py::keep_alive<1, 2>(),
+           py::keep_alive<1, 3>());
+
+  m.def("evaluate_greedy_policy", [](Environment& env, const Task& task, KnownModel& model, const DpSolution& solution,
+                                     const ValueGreedyParams& params, std::uint64_t seed) {
+    py::gil_scoped_release release;
+    return evaluate_greedy_policy(env, task, model, solution, params, seed);
+  }, py::arg("env"), py::arg("task"), py::arg("model"), py::arg("solution"), py::arg("params") = ValueGreedyParams{},
+        py::arg("seed") = 0,
+        "The cost of running the DP-greedy policy: one trial from the task's start (EpisodeResult; .cost).");
+}
+
+}  // namespace lara::python

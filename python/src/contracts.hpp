@@ -1,0 +1,101 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+// The binding's view of lara's contracts: the box that owns a C++ agent (with the spaces its
+// start/step calls are validated against), and the adapters that let objects written in
+// Python act as an Environment, a Task or an Agent inside C++ loops.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include <pybind11/pybind11.h>
+
+#include "lara/core/agent.hpp"
+#include "lara/core/environment.hpp"
+#include "lara/core/space.hpp"
+#include "lara/core/task.hpp"
+
+namespace lara::python {
+
+namespace py = pybind11;
+
+/// What a Python `lara.Agent` object holds: the C++ agent and its observation and action
+/// boxes (the C++ Agent interface does not expose them; start/step from Python need them to
+/// validate z and size u). Concrete agent classes derive from it so that Python sees the
+/// hierarchy Agent -> SarsaAgent, LookaheadAgent, LqrAgent, ValueGreedyAgent.
+struct AgentBox {
+  std::unique_ptr<Agent> agent;
+  BoxSpace observations;
+  BoxSpace actions;
+  virtual ~AgentBox() = default;
+};
+
+/// The typed box of a concrete agent A.
+template <class A>
+struct TypedAgentBox : AgentBox {
+  A& get() { return static_cast<A&>(*agent); }
+  const A& get() const { return static_cast<const A&>(*agent); }
+};
+
+/// `space` as a BoxSpace: a lara.BoxSpace, or any object with `low` and `high` arrays (such
+/// as a gymnasium.spaces.Box). TypeError naming `what` otherwise.
+BoxSpace box_from(py::handle space, const std::string& what);
+
+/// An Environment implemented by a Python object (see lara.PythonEnvironment's docstring for
+/// the protocol). Keeps a reference to the object. Every call acquires the GIL.
+class PythonEnvironment final : public Environment {
+ public:
+  explicit PythonEnvironment(py::object env);
+  ~PythonEnvironment() override;
+  const BoxSpace& state_space() const override { return states_; }
+  const BoxSpace& action_space() const override { return actions_; }
+  const BoxSpace& observation_space() const override { return observations_; }
+  void reset(const ConstVectorRef& x, Rng& rng) override;
+  const Eigen::VectorXd& state() const override { return x_; }
+  void step(const ConstVectorRef& u) override;
+  void observe(VectorRef z) override;
+  double decision_interval() const override { return dt_; }
+  /// The wrapped Python object.
+  const py::object& object() const { return env_; }
+
+ private:
+  py::object env_;
+  BoxSpace states_, actions_, observations_;
+  double dt_ = 1.0;
+  bool has_observe_ = false;
+  Eigen::VectorXd x_;
+};
+
+/// A Task implemented by a Python object (see lara.PythonTask's docstring for the protocol).
+class PythonTask final : public Task {
+ public:
+  explicit PythonTask(py::object task);
+  ~PythonTask() override;
+  void initial_state(Rng& rng, VectorRef x0) const override;
+  double reward(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& x_next) const override;
+  bool is_terminal(const ConstVectorRef& x_next) const override;
+  int time_limit() const override { return time_limit_; }
+  const py::object& object() const { return task_; }
+
+ private:
+  py::object task_;
+  int time_limit_ = 0;
+};
+
+/// An Agent implemented by a Python object with start(z) -> u, step(reward, z) -> u and
+/// end(reward, z, outcome); `actions` sizes and checks the actions it returns.
+class PythonAgent final : public Agent {
+ public:
+  PythonAgent(py::object agent, Eigen::Index action_dim);
+  ~PythonAgent() override;
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
+  std::string name() const override;
+
+ private:
+  py::object agent_;
+  Eigen::Index action_dim_;
+};
+
+}  // namespace lara::python
