@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: lara contributors
 // lara._core learning: one-step search configuration, SARSA(lambda), the model-based lookahead
 // agent, the LQR, the regular grid and the dynamic-programming reference solver.
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -210,10 +211,10 @@ void bind_learn(py::module_& m) {
              auto box = std::make_unique<LqrBox>();
              const Eigen::Index n = lqr.state_dim(), k = lqr.action_dim();
              box->agent = std::make_unique<LqrAgent>(lqr);
-             const double inf = std::numeric_limits<double>::infinity();
-             // An LQR acts on any state; its boxes only carry the dimensions.
-             box->observations = BoxSpace(Eigen::VectorXd::Constant(n, -inf), Eigen::VectorXd::Constant(n, inf));
-             box->actions = BoxSpace(Eigen::VectorXd::Constant(k, -inf), Eigen::VectorXd::Constant(k, inf));
+             // An LQR acts on any state; its boxes carry the dimensions (the widest finite box).
+             const double big = std::numeric_limits<double>::max();
+             box->observations = BoxSpace(Eigen::VectorXd::Constant(n, -big), Eigen::VectorXd::Constant(n, big));
+             box->actions = BoxSpace(Eigen::VectorXd::Constant(k, -big), Eigen::VectorXd::Constant(k, big));
              return box;
            }),
            py::arg("lqr"))
