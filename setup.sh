@@ -24,7 +24,7 @@ APT_PACKAGES=(
   python3 python3-dev python3-venv python3-pip
 )
 PY_PACKAGES=("scikit-build-core>=0.10" "pybind11>=3" "numpy>=1.22" "pytest>=7" "gymnasium>=1.0"
-             "matplotlib>=3.5" "pandas>=1.5")
+             "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "pykdtree>=1.3")  # the last two: bench/bench_python.py baselines
 
 say() { printf '[setup] %s\n' "$*"; }
 

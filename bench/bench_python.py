@@ -82,7 +82,8 @@ def bench_step():
     base = rows[0][1]
     for name, ns in rows:
         print(f"  {name:24s} {ns:7.0f} ns   {ns / base:5.2f}x the empty call")
-    print(f"  step_into - _noop_arrays: {rows[2][1] - rows[1][1]:.0f} ns (the simulator step itself and its checks)")
+    print(f"  step_into - _noop: {rows[2][1] - rows[0][1]:.0f} ns (argument checks, the simulator step, the copy out;"
+          " _noop_arrays shows what pybind11's array_t caster alone would have cost)")
     print(f"  goal <= 300 ns per step_into: {'met' if rows[2][1] <= 300 else 'MISSED'}")
 
 

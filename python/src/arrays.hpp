@@ -50,6 +50,26 @@ inline F64Array as_f64(py::handle obj, const char* name) {
   return out;
 }
 
+/// The fast path of per-step calls (step_into): when `h` is a 1-D, C-contiguous (and, with
+/// `writeable`, writeable) ndarray of native float64, points `data` at its buffer and `size` at
+/// its length and returns true, touching nothing but the array header; otherwise returns false
+/// and the caller takes the validated path. pybind11's array_t caster builds a dtype and a new
+/// array reference per argument, which costs ~150 ns a call (bench/bench_python.py); comparing
+/// the header's descriptor with the cached native float64 descriptor costs a few.
+inline bool f64_vector_view(py::handle h, double*& data, py::ssize_t& size, bool writeable) {
+  const auto& api = py::detail::npy_api::get();
+  if (!api.PyArray_Check_(h.ptr())) return false;
+  static PyObject* const native_f64 = py::dtype::of<double>().release().ptr();  // kept for the process
+  const auto* a = py::detail::array_proxy(h.ptr());
+  constexpr int kContiguous = py::detail::npy_api::NPY_ARRAY_C_CONTIGUOUS_;
+  constexpr int kWriteable = py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  if (a->descr != native_f64 || a->nd != 1 || !(a->flags & kContiguous)) return false;
+  if (writeable && !(a->flags & kWriteable)) return false;
+  data = reinterpret_cast<double*>(a->data);
+  size = a->dimensions[0];
+  return true;
+}
+
 /// Raises ValueError naming the first non-finite entry of a (rows, cols) row-major block.
 inline void check_all_finite(const double* data, py::ssize_t rows, py::ssize_t cols, const char* name, bool matrix) {
   for (py::ssize_t i = 0; i < rows * cols; ++i) {
@@ -76,8 +96,7 @@ struct Points {
 /// Validates `obj` as one point of `dim` entries or an (n, dim) batch; raises ValueError naming
 /// `name` and the expected shapes otherwise.
 inline Points as_points(py::handle obj, py::ssize_t dim, const char* name) {
-  Points p;
-  p.array = as_f64(obj, name);
+  Points p{as_f64(obj, name)};  // not default-constructed: an empty array_t allocates
   p.dim = dim;
   if (p.array.ndim() == 1 && p.array.shape(0) == dim) {
     p.rows = 1;

@@ -171,7 +171,7 @@ void PythonAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
 std::string PythonAgent::name() const {
   py::gil_scoped_acquire gil;
   if (py::hasattr(agent_, "name")) return py::str(agent_.attr("name"));
-  return py::str(agent_.get_type().attr("__name__"));
+  return py::str(py::type::handle_of(agent_).attr("__name__"));
 }
 
 // ---- bindings ---------------------------------------------------------------------------------
@@ -209,23 +209,35 @@ void bind_episode(py::module_& m) {
         e.step(Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)));
         return e.state();
       }, py::arg("u"), "One decision under action u (clamped); returns a copy of the new state.")
-      .def("step_into", [](Environment& e, const py::array_t<double, py::array::c_style>& u,
-                           py::array_t<double, py::array::c_style>& out) {
-        const Eigen::Index n = e.state_space().dim();
-        if (u.ndim() != 1 || u.shape(0) != e.action_space().dim()) {
-          throw py::value_error("u must have shape (" + std::to_string(e.action_space().dim()) + ",), got " + shape_string(u));
+      .def("step_into", [](Environment& e, py::handle u, py::handle out) {
+        const Eigen::Index n = e.state_space().dim(), m = e.action_space().dim();
+        double* ud = nullptr;
+        double* od = nullptr;
+        py::ssize_t un = 0, on = 0;
+        py::object converted;  // not an array_t: its default constructor allocates an array
+        if (!f64_vector_view(u, ud, un, false)) {  // a list, another dtype: validated and converted
+          F64Array a = as_vector(u, m, "u");
+          ud = a.mutable_data();
+          un = m;
+          converted = std::move(a);
         }
-        if (out.ndim() != 1 || out.shape(0) != n) {
-          throw py::value_error("out must have shape (" + std::to_string(n) + ",), got " + shape_string(out));
+        if (!f64_vector_view(out, od, on, true)) {
+          py::array a = py::array::ensure(out);
+          if (a && a.dtype().kind() == 'f' && a.itemsize() == 8 && !a.writeable()) {
+            throw py::value_error("out must be a writeable array");
+          }
+          throw py::type_error("out must be a writeable, C-contiguous 1-D numpy array of float64");
         }
-        double* o = out.mutable_data();  // raises ValueError for a read-only array
-        e.step(Eigen::Map<const Eigen::VectorXd>(u.data(), u.shape(0)));
+        if (un != m) throw py::value_error("u must have shape (" + std::to_string(m) + ",), got (" + std::to_string(un) + ",)");
+        if (on != n) throw py::value_error("out must have shape (" + std::to_string(n) + ",), got (" + std::to_string(on) + ",)");
+        e.step(Eigen::Map<const Eigen::VectorXd>(ud, m));  // validates u (NaN names "action")
         const Eigen::VectorXd& x = e.state();
-        std::copy(x.data(), x.data() + n, o);
-      }, py::arg("u").noconvert(), py::arg("out").noconvert(),
-           "One decision under u, writing the new state into the caller's float64 array `out` (no "
-           "allocation: the fast path for Python agents). u and out must be C-contiguous float64 arrays "
-           "of the action and state dimension (TypeError for another dtype, ValueError for a shape).")
+        std::copy(x.data(), x.data() + n, od);
+      }, py::arg("u"), py::arg("out"),
+           "One decision under u, writing the new state into the caller's array `out` (no allocation: "
+           "the fast path for Python agents). out must be a writeable C-contiguous float64 array of the "
+           "state dimension (TypeError otherwise; ValueError for a wrong length or a read-only array); "
+           "u is an action of the action dimension (a float64 array is read in place).")
       .def("observe", [](Environment& e) {
         Eigen::VectorXd z(e.observation_space().dim());
         e.observe(z);
@@ -294,7 +306,7 @@ void bind_episode(py::module_& m) {
       .def_property_readonly("observation_space", [](const AgentBox& b) { return b.observations; })
       .def_property_readonly("action_space", [](const AgentBox& b) { return b.actions; })
       .def("__reduce_ex__", [](py::object self, int) -> py::object {
-        throw py::type_error("cannot pickle '" + py::str(self.get_type().attr("__name__")).cast<std::string>() +
+        throw py::type_error("cannot pickle '" + py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() +
                              "': lara's C++ agents have no serialisation (their traces and random streams "
                              "are not saved); pickle or save what they learned instead (e.g. agent.q)");
       }, py::arg("protocol"));

@@ -56,7 +56,7 @@ void def_fields(py::class_<T, Extra...>& cls, std::vector<std::string> fields) {
     return s + ")";
   });
   cls.def("__eq__", [fields](py::object self, py::object other) {
-    if (!py::isinstance(other, self.get_type())) return false;
+    if (!py::isinstance(other, py::type::handle_of(self))) return false;
     for (const auto& f : fields) {
       if (!self.attr(f.c_str()).equal(other.attr(f.c_str()))) return false;
     }
