@@ -141,13 +141,22 @@ def bench_knn():
         print(f"  goal, lara faster than both single-threaded: {'met' if lara_q < min(others) else 'MISSED'}")
 
 
-def bench_run(cli):
+def bench_run(cli, repeats=3):
     toml = ROOT / "experiments" / "double-integrator-case-skewed.toml"
     work = pathlib.Path(tempfile.mkdtemp(prefix="lara-bench-"))
     try:
+        import pandas  # noqa: F401  (imported once up front: its import is not part of a run)
+    except ImportError:
+        pass
+    try:
         def py_run(i):
             t0 = time.perf_counter()
-            lara.run_experiment(toml, out=work / f"py{i}", jobs=1)
+            lara.run_experiment(toml, out=work / f"py{i}", jobs=1)  # includes reading the results into DataFrames
+            return time.perf_counter() - t0
+
+        def runner_run(i):
+            t0 = time.perf_counter()
+            _core._run_experiment(toml.read_text(), str(toml), toml.stem, out=str(work / f"runner{i}"), jobs=1)
             return time.perf_counter() - t0
 
         def cli_run(i):
@@ -155,27 +164,33 @@ def bench_run(cli):
             subprocess.run([cli, "run", str(toml), "--out", str(work / f"cli{i}"), "--quiet", "--jobs", "1"], check=True)
             return time.perf_counter() - t0
 
-        py_t, cli_t = [], []
-        for i in range(2):  # interleaved, so a busy spell on the shared machine hits both
-            cli_t.append(cli_run(i))
-            py_t.append(py_run(i))
+        times = {"CLI (lara run)": [], "lara.run_experiment": [], "runner alone (_core._run_experiment)": []}
+        for i in range(repeats):  # interleaved, so a busy spell on the shared machine hits all three
+            times["CLI (lara run)"].append(cli_run(i))
+            times["lara.run_experiment"].append(py_run(i))
+            times["runner alone (_core._run_experiment)"].append(runner_run(i))
         same = all((work / "py0" / f).read_bytes() == (work / "cli0" / f).read_bytes()
                    for f in ("trials.csv", "summary.csv"))
-        print(f"full run of {toml.relative_to(ROOT)} (--jobs 1), seconds, best of 2 interleaved")
-        print(f"  CLI  {min(cli_t):8.2f}   (runs: {', '.join(f'{t:.2f}' for t in cli_t)})")
-        print(f"  run_experiment {min(py_t):8.2f}   (runs: {', '.join(f'{t:.2f}' for t in py_t)})")
-        ratio = min(py_t) / min(cli_t)
-        print(f"  Python / CLI = {ratio:.3f}; identical trials.csv and summary.csv: {same}")
-        print(f"  goal within 5%: {'met' if ratio <= 1.05 else 'MISSED'}")
+        print(f"full run of {toml.relative_to(ROOT)} (--jobs 1), seconds, best of {repeats} interleaved")
+        cli_best = min(times["CLI (lara run)"])
+        for name, ts in times.items():
+            print(f"  {name:38s} {min(ts):6.2f}  {min(ts) / cli_best:5.3f}x the CLI   (runs: {', '.join(f'{t:.2f}' for t in ts)})")
+        ratio = min(times["lara.run_experiment"]) / cli_best
+        print(f"  identical trials.csv and summary.csv: {same}")
+        print(f"  goal, lara.run_experiment within 5% of the CLI: {'met' if ratio <= 1.05 else 'MISSED'} ({ratio:.3f}x)")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("which", nargs="*", default=["step", "knn", "run"], choices=["step", "knn", "run"])
+    parser.add_argument("which", nargs="*", help="benchmarks to run: step, knn, run (default: all)")
     parser.add_argument("--cli", default=os.environ.get("LARA_CLI", str(ROOT / "build" / "release" / "apps" / "lara")))
     args = parser.parse_args()
+    args.which = args.which or ["step", "knn", "run"]
+    unknown = set(args.which) - {"step", "knn", "run"}
+    if unknown:
+        parser.error(f"unknown benchmarks {sorted(unknown)}; choose from step, knn, run")
     print(f"lara {lara.__version__}, Python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"{os.cpu_count()} cores")
     if "step" in args.which:

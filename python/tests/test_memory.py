@@ -138,3 +138,17 @@ def test_bad_queries_and_arguments_raise_value_error():
     with pytest.raises(ValueError, match="dim must be >= 1"):
         lara.CaseMemory(0)
     assert len(mem) == 10
+
+
+def test_large_batches_answered_in_locality_order_equal_brute_force():
+    # Batches of 4096 rows or more are answered along a Z-order curve; results keep row order.
+    rng = np.random.default_rng(11)
+    points = rng.normal(size=(1000, 3))
+    mem = lara.CaseMemory(3)
+    mem.insert_many(np.arange(1000), points)
+    q = rng.normal(size=(6000, 3))
+    want_ids, want_d2 = brute_knn(points, np.arange(1000), q, 3)
+    for workers in (1, 2):
+        ids, d2 = mem.k_nearest(q, 3, squared=True, workers=workers)
+        np.testing.assert_array_equal(ids, want_ids)
+        np.testing.assert_array_equal(d2, want_d2)
