@@ -18,6 +18,12 @@ pybind11_add_module(_core MODULE
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")
+# lara is compiled with -fPIC, so inside the extension every call between lara's own functions
+# would go through the PLT; binding them at link time gives the runner the CLI's speed
+# (bench/bench_python.py run).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(_core PRIVATE "LINKER:-Bsymbolic-functions")
+endif()
 
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION lara)
