@@ -11,13 +11,10 @@ import pytest
 
 import lara
 
-SMALL = {
-    "experiment": {"name": "small", "trials": 4, "replications": 2, "seed": 4},
-    "problem": {"name": "double-integrator"},
-    "agent": {"name": "sarsa", "alpha": 0.5, "lambda": 0.9,
-              "search": {"count": 9, "exploration": "greedy"},
-              "approximator": {"kind": "cmac", "tilings": 8, "resolution": [8, 8, 4]}},
-}
+from test_experiment import SMALL as EXPERIMENT
+
+# The experiment of test_experiment.py with fewer trials: 2 replications of 4.
+SMALL = {**EXPERIMENT, "experiment": {**EXPERIMENT["experiment"], "trials": 4, "replications": 2}}
 
 
 def small_sarsa(env, seed):
