@@ -8,12 +8,22 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   src/module.cpp
   src/bind_core.cpp
+  src/bind_episode.cpp
   src/bind_sim.cpp
   src/bind_experiment.cpp
-  src/bind_world.cpp)
+  src/bind_world.cpp
+  src/bind_approx.cpp
+  src/bind_memory.cpp
+  src/bind_learn.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")
+# lara is compiled with -fPIC, so inside the extension every call between lara's own functions
+# would go through the PLT; binding them at link time gives the runner the CLI's speed
+# (bench/bench_python.py run).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  target_link_options(_core PRIVATE "LINKER:-Bsymbolic-functions")
+endif()
 
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION lara)
