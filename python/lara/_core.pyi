@@ -2098,6 +2098,14 @@ class LookaheadParams:
     def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def horizon(self) -> int:
+        """
+        Decisions each candidate is held for in the lookahead, in [1, 1000]; default 1.
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def search(self) -> ActionSearchParams:
         """
         Candidate actions (ActionSearchParams).

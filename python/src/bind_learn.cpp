@@ -157,8 +157,10 @@ void bind_learn(py::module_& m) {
   py::class_<LookaheadParams> la_params(m, "LookaheadParams", "Parameters of the lookahead agent.");
   la_params.def_readwrite("alpha", &LookaheadParams::alpha, "Backup step in (0, 1]; default 0.5.")
       .def_readwrite("gamma", &LookaheadParams::gamma, "Discount in [0, 1]; default 1.")
+      .def_readwrite("horizon", &LookaheadParams::horizon,
+                     "Decisions each candidate is held for in the lookahead, in [1, 1000]; default 1.")
       .def_readwrite("search", &LookaheadParams::search, "Candidate actions (ActionSearchParams).");
-  def_fields(la_params, {"alpha", "gamma", "search"});
+  def_fields(la_params, {"alpha", "gamma", "horizon", "search"});
 
   py::class_<LookaheadBox, AgentBox>(m, "LookaheadAgent",
                                      "Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis "
