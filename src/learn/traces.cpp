@@ -81,20 +81,26 @@ void EligibilityTraces::drop_below(double cutoff) {
 void EligibilityTraces::apply_and_decay(double* theta, double alpha_delta, double factor, double cutoff) noexcept {
   // As update, decay and drop_below in turn, in one pass: a dropped trace's place is taken by
   // the last one, which is then applied and decayed at that place (each exactly once).
+  // Raw pointers and a trace read before the store to theta: theta may alias the traces as far
+  // as the compiler knows, so reading after the store would reload.
+  std::uint32_t* index = index_.data();
+  double* trace = trace_.data();
+  std::int32_t* slot = slot_.data();
   std::size_t n = index_.size(), k = 0;
   while (k < n) {
-    const std::uint32_t i = index_[k];
-    theta[i] += alpha_delta * trace_[k];
-    const double e = trace_[k] * factor;
+    const std::uint32_t i = index[k];
+    const double e0 = trace[k];
+    theta[i] += alpha_delta * e0;
+    const double e = e0 * factor;
     if (!(std::abs(e) < cutoff)) {
-      trace_[k++] = e;
+      trace[k++] = e;
       continue;
     }
-    slot_[i] = -1;
+    slot[i] = -1;
     if (k < --n) {
-      index_[k] = index_[n];
-      trace_[k] = trace_[n];
-      slot_[index_[k]] = static_cast<std::int32_t>(k);
+      index[k] = index[n];
+      trace[k] = trace[n];
+      slot[index[k]] = static_cast<std::int32_t>(k);
     }
   }
   index_.resize(n);
