@@ -38,7 +38,7 @@ if(TARGET lara_cli)
   endfunction()
   lara_cli_test(run_lqr 0 "steps: 200  outcome: truncated\ncost: 1\\.4394" run double-integrator --agent lqr)
   lara_cli_test(run_zero 0 "cost: 10\\.000000" run double-integrator --agent zero)
-  lara_cli_test(list 0 "double-integrator: lookahead lqr sarsa zero\n  pendulum: lookahead sarsa zero\npresets [^\n]*\n  pendulum: swingup gymnasium-v1 doya\n" list)
+  lara_cli_test(list 0 "double-integrator: lookahead lqr sarsa zero\n  pendulum: lookahead sarsa value-iteration zero\npresets [^\n]*\n  pendulum: swingup gymnasium-v1 doya\n" list)
   lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, pendulum\n$"
                 run moon-lander)
   lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle' for problem 'double-integrator'[^\n]*\n$"

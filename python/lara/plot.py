@@ -31,7 +31,8 @@ def read_summary(results: "str | pathlib.Path") -> Dict[str, List[float]]:
         raise ValueError(f"{path}: no summary (is '{results}' a finished lara results folder?)")
     with path.open(newline="") as f:
         reader = csv.DictReader(f)
-        if reader.fieldnames != SUMMARY_COLUMNS:
+        # Problems with trial metrics (the pendulum) append columns after these.
+        if (reader.fieldnames or [])[:len(SUMMARY_COLUMNS)] != SUMMARY_COLUMNS:
             raise ValueError(f"{path}: unexpected columns {reader.fieldnames}")
         columns: Dict[str, List[float]] = {c: [] for c in SUMMARY_COLUMNS}
         for row in reader:

@@ -63,20 +63,33 @@ std::uint64_t replication_seed(const ExperimentSpec& spec, int r) {
 }
 
 const char* kTrialHeader = "replication,trial,steps,outcome,total_reward,cost,criterion,memory";
+const char* kSummaryHeader = "trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction";
+
+// The trials.csv header of a problem: the fixed columns, then its metrics.
+std::string trial_header(const std::vector<std::string>& metrics) {
+  std::string h = kTrialHeader;
+  for (const auto& m : metrics) h += "," + m;
+  return h;
+}
 
 void write_trial_row(std::ostream& out, const TrialRecord& t) {
   out << t.replication << ',' << t.trial << ',' << t.steps << ',' << to_string(t.outcome) << ','
       << g17(t.total_reward) << ',' << g17(t.cost) << ',' << g17(t.criterion) << ',' << t.memory;
+  for (double m : t.metrics) out << ',' << g17(m);
 }
+
+// A summary number; NaN (no value) is an empty cell.
+std::string g17_or_empty(double v) { return std::isnan(v) ? std::string() : g17(v); }
 
 std::string rep_path(const std::string& dir, int r) {
   return dir + "/replications/rep-" + padded(r) + ".csv";
 }
 
 // Replication files hold the trial rows plus the wall time as a last column.
-void write_replication(const std::string& path, const std::vector<TrialRecord>& rows) {
+void write_replication(const std::string& path, const std::vector<TrialRecord>& rows,
+                       const std::vector<std::string>& metrics) {
   write_file_atomic(path, [&](std::ostream& out) {
-    out << kTrialHeader << ",wall_time_s\n";
+    out << trial_header(metrics) << ",wall_time_s\n";
     for (const auto& t : rows) {
       write_trial_row(out, t);
       out << ',' << g17(t.wall_time_s) << '\n';
@@ -89,19 +102,22 @@ std::vector<std::string> split_csv(const std::string& line) {
   std::stringstream s(line);
   std::string cell;
   while (std::getline(s, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();  // a trailing empty cell
   return cells;
 }
 
-std::vector<TrialRecord> read_replication(const std::string& path, int expected_trials) {
+std::vector<TrialRecord> read_replication(const std::string& path, int expected_trials,
+                                          const std::vector<std::string>& metrics) {
   std::ifstream in(path);
   LARA_CHECK_IO(in.good(), path, ": cannot open");
   std::string line;
   std::getline(in, line);
-  LARA_CHECK_IO(line == std::string(kTrialHeader) + ",wall_time_s", path, ": unexpected header");
+  LARA_CHECK_IO(line == trial_header(metrics) + ",wall_time_s", path, ": unexpected header");
+  const std::size_t columns = 9 + metrics.size();
   std::vector<TrialRecord> rows;
   while (std::getline(in, line)) {
     const auto c = split_csv(line);
-    LARA_CHECK_IO(c.size() == 9, path, ": malformed row '", line, "'");
+    LARA_CHECK_IO(c.size() == columns, path, ": malformed row '", line, "'");
     TrialRecord t;
     try {
       t.replication = std::stoi(c[0]);
@@ -113,7 +129,8 @@ std::vector<TrialRecord> read_replication(const std::string& path, int expected_
       t.cost = std::stod(c[5]);
       t.criterion = std::stod(c[6]);
       t.memory = static_cast<std::size_t>(std::stoull(c[7]));
-      t.wall_time_s = std::stod(c[8]);
+      for (std::size_t m = 0; m < metrics.size(); ++m) t.metrics.push_back(std::stod(c[8 + m]));
+      t.wall_time_s = std::stod(c[columns - 1]);
     } catch (const std::logic_error&) {
       LARA_CHECK_IO(false, path, ": malformed number in row '", line, "'");
     }
@@ -217,11 +234,13 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
   std::vector<TrialRecord> rows;
   rows.reserve(static_cast<std::size_t>(spec.trials));
   TrajectoryRecorder recorder;
+  // Problems with trial metrics record every trial's states to compute them.
+  const bool metrics = !trial_metric_names(spec.problem).empty();
   for (int t = 1; t <= spec.trials; ++t) {
     if (cancel && cancel->load()) break;
     const bool record = std::find(spec.record_trials.begin(), spec.record_trials.end(), t) != spec.record_trials.end();
     EpisodeOptions options;
-    if (record) options.recorder = &recorder;
+    if (record || metrics) options.recorder = &recorder;
     Rng rng(seed, static_cast<std::uint64_t>(t));
     const auto start = std::chrono::steady_clock::now();
     const EpisodeResult r = run_episode(*scenario.environment, *scenario.task, *agent, rng, options);
@@ -236,6 +255,7 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
     row.criterion = r.criterion_value;
     row.memory = agent->memory_size();
     row.wall_time_s = std::chrono::duration<double>(stop - start).count();
+    if (metrics) row.metrics = trial_metrics(spec.problem, recorder);
     rows.push_back(row);
     if (trials_counter) ++*trials_counter;
     if (record && !trajectory_dir.empty()) {
@@ -269,7 +289,8 @@ double student_t_975(int df) {
          (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * n * n * n);
 }
 
-std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records) {
+std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records,
+                                  const std::vector<std::string>& metric_names) {
   int trials = 0;
   for (const auto& r : records) trials = std::max(trials, r.trial);
   std::vector<SummaryRow> rows(static_cast<std::size_t>(trials));
@@ -301,6 +322,23 @@ std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records) {
       const double q = student_t_975(row.n - 1) / std::sqrt(static_cast<double>(row.n));
       row.steps_ci95 = q * row.steps_sd;
       row.cost_ci95 = q * row.cost_sd;
+    }
+    for (std::size_t m = 0; m < metric_names.size(); ++m) {
+      SummaryRow::Metric metric;
+      metric.name = metric_names[m];
+      double sum = 0, var = 0;
+      for (const auto* r : group) {
+        LARA_CHECK(r->metrics.size() == metric_names.size(), "summarize: trial ", r->trial, " of replication ",
+                   r->replication, " has ", r->metrics.size(), " metrics, expected ", metric_names.size());
+        if (r->metrics[m] >= 0) sum += r->metrics[m], ++metric.n;
+      }
+      metric.mean = metric.n > 0 ? sum / metric.n : std::nan("");
+      for (const auto* r : group) {
+        if (r->metrics[m] >= 0) var += (r->metrics[m] - metric.mean) * (r->metrics[m] - metric.mean);
+      }
+      metric.ci95 = metric.n > 1 ? student_t_975(metric.n - 1) * std::sqrt(var / (metric.n - 1) / metric.n)
+                                 : (metric.n == 1 ? 0.0 : std::nan(""));
+      row.metrics.push_back(metric);
     }
   }
   return rows;
@@ -347,6 +385,7 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
   if (!spec.record_trials.empty()) fs::create_directories(dir + "/trajectories");
   write_text_atomic(manifest_path, manifest_json(spec, "running", started, "", jobs).dump(2) + "\n");
 
+  const std::vector<std::string> metric_names = trial_metric_names(spec.problem);
   std::vector<int> todo;
   for (int r = 0; r < spec.replications; ++r) if (!done[static_cast<std::size_t>(r)]) todo.push_back(r);
   std::atomic<std::size_t> next{0};
@@ -365,7 +404,7 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
         std::vector<TrialRecord> rows =
             run_replication_counted(spec, todo[i], options.cancel, traj_dir, &trials_done);
         if (static_cast<int>(rows.size()) == spec.trials) {
-          write_replication(rep_path(dir, todo[i]), rows);
+          write_replication(rep_path(dir, todo[i]), rows, metric_names);
           ++finished;
         }
       } catch (...) {
@@ -407,10 +446,10 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
   std::vector<TrialRecord> all;
   all.reserve(static_cast<std::size_t>(spec.replications) * static_cast<std::size_t>(spec.trials));
   for (int r = 0; r < spec.replications; ++r) {
-    for (auto& row : read_replication(rep_path(dir, r), spec.trials)) all.push_back(row);
+    for (auto& row : read_replication(rep_path(dir, r), spec.trials, metric_names)) all.push_back(row);
   }
   write_file_atomic(dir + "/trials.csv", [&](std::ostream& out) {
-    out << kTrialHeader << '\n';
+    out << trial_header(metric_names) << '\n';
     for (const auto& t : all) {
       write_trial_row(out, t);
       out << '\n';
@@ -421,11 +460,15 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
     for (const auto& t : all) out << t.replication << ',' << t.trial << ',' << g17(t.wall_time_s) << '\n';
   });
   write_file_atomic(dir + "/summary.csv", [&](std::ostream& out) {
-    out << "trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction\n";
-    for (const auto& s : summarize(all)) {
+    out << kSummaryHeader;
+    for (const auto& m : metric_names) out << ',' << m << "_n," << m << "_mean," << m << "_ci95";
+    out << '\n';
+    for (const auto& s : summarize(all, metric_names)) {
       out << s.trial << ',' << s.n << ',' << g17(s.steps_mean) << ',' << g17(s.steps_sd) << ','
           << g17(s.steps_ci95) << ',' << g17(s.cost_mean) << ',' << g17(s.cost_sd) << ','
-          << g17(s.cost_ci95) << ',' << g17(s.terminated_fraction) << '\n';
+          << g17(s.cost_ci95) << ',' << g17(s.terminated_fraction);
+      for (const auto& m : s.metrics) out << ',' << m.n << ',' << g17_or_empty(m.mean) << ',' << g17_or_empty(m.ci95);
+      out << '\n';
     }
   });
   write_text_atomic(manifest_path, manifest_json(spec, "complete", started, now_iso8601(), jobs).dump(2) + "\n");
@@ -439,11 +482,23 @@ std::vector<SummaryRow> read_summary(const std::string& results_dir) {
   LARA_CHECK_IO(in.good(), path, ": cannot open (is '", results_dir, "' a finished results folder?)");
   std::string line;
   std::getline(in, line);
-  LARA_CHECK_IO(line.rfind("trial,n,steps_mean", 0) == 0, path, ": not a lara summary");
+  LARA_CHECK_IO(line.rfind(kSummaryHeader, 0) == 0, path, ": not a lara summary");
+  // Metric columns come in threes: M_n, M_mean, M_ci95.
+  const auto header = split_csv(line);
+  std::vector<std::string> metric_names;
+  for (std::size_t i = 9; i < header.size(); i += 3) {
+    const std::string& n = header[i];
+    const bool ok = i + 2 < header.size() && n.size() > 2 && n.compare(n.size() - 2, 2, "_n") == 0 &&
+                    header[i + 1] == n.substr(0, n.size() - 2) + "_mean" &&
+                    header[i + 2] == n.substr(0, n.size() - 2) + "_ci95";
+    LARA_CHECK_IO(ok, path, ": unexpected metric columns after terminated_fraction in '", line, "'");
+    metric_names.push_back(n.substr(0, n.size() - 2));
+  }
+  const auto number_or_nan = [](const std::string& cell) { return cell.empty() ? std::nan("") : std::stod(cell); };
   std::vector<SummaryRow> rows;
   while (std::getline(in, line)) {
     const auto c = split_csv(line);
-    LARA_CHECK_IO(c.size() == 9, path, ": malformed row '", line, "'");
+    LARA_CHECK_IO(c.size() == header.size(), path, ": malformed row '", line, "'");
     SummaryRow s;
     try {
       s.trial = std::stoi(c[0]);
@@ -455,6 +510,14 @@ std::vector<SummaryRow> read_summary(const std::string& results_dir) {
       s.cost_sd = std::stod(c[6]);
       s.cost_ci95 = std::stod(c[7]);
       s.terminated_fraction = std::stod(c[8]);
+      for (std::size_t m = 0; m < metric_names.size(); ++m) {
+        SummaryRow::Metric metric;
+        metric.name = metric_names[m];
+        metric.n = std::stoi(c[9 + 3 * m]);
+        metric.mean = number_or_nan(c[10 + 3 * m]);
+        metric.ci95 = number_or_nan(c[11 + 3 * m]);
+        s.metrics.push_back(metric);
+      }
     } catch (const std::logic_error&) {
       LARA_CHECK_IO(false, path, ": malformed number in row '", line, "'");
     }

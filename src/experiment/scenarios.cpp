@@ -2,6 +2,11 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/experiment/scenarios.hpp"
 
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <tuple>
+
 #include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
 #include "lara/approx/instance_based.hpp"
@@ -31,6 +36,33 @@ std::optional<DoubleIntegratorParts> as_double_integrator(const Scenario& s) {
   if (!env || !task) return std::nullopt;
   return DoubleIntegratorParts{env, task};
 }
+
+ValueGreedyParams greedy_params(const PendulumReferenceParams& p) {
+  ValueGreedyParams g;
+  g.refine_iterations = p.refine_iterations;
+  return g;
+}
+
+// The greedy agent on a shared reference solution, with its own scratch model (a KnownModel
+// drives a simulator, so every agent needs its own).
+class ReferenceGreedyAgent final : public Agent {
+ public:
+  ReferenceGreedyAgent(std::shared_ptr<const PendulumReference> ref, const Scenario& scenario)
+      : ref_(std::move(ref)),
+        scratch_(make_problem(scenario.problem, scenario.options)),
+        model_(*scratch_.environment, *scratch_.task),
+        greedy_(model_, *ref_->solution, greedy_params(ref_->params)) {}
+  void start(const ConstVectorRef& z, VectorRef u) override { greedy_.start(z, u); }
+  void step(double r, const ConstVectorRef& z, VectorRef u) override { greedy_.step(r, z, u); }
+  void end(double r, const ConstVectorRef& z, Outcome o) override { greedy_.end(r, z, o); }
+  std::string name() const override { return "value-iteration"; }
+
+ private:
+  std::shared_ptr<const PendulumReference> ref_;
+  Scenario scratch_;
+  KnownModel model_;
+  ValueGreedyAgent greedy_;
+};
 
 }  // namespace
 
@@ -72,7 +104,7 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
 
 std::vector<std::string> agent_names(std::string_view problem) {
   if (problem == "double-integrator") return {"lookahead", "lqr", "sarsa", "zero"};
-  return {"lookahead", "sarsa", "zero"};
+  return {"lookahead", "sarsa", "value-iteration", "zero"};
 }
 
 std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario) {
@@ -245,6 +277,16 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
       params.fail("name", std::string("(lookahead): ") + e.what());
     }
   }
+  if (name == "value-iteration") {
+    LARA_CHECK(scenario.problem == "pendulum", "agent 'value-iteration' is built for the pendulum; '",
+               scenario.problem, "' is not it");
+    PendulumReferenceParams p;
+    p.theta_nodes = static_cast<int>(params.integer("theta_nodes", p.theta_nodes, 2, 100000));
+    p.speed_nodes = static_cast<int>(params.integer("speed_nodes", p.speed_nodes, 2, 100000));
+    p.actions = static_cast<int>(params.integer("actions", p.actions, 2, 10000));
+    p.refine_iterations = static_cast<int>(params.integer("refine_iterations", p.refine_iterations, 0, 64));
+    return std::make_unique<ReferenceGreedyAgent>(pendulum_reference(scenario.options, p), scenario);
+  }
   if (name == "zero") return std::make_unique<ReactiveAgent>(ReactiveAgent::zero());
   if (name == "lqr") {
     auto di = as_double_integrator(scenario);
@@ -268,11 +310,79 @@ FiniteHorizonLqr double_integrator_lqr(const DoubleIntegrator& env, const Double
   return FiniteHorizonLqr(std::move(problem));
 }
 
+void PendulumReferenceParams::validate() const {
+  LARA_CHECK(theta_nodes >= 2, "pendulum_reference.theta_nodes must be at least 2, got ", theta_nodes);
+  LARA_CHECK(speed_nodes >= 2, "pendulum_reference.speed_nodes must be at least 2, got ", speed_nodes);
+  LARA_CHECK(actions >= 2, "pendulum_reference.actions must be at least 2, got ", actions);
+  LARA_CHECK(refine_iterations >= 0, "pendulum_reference.refine_iterations must be >= 0, got ", refine_iterations);
+}
+
+std::shared_ptr<const PendulumReference> pendulum_reference(const ProblemOptions& options,
+                                                            const PendulumReferenceParams& params) {
+  params.validate();
+  const std::string preset = options.preset.value_or("swingup");
+  LARA_CHECK(preset == "swingup", "pendulum_reference: preset must be 'swingup' (fixed start, cost criterion), got '",
+             preset, "'");
+  using Key = std::tuple<int, int, int, int, int, int>;
+  const Key key{options.integrator ? static_cast<int>(*options.integrator) : -1, options.substeps.value_or(-1),
+                params.theta_nodes, params.speed_nodes, params.actions, params.refine_iterations};
+  static std::mutex mutex;
+  static std::map<Key, std::shared_ptr<const PendulumReference>> cache;
+  // One solve at a time: concurrent callers of the same grid wait for it instead of repeating it.
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  Scenario model_problem = make_problem("pendulum", options);
+  KnownModel model(*model_problem.environment, *model_problem.task);
+  auto ref = std::make_shared<PendulumReference>();
+  ref->params = params;
+  {
+    const TransitionTable table(model, RegularGrid(model.state_space(), {params.theta_nodes, params.speed_nodes}),
+                                RegularGrid(model.action_space(), params.actions));
+    FiniteHorizonParams fh;
+    fh.horizon = model_problem.task->time_limit();
+    fh.gamma = 1.0;
+    ref->solution = std::make_shared<const DpSolution>(finite_horizon_value_iteration(table, fh));
+  }
+  ref->solve_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  Scenario trial_problem = make_problem("pendulum", options);
+  ref->cost = evaluate_greedy_policy(*trial_problem.environment, *trial_problem.task, model, *ref->solution,
+                                     greedy_params(params))
+                  .cost();
+  cache.emplace(key, ref);
+  return ref;
+}
+
 std::optional<double> reference_cost(const Scenario& scenario) {
   if (auto di = as_double_integrator(scenario)) {
     return double_integrator_lqr(*di->env, *di->task).cost(di->task->params().start);
   }
+  if (scenario.problem == "pendulum" && scenario.options.preset.value_or("swingup") == "swingup") {
+    return pendulum_reference(scenario.options)->cost;
+  }
   return std::nullopt;
+}
+
+}  // namespace lara
+
+namespace lara {
+
+std::vector<std::string> trial_metric_names(std::string_view problem) {
+  if (problem == "pendulum") return {"first_upright", "upright_steps"};
+  return {};
+}
+
+std::vector<double> trial_metrics(std::string_view problem, const TrajectoryRecorder& trajectory) {
+  if (problem != "pendulum") return {};
+  int first = -1, upright = 0;
+  if (pendulum_upright(trajectory.state(0))) first = 0;
+  for (int t = 1; t <= trajectory.steps(); ++t) {
+    if (!pendulum_upright(trajectory.state(t))) continue;
+    ++upright;
+    if (first < 0) first = t;
+  }
+  return {static_cast<double>(first), static_cast<double>(upright)};
 }
 
 }  // namespace lara

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <sstream>
 
 #include "lara/experiment/runner.hpp"
@@ -141,4 +142,81 @@ TEST_CASE("runner: summaries use the Student-t interval", "[unit]") {
   CHECK(rows[0].cost_ci95 == Approx(4.302652730 * std::sqrt(7.0 / 3) / std::sqrt(3.0)));
   CHECK(rows[0].steps_mean == 20.0);
   CHECK(rows[0].terminated_fraction == Approx(1.0 / 3));
+}
+
+TEST_CASE("runner: pendulum metrics come from the recorded states", "[unit]") {
+  // A hand-made trial: upright (|theta| < 0.2, |theta_dot| < 1) after decisions 3, 4 and 6.
+  const Scenario s = make_problem("pendulum");
+  TrajectoryRecorder rec;
+  rec.begin(s.environment->state_space(), s.environment->observation_space(), s.environment->action_space());
+  const Eigen::Vector2d hanging(3.0, 0.0);
+  rec.record_start(hanging, hanging);
+  const double thetas[] = {2.0, 0.5, 0.1, -0.19, 0.1, 0.0, 0.3};
+  const double speeds[] = {0.0, 0.0, 0.5, 0.9, 1.5, -0.2, 0.0};
+  for (int t = 0; t < 7; ++t) {
+    const Eigen::Vector2d x(thetas[t], speeds[t]);
+    rec.record_step(Eigen::VectorXd::Zero(1), 0.0, x, x);
+  }
+  CHECK(trial_metric_names("pendulum") == std::vector<std::string>{"first_upright", "upright_steps"});
+  CHECK(trial_metrics("pendulum", rec) == std::vector<double>{3.0, 3.0});
+  CHECK(trial_metric_names("double-integrator").empty());
+  CHECK(trial_metrics("double-integrator", rec).empty());
+
+  std::vector<TrialRecord> records(3);
+  const double first[] = {3.0, -1.0, 7.0}, upright[] = {3.0, 0.0, 5.0};
+  for (int i = 0; i < 3; ++i) {
+    records[i].replication = i;
+    records[i].trial = 1;
+    records[i].metrics = {first[i], upright[i]};
+  }
+  const auto rows = summarize(records, trial_metric_names("pendulum"));
+  REQUIRE(rows[0].metrics.size() == 2);
+  CHECK(rows[0].metrics[0].name == "first_upright");
+  CHECK(rows[0].metrics[0].n == 2);  // the replication that never got upright is left out
+  CHECK(rows[0].metrics[0].mean == 5.0);
+  CHECK(rows[0].metrics[0].ci95 == Approx(12.706204736 * std::sqrt(8.0) / std::sqrt(2.0)));
+  CHECK(rows[0].metrics[1].n == 3);
+  CHECK(rows[0].metrics[1].mean == Approx(8.0 / 3));
+}
+
+TEST_CASE("runner: pendulum files carry the metric columns, double-integrator files do not", "[unit]") {
+  const fs::path dir = fresh_dir("pendulum");
+  const auto spec = [&](const std::string& agent) {
+    return load_experiment(Config::parse_string(
+        "[experiment]\ntrials = 2\nreplications = 2\n[problem]\nname = \"pendulum\"\n[agent]\nname = \"" + agent +
+            "\"\n" + (agent == "value-iteration" ? "theta_nodes = 41\nspeed_nodes = 41\nactions = 11\n" : "") +
+            "[output]\ndirectory = \"" + dir.string() + "\"\n",
+        "pendulum.toml"));
+  };
+  // Hanging at rest with no torque: never upright, so first_upright is -1 and its summary cells are empty.
+  REQUIRE(run_experiment(spec("zero"), RunOptions{2, false, {}, nullptr}).complete);
+  const std::string trials = slurp(dir / "trials.csv");
+  CHECK(trials.rfind("replication,trial,steps,outcome,total_reward,cost,criterion,memory,first_upright,upright_steps\n", 0) == 0);
+  CHECK_THAT(trials, Contains(",0,-1,0\n"));
+  const std::string summary = slurp(dir / "summary.csv");
+  CHECK_THAT(summary, Contains(",terminated_fraction,first_upright_n,first_upright_mean,first_upright_ci95,"
+                               "upright_steps_n,upright_steps_mean,upright_steps_ci95\n"));
+  CHECK_THAT(summary, Contains(",0,0,,,2,0,0\n"));
+  auto rows = read_summary(dir.string());
+  REQUIRE(rows.size() == 2);
+  REQUIRE(rows[0].metrics.size() == 2);
+  CHECK(rows[0].metrics[0].n == 0);
+  CHECK(std::isnan(rows[0].metrics[0].mean));
+
+  // The value-iteration policy (a coarse grid here) swings up and stays there.
+  REQUIRE(run_experiment(spec("value-iteration"), RunOptions{1, false, {}, nullptr}).complete);
+  rows = read_summary(dir.string());
+  REQUIRE(rows[1].metrics.size() == 2);
+  CHECK(rows[1].metrics[0].n == 2);
+  CHECK(rows[1].metrics[0].mean > 20);   // a swing-up takes several swings
+  CHECK(rows[1].metrics[0].mean < 200);
+  CHECK(rows[1].metrics[1].mean > 200);  // upright for more than half of the 400 decisions
+  CHECK(rows[1].metrics[0].mean + rows[1].metrics[1].mean <= 401);
+
+  // Resuming reads the metric columns of the replication files back.
+  const std::string before = slurp(dir / "trials.csv");
+  fs::remove(dir / "replications" / "rep-0001.csv");
+  REQUIRE(run_experiment(spec("value-iteration"), RunOptions{1, true, {}, nullptr}).complete);
+  CHECK(slurp(dir / "trials.csv") == before);
+  fs::remove_all(dir);
 }

@@ -39,3 +39,18 @@ TEST_CASE("scenarios: unknown names list the known ones", "[unit]") {
   Scenario s = make_problem("double-integrator");
   CHECK_THROWS_WITH(make_agent("oracle", s), Contains("known agents: lookahead, lqr, sarsa, zero"));
 }
+
+TEST_CASE("scenarios: the pendulum swing-up has a value-iteration reference", "[unit]") {
+  // Default grid 101 x 101, 21 torques: a greedy cost of 19.99 per trial (finer grids give
+  // 20.09-20.27, see docs/results-chapter4.md); doing nothing costs 400 * pi^2 * 0.05 = 197.
+  const auto ref = reference_cost(make_problem("pendulum"));
+  REQUIRE(ref.has_value());
+  CHECK(*ref == Approx(19.9869).epsilon(1e-4));
+  ProblemOptions gym;
+  gym.preset = "gymnasium-v1";
+  CHECK_FALSE(reference_cost(make_problem("pendulum", gym)).has_value());
+  CHECK_THROWS_WITH(pendulum_reference(gym), Contains("preset must be 'swingup'"));
+  PendulumReferenceParams bad;
+  bad.actions = 1;
+  CHECK_THROWS_WITH(pendulum_reference({}, bad), Contains("pendulum_reference.actions must be at least 2, got 1"));
+}

@@ -15,10 +15,18 @@
 /// |---|---|
 /// | `manifest.json` | resolved config, config hash, seeds, lara version, compiler, machine, start/end, status |
 /// | `replications/rep-NNNN.csv` | the trial rows of one finished replication (written when it finishes) |
-/// | `trials.csv` | every replication x trial: `replication,trial,steps,outcome,total_reward,cost,criterion,memory` |
-/// | `summary.csv` | per trial across replications: `trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction` |
+/// | `trials.csv` | every replication x trial: `replication,trial,steps,outcome,total_reward,cost,criterion,memory`, then the problem's metrics (below) |
+/// | `summary.csv` | per trial across replications: `trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction`, then three columns per problem metric (below) |
 /// | `timing.csv` | `replication,trial,wall_time_s` (kept apart so the other files are reproducible) |
 /// | `trajectories/rep-NNNN-trial-NNNN.csv` | recorded trials (TrajectoryRecorder CSV) |
+///
+/// **Problem metrics.** A problem with trial_metric_names() (scenarios.hpp; the pendulum:
+/// `first_upright,upright_steps`) gets those columns appended to trials.csv and to the
+/// replication files (before `wall_time_s`); problems without any (the double integrator) keep
+/// exactly the columns above. In summary.csv each metric M adds `M_n,M_mean,M_ci95`: the
+/// replications with a value (a negative value means "did not happen", e.g. first_upright = -1
+/// for a trial that never got upright, and is left out), and the mean and 95% CI half-width
+/// over those (empty cells when M_n is 0; CI 0 when M_n is 1).
 /// Every file is written to a temporary name and renamed. An interrupted run leaves only whole
 /// files; `resume` re-runs just the replications without a file, and the final files are the
 /// same bytes as those of an uninterrupted run.
@@ -80,6 +88,7 @@ struct TrialRecord {
   double cost = 0.0;
   double criterion = 0.0;
   std::size_t memory = 0;     ///< Agent::memory_size() after the trial
+  std::vector<double> metrics;  ///< the problem's trial_metrics(), in trial_metric_names() order
   double wall_time_s = 0.0;   ///< not part of trials.csv (see timing.csv)
 };
 
@@ -121,14 +130,24 @@ struct SummaryRow {
   double steps_mean = 0, steps_sd = 0, steps_ci95 = 0;
   double cost_mean = 0, cost_sd = 0, cost_ci95 = 0;
   double terminated_fraction = 0;
+  /// Per problem metric (trial_metric_names() order): n with a value, mean, 95% CI half-width
+  /// (mean and CI are NaN when n is 0).
+  struct Metric {
+    std::string name;
+    int n = 0;
+    double mean = 0, ci95 = 0;
+  };
+  std::vector<Metric> metrics;
 };
 /// Mean, sample standard deviation and the half-width of the 95% Student-t confidence interval
-/// of steps and cost per trial across replications.
-std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records);
+/// of steps and cost per trial across replications, and the summaries of the problem metrics
+/// `metric_names` (the names of the records' `metrics` entries).
+std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records,
+                                  const std::vector<std::string>& metric_names = {});
 /// The 0.975 quantile of Student's t with `df` degrees of freedom (df >= 1).
 double student_t_975(int df);
 
-/// Reads summary.csv of a results folder (for `lara show`).
+/// Reads summary.csv of a results folder (for `lara show`), with any metric columns.
 std::vector<SummaryRow> read_summary(const std::string& results_dir);
 
 }  // namespace lara
