@@ -3,8 +3,11 @@
 """Learning curves from lara results folders, in the thesis's style.
 
     python -m lara.plot RESULTS [RESULTS ...] [--out FIGURE.png] [--optimum COST] [--title T]
+                        [--left COLUMN]
 
-Draws average steps per trial and average cost per trial against the trial number, each with
+Draws average steps per trial (or, with ``--left upright_steps``, another summary column with
+``_mean`` and ``_ci95``, such as the pendulum's decisions upright) and average cost per trial
+against the trial number, each with
 its 95% confidence band across replications (from ``summary.csv``); several folders are drawn
 on the same axes for comparison. The output format follows the extension (PNG or SVG).
 """
@@ -24,8 +27,9 @@ SUMMARY_COLUMNS = ["trial", "n", "steps_mean", "steps_sd", "steps_ci95", "cost_m
 
 
 def read_summary(results: "str | pathlib.Path") -> Dict[str, List[float]]:
-    """The columns of ``RESULTS/summary.csv`` as lists of floats; raises ValueError naming the
-    file when it is missing or not a lara summary."""
+    """The columns of ``RESULTS/summary.csv`` (including any problem-metric columns after the
+    fixed ones; an empty cell is NaN) as lists of floats; raises ValueError naming the file when
+    it is missing or not a lara summary."""
     path = pathlib.Path(results) / "summary.csv"
     if not path.is_file():
         raise ValueError(f"{path}: no summary (is '{results}' a finished lara results folder?)")
@@ -34,10 +38,11 @@ def read_summary(results: "str | pathlib.Path") -> Dict[str, List[float]]:
         # Problems with trial metrics (the pendulum) append columns after these.
         if (reader.fieldnames or [])[:len(SUMMARY_COLUMNS)] != SUMMARY_COLUMNS:
             raise ValueError(f"{path}: unexpected columns {reader.fieldnames}")
-        columns: Dict[str, List[float]] = {c: [] for c in SUMMARY_COLUMNS}
+        names = list(reader.fieldnames or [])
+        columns: Dict[str, List[float]] = {c: [] for c in names}
         for row in reader:
-            for c in SUMMARY_COLUMNS:
-                columns[c].append(float(row[c]))
+            for c in names:
+                columns[c].append(float(row[c]) if row[c] != "" else float("nan"))
     if not columns["trial"]:
         raise ValueError(f"{path}: the summary has no trials")
     return columns
@@ -45,7 +50,7 @@ def read_summary(results: "str | pathlib.Path") -> Dict[str, List[float]]:
 
 def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
                          labels: Optional[Sequence[str]] = None, optimum: Optional[float] = None,
-                         title: Optional[str] = None) -> pathlib.Path:
+                         title: Optional[str] = None, left: str = "steps") -> pathlib.Path:
     """Writes the two-panel learning-curve figure for one or more results folders to ``out``."""
     import matplotlib
 
@@ -61,15 +66,17 @@ def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pa
     fig, (ax_steps, ax_cost) = plt.subplots(1, 2, figsize=(11, 4.2))
     for folder, label in zip(results, labels):
         s = read_summary(folder)
+        if f"{left}_mean" not in s or f"{left}_ci95" not in s:
+            raise ValueError(f"{folder}: summary.csv has no {left}_mean and {left}_ci95 columns")
         t = s["trial"]
-        for ax, key in ((ax_steps, "steps"), (ax_cost, "cost")):
+        for ax, key in ((ax_steps, left), (ax_cost, "cost")):
             mean, ci = s[f"{key}_mean"], s[f"{key}_ci95"]
             (line,) = ax.plot(t, mean, label=f"{label} (n={int(s['n'][-1])})")
             ax.fill_between(t, [m - c for m, c in zip(mean, ci)], [m + c for m, c in zip(mean, ci)],
                             color=line.get_color(), alpha=0.2, linewidth=0)
     if optimum is not None:
         ax_cost.axhline(optimum, color="black", linestyle="--", linewidth=1, label="optimum")
-    ax_steps.set(xlabel="trial", ylabel="average steps per trial")
+    ax_steps.set(xlabel="trial", ylabel=f"average {left.replace('_', ' ')} per trial")
     ax_cost.set(xlabel="trial", ylabel="average cost per trial")
     for ax in (ax_steps, ax_cost):
         ax.grid(True, alpha=0.3)
@@ -92,10 +99,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--label", action="append", help="legend label, once per folder")
     parser.add_argument("--optimum", type=float, help="draw the optimal cost as a reference line")
     parser.add_argument("--title")
+    parser.add_argument("--left", default="steps",
+                        help="summary column drawn on the left panel (default steps; e.g. upright_steps)")
     args = parser.parse_args(argv)
     out = args.out or str(pathlib.Path(args.results[0]) / "learning-curves.png")
     try:
-        path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title)
+        path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title, args.left)
     except ValueError as e:
         print(f"lara.plot: error: {e}", file=sys.stderr)
         return 2
