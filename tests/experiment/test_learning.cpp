@@ -28,7 +28,7 @@ struct Reduced {
 // still leave the box in 3 of the 6 trials 28-30.
 const Reduced kReduced[] = {
     {"double-integrator-cmac", 30, 0.2},  // measured 0.101
-    {"double-integrator-cmac-skewed", 30, 0.2},  // measured 0.069
+    {"double-integrator-cmac-skewed", 30, 0.2},  // measured 0.047
     {"double-integrator-instance", 30, 0.8},  // measured 0.620
     {"double-integrator-instance-skewed", 30, 0.2},  // measured 0.099
     {"double-integrator-case", 30, 0.2},  // measured 0.065
