@@ -10,6 +10,12 @@ Draws average steps per trial (or, with ``--left upright_steps``, another summar
 against the trial number, each with
 its 95% confidence band across replications (from ``summary.csv``); several folders are drawn
 on the same axes for comparison. The output format follows the extension (PNG or SVG).
+
+    python -m lara.plot --trajectories TRAJ.csv [TRAJ.csv ...] [--label L ...] --out FIGURE.png
+
+draws recorded trials (``trajectories/rep-NNNN-trial-NNNN.csv`` of a results folder, or
+``lara run PROBLEM --trajectory``) instead: one panel per state and action column against the
+decision, e.g. a learned trial next to the optimal one.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ import pathlib
 import sys
 from typing import Dict, List, Optional, Sequence
 
-__all__ = ["read_summary", "plot_learning_curves", "main"]
+__all__ = ["read_summary", "plot_learning_curves", "read_trajectory", "plot_trajectories", "main"]
 
 SUMMARY_COLUMNS = ["trial", "n", "steps_mean", "steps_sd", "steps_ci95", "cost_mean", "cost_sd",
                    "cost_ci95", "terminated_fraction"]
@@ -92,9 +98,68 @@ def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pa
     return out
 
 
+def read_trajectory(path: "str | pathlib.Path") -> "tuple[Dict[str, List[float]], List[str], List[str]]":
+    """A TrajectoryRecorder CSV: its columns as floats (empty cells NaN), the state names and the
+    action names (the header is ``t,<states>,<z_observations>,<actions>,reward``)."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such trajectory file")
+    with path.open(newline="") as f:
+        reader = csv.DictReader(f)
+        names = list(reader.fieldnames or [])
+        z = [i for i, n in enumerate(names) if n.startswith("z_")]
+        if len(names) < 4 or names[0] != "t" or names[-1] != "reward" or not z:
+            raise ValueError(f"{path}: not a lara trajectory (columns {names})")
+        columns: Dict[str, List[float]] = {n: [] for n in names}
+        for row in reader:
+            for n in names:
+                columns[n].append(float(row[n]) if row[n] != "" else float("nan"))
+    return columns, names[1:z[0]], names[z[-1] + 1:-1]
+
+
+def plot_trajectories(files: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
+                      labels: Optional[Sequence[str]] = None, title: Optional[str] = None) -> pathlib.Path:
+    """Writes one panel per state and action of the recorded trials ``files`` to ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
+    labels = list(labels) if labels else [pathlib.Path(f).stem for f in files]
+    if len(labels) != len(files):
+        raise ValueError(f"{len(labels)} labels for {len(files)} trajectory files")
+    data = [read_trajectory(f) for f in files]
+    panels = data[0][1] + data[0][2]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
+    for (columns, _, _), label in zip(data, labels):
+        for ax, name in zip(axes[0], panels):
+            if name not in columns:
+                raise ValueError(f"trajectory '{label}' has no column '{name}'")
+            ax.plot(columns["t"], columns[name], label=label, linewidth=1)
+    for ax, name in zip(axes[0], panels):
+        ax.set(xlabel="decision", ylabel=name)
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m lara.plot", description=__doc__.split("\n\n")[0])
-    parser.add_argument("results", nargs="+", help="results folders written by `lara run`")
+    parser.add_argument("results", nargs="+", help="results folders written by `lara run` "
+                        "(with --trajectories: trajectory CSV files)")
+    parser.add_argument("--trajectories", action="store_true",
+                        help="draw recorded trials (trajectory CSVs) instead of learning curves")
     parser.add_argument("--out", "-o", help="figure file (.png or .svg); default RESULTS/learning-curves.png")
     parser.add_argument("--label", action="append", help="legend label, once per folder")
     parser.add_argument("--optimum", type=float, help="draw the optimal cost as a reference line")
@@ -103,8 +168,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="summary column drawn on the left panel (default steps; e.g. upright_steps)")
     args = parser.parse_args(argv)
     out = args.out or str(pathlib.Path(args.results[0]) / "learning-curves.png")
+    if args.trajectories and not args.out:
+        out = str(pathlib.Path(args.results[0]).with_suffix(".png"))
     try:
-        path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title, args.left)
+        if args.trajectories:
+            path = plot_trajectories(args.results, out, args.label, args.title)
+        else:
+            path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title, args.left)
     except ValueError as e:
         print(f"lara.plot: error: {e}", file=sys.stderr)
         return 2

@@ -50,6 +50,28 @@ def test_plot_command_writes_png_and_svg(results, tmp_path):
     assert svg.read_text().lstrip().startswith("<?xml")
 
 
+@needs_cli
+def test_pendulum_metric_columns_and_trajectory_plots(results, tmp_path):
+    out = tmp_path / "vi"
+    subprocess.run([CLI, "run", str(ROOT / "experiments" / "pendulum-value-iteration.toml"), "--out", str(out),
+                    "--quiet"], check=True)
+    s = lara.plot.read_summary(out)
+    assert s["first_upright_n"] == [1.0] and 20 < s["first_upright_mean"][0] < 200
+    assert s["upright_steps_mean"][0] > 200  # the optimal policy balances for most of the trial
+    png = lara.plot.plot_learning_curves([out], tmp_path / "upright.png", left="upright_steps")
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="no upright_steps_mean"):
+        lara.plot.plot_learning_curves([results], tmp_path / "x.png", left="upright_steps")
+    traj = out / "trajectories" / "rep-0000-trial-0001.csv"
+    columns, states, actions = lara.plot.read_trajectory(traj)
+    assert states == ["theta", "theta_dot"] and actions == ["tau"] and len(columns["t"]) == 401
+    assert lara.plot.main(["--trajectories", str(traj), str(traj), "--label", "a", "--label", "b",
+                           "--out", str(tmp_path / "traj.png")]) == 0
+    assert (tmp_path / "traj.png").stat().st_size > 5000
+    with pytest.raises(ValueError, match="not a lara trajectory"):
+        lara.plot.read_trajectory(out / "trials.csv")
+
+
 def test_plot_rejects_a_folder_without_summary(tmp_path):
     with pytest.raises(ValueError, match="no summary"):
         lara.plot.read_summary(tmp_path)
