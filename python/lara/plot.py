@@ -16,6 +16,12 @@ on the same axes for comparison. The output format follows the extension (PNG or
 draws recorded trials (``trajectories/rep-NNNN-trial-NNNN.csv`` of a results folder, or
 ``lara run PROBLEM --trajectory``) instead: one panel per state and action column against the
 decision, e.g. a learned trial next to the optimal one.
+
+    python -m lara.plot --values VALUES.csv [VALUES.csv ...] [--label L ...] --out FIGURE.png
+
+draws value-function maps (``values/rep-NNNN-trial-NNNN.csv``, written when an experiment file
+sets ``[output] value_map``) as heat maps of the cost-to-go (minus the value), one panel per file
+on one colour scale, e.g. the learned Q's max over actions next to the value-iteration V.
 """
 
 from __future__ import annotations
@@ -26,7 +32,8 @@ import pathlib
 import sys
 from typing import Dict, List, Optional, Sequence
 
-__all__ = ["read_summary", "plot_learning_curves", "read_trajectory", "plot_trajectories", "main"]
+__all__ = ["read_summary", "plot_learning_curves", "read_trajectory", "plot_trajectories", "read_value_map",
+           "plot_value_maps", "main"]
 
 SUMMARY_COLUMNS = ["trial", "n", "steps_mean", "steps_sd", "steps_ci95", "cost_mean", "cost_sd",
                    "cost_ci95", "terminated_fraction"]
@@ -154,12 +161,72 @@ def plot_trajectories(files: Sequence["str | pathlib.Path"], out: "str | pathlib
     return out
 
 
+def read_value_map(path: "str | pathlib.Path") -> "tuple[List[str], List[float], List[float], List[List[float]]]":
+    """A value-map CSV (``z0,z1,value`` with z0 varying slowest): the two observation names, the
+    grid coordinates along each and the values as rows indexed [i0][i1]."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such value-map file")
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, [])
+        if len(header) != 3 or header[2] != "value":
+            raise ValueError(f"{path}: not a lara value map (columns {header})")
+        rows = [(float(a), float(b), float(v)) for a, b, v in reader]
+    z0 = sorted({r[0] for r in rows})
+    z1 = sorted({r[1] for r in rows})
+    if len(rows) != len(z0) * len(z1):
+        raise ValueError(f"{path}: {len(rows)} rows do not form a {len(z0)} x {len(z1)} grid")
+    values = [[rows[i * len(z1) + j][2] for j in range(len(z1))] for i in range(len(z0))]
+    return header[:2], z0, z1, values
+
+
+def plot_value_maps(files: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
+                    labels: Optional[Sequence[str]] = None, title: Optional[str] = None) -> pathlib.Path:
+    """Writes cost-to-go heat maps (minus the value) of the value-map CSVs ``files`` to ``out``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
+    labels = list(labels) if labels else [pathlib.Path(f).stem for f in files]
+    if len(labels) != len(files):
+        raise ValueError(f"{len(labels)} labels for {len(files)} value-map files")
+    maps = [read_value_map(f) for f in files]
+    costs = [[[-v for v in row] for row in m[3]] for m in maps]
+    lo = min(min(min(r) for r in c) for c in costs)
+    hi = max(max(max(r) for r in c) for c in costs)
+    fig, axes = plt.subplots(1, len(files), figsize=(4.2 * len(files) + 1.0, 3.8), squeeze=False,
+                             constrained_layout=True)
+    image = None
+    for ax, (names, z0, z1, _), cost, label in zip(axes[0], maps, costs, labels):
+        # Rows of the image are z1 (vertical axis), columns z0.
+        grid = [[cost[i][j] for i in range(len(z0))] for j in range(len(z1))]
+        image = ax.imshow(grid, origin="lower", aspect="auto", extent=(z0[0], z0[-1], z1[0], z1[-1]),
+                          vmin=lo, vmax=hi, cmap="viridis")
+        ax.set(xlabel=names[0], ylabel=names[1], title=label)
+    fig.colorbar(image, ax=axes[0].tolist(), label="cost to go (minus the value)")
+    if title:
+        fig.suptitle(title)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=100)
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m lara.plot", description=__doc__.split("\n\n")[0])
     parser.add_argument("results", nargs="+", help="results folders written by `lara run` "
                         "(with --trajectories: trajectory CSV files)")
     parser.add_argument("--trajectories", action="store_true",
                         help="draw recorded trials (trajectory CSVs) instead of learning curves")
+    parser.add_argument("--values", action="store_true",
+                        help="draw value-map CSVs as cost-to-go heat maps instead of learning curves")
     parser.add_argument("--out", "-o", help="figure file (.png or .svg); default RESULTS/learning-curves.png")
     parser.add_argument("--label", action="append", help="legend label, once per folder")
     parser.add_argument("--optimum", type=float, help="draw the optimal cost as a reference line")
@@ -168,10 +235,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="summary column drawn on the left panel (default steps; e.g. upright_steps)")
     args = parser.parse_args(argv)
     out = args.out or str(pathlib.Path(args.results[0]) / "learning-curves.png")
-    if args.trajectories and not args.out:
+    if (args.trajectories or args.values) and not args.out:
         out = str(pathlib.Path(args.results[0]).with_suffix(".png"))
     try:
-        if args.trajectories:
+        if args.values:
+            path = plot_value_maps(args.results, out, args.label, args.title)
+        elif args.trajectories:
             path = plot_trajectories(args.results, out, args.label, args.title)
         else:
             path = plot_learning_curves(args.results, out, args.label, args.optimum, args.title, args.left)

@@ -203,11 +203,19 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   for (std::int64_t t : output.integers("record", {}, 1, file_trials)) {
     if (t <= spec.trials) spec.record_trials.push_back(static_cast<int>(t));
   }
+  for (std::int64_t n : output.integers("value_map", {}, 2, 1000)) spec.value_map.push_back(static_cast<int>(n));
   spec.output_dir = output.string("directory", "results/" + spec.name);
   if (!overrides.output_dir.empty()) config.resolve("output.directory", spec.output_dir = overrides.output_dir);
 
   // Build one replication's parts now, so that every parameter is read and checked up front.
   Scenario scenario = make_problem(spec.problem, spec.problem_options);
+  if (!spec.value_map.empty()) {
+    if (spec.value_map.size() != 2) output.fail("value_map", "must have 2 entries (nodes per observation dimension)");
+    if (scenario.environment->observation_space().dim() != 2) {
+      output.fail("value_map", "needs a 2-D observation; '" + spec.problem + "' observes " +
+                                   std::to_string(scenario.environment->observation_space().dim()));
+    }
+  }
   make_experiment_agent(spec, scenario, 0);
   config.finish();
   return spec;
@@ -223,6 +231,25 @@ std::unique_ptr<Agent> make_experiment_agent(const ExperimentSpec& spec, const S
 }
 
 namespace {
+
+// The agent's state_value() on the spec's value_map grid over the observation box.
+void write_value_map(const ExperimentSpec& spec, const Scenario& scenario, const Agent& agent, const std::string& path) {
+  const BoxSpace& obs = scenario.environment->observation_space();
+  const BoxSpace& actions = scenario.environment->action_space();
+  Eigen::Vector2d z;
+  if (!state_value(agent, actions, z.setZero())) return;
+  fs::create_directories(fs::path(path).parent_path());
+  write_file_atomic(path, [&](std::ostream& out) {
+    out << obs.name(0) << ',' << obs.name(1) << ",value\n";
+    for (int i = 0; i < spec.value_map[0]; ++i) {
+      for (int j = 0; j < spec.value_map[1]; ++j) {
+        z(0) = obs.low()(0) + obs.width()(0) * i / (spec.value_map[0] - 1);
+        z(1) = obs.low()(1) + obs.width()(1) * j / (spec.value_map[1] - 1);
+        out << g17(z(0)) << ',' << g17(z(1)) << ',' << g17(*state_value(agent, actions, z)) << '\n';
+      }
+    }
+  });
+}
 
 std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int replication,
                                                  const std::atomic<bool>* cancel,
@@ -260,6 +287,10 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
     if (trials_counter) ++*trials_counter;
     if (record && !trajectory_dir.empty()) {
       recorder.write_csv(trajectory_dir + "/rep-" + padded(replication) + "-trial-" + padded(t) + ".csv");
+      if (!spec.value_map.empty()) {
+        write_value_map(spec, scenario, *agent, fs::path(trajectory_dir).parent_path().string() + "/values/rep-" +
+                                                   padded(replication) + "-trial-" + padded(t) + ".csv");
+      }
     }
   }
   return rows;
@@ -375,6 +406,7 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
     std::error_code ec;
     fs::remove_all(dir + "/replications", ec);
     fs::remove_all(dir + "/trajectories", ec);
+    fs::remove_all(dir + "/values", ec);
     for (const char* f : {"trials.csv", "summary.csv", "timing.csv"}) fs::remove(dir + "/" + f, ec);
   }
   fs::create_directories(dir + "/replications");

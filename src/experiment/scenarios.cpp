@@ -2,7 +2,9 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/experiment/scenarios.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <tuple>
@@ -56,6 +58,7 @@ class ReferenceGreedyAgent final : public Agent {
   void step(double r, const ConstVectorRef& z, VectorRef u) override { greedy_.step(r, z, u); }
   void end(double r, const ConstVectorRef& z, Outcome o) override { greedy_.end(r, z, o); }
   std::string name() const override { return "value-iteration"; }
+  double value(const ConstVectorRef& z) const { return ref_->solution->value(z, 0); }
 
  private:
   std::shared_ptr<const PendulumReference> ref_;
@@ -383,6 +386,27 @@ std::vector<double> trial_metrics(std::string_view problem, const TrajectoryReco
     if (first < 0) first = t;
   }
   return {static_cast<double>(first), static_cast<double>(upright)};
+}
+
+}  // namespace lara
+
+namespace lara {
+
+std::optional<double> state_value(const Agent& agent, const BoxSpace& actions, const ConstVectorRef& z,
+                                  int action_candidates) {
+  LARA_CHECK(action_candidates >= 2, "state_value: action_candidates must be at least 2, got ", action_candidates);
+  if (const auto* vi = dynamic_cast<const ReferenceGreedyAgent*>(&agent)) return vi->value(z);
+  if (const auto* lqr = dynamic_cast<const LqrAgent*>(&agent)) return -lqr->lqr().cost(z);
+  const auto* sarsa = dynamic_cast<const SarsaAgent*>(&agent);
+  if (!sarsa) return std::nullopt;
+  const RegularGrid grid(actions, action_candidates);
+  Eigen::VectorXd u(actions.dim());
+  double best = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index a = 0; a < grid.size(); ++a) {
+    grid.node(a, u);
+    best = std::max(best, sarsa->value(z, u));
+  }
+  return best;
 }
 
 }  // namespace lara

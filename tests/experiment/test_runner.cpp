@@ -7,7 +7,9 @@
 #include <cmath>
 #include <sstream>
 
+#include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
+#include "lara/learn/sarsa.hpp"
 
 using namespace lara;
 namespace fs = std::filesystem;
@@ -219,4 +221,58 @@ TEST_CASE("runner: pendulum files carry the metric columns, double-integrator fi
   REQUIRE(run_experiment(spec("value-iteration"), RunOptions{1, true, {}, nullptr}).complete);
   CHECK(slurp(dir / "trials.csv") == before);
   fs::remove_all(dir);
+}
+
+TEST_CASE("runner: value maps are written after recorded trials", "[unit]") {
+  const fs::path dir = fresh_dir("values");
+  const auto spec = [&](const std::string& agent, const std::string& map) {
+    return load_experiment(Config::parse_string("[experiment]\ntrials = 2\nreplications = 1\n[problem]\nname = \"double-integrator\"\n"
+                                                "[agent]\nname = \"" + agent + "\"\n[output]\ndirectory = \"" +
+                                                    dir.string() + "\"\nrecord = [2]\nvalue_map = " + map + "\n",
+                                                "values.toml"));
+  };
+  REQUIRE(run_experiment(spec("lqr", "[3, 3]"), RunOptions{1, false, {}, nullptr}).complete);
+  const std::string map = slurp(dir / "values" / "rep-0000-trial-0002.csv");
+  CHECK(map.rfind("p,v,value\n-1,-1,", 0) == 0);
+  CHECK(std::count(map.begin(), map.end(), '\n') == 1 + 9);
+  // The node (p, v) = (1, 0) holds minus the LQR cost from the start state.
+  const std::size_t at = map.find("\n1,0,");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(map.substr(at + 5)) == Approx(-*reference_cost(make_problem("double-integrator"))));
+  CHECK_FALSE(fs::exists(dir / "values" / "rep-0000-trial-0001.csv"));  // not a recorded trial
+
+  // An agent without a value writes none; a bad grid is refused before anything runs.
+  REQUIRE(run_experiment(spec("zero", "[3, 3]"), RunOptions{1, false, {}, nullptr}).complete);
+  CHECK_FALSE(fs::exists(dir / "values"));
+  CHECK_THROWS_WITH(spec("lqr", "[3, 3, 3]"), Contains("output.value_map must have 2 entries"));
+  CHECK_THROWS_WITH(spec("lqr", "[1, 3]"), Contains("value_map"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("runner: a sarsa value is the largest Q over the candidate actions and reading it changes nothing", "[unit]") {
+  const std::string text = "[experiment]\ntrials = 3\nreplications = 1\n[problem]\nname = \"double-integrator\"\n"
+                           "[agent]\nname = \"sarsa\"\n[agent.approximator]\nkind = \"cmac\"\nresolution = [4, 4, 4]\n";
+  const ExperimentSpec spec = load_experiment(Config::parse_string(text, "q.toml"));
+  Scenario s = make_problem("double-integrator");
+  auto agent = make_experiment_agent(spec, s, 5);
+  auto twin = make_experiment_agent(spec, s, 5);
+  Rng rng(1), twin_rng(1);
+  run_episode(*s.environment, *s.task, *agent, rng);
+  run_episode(*s.environment, *s.task, *twin, twin_rng);
+  const Eigen::Vector2d z(0.5, -0.2);
+  const auto v = state_value(*agent, s.environment->action_space(), z, 5);
+  REQUIRE(v.has_value());
+  const auto& sarsa = dynamic_cast<const SarsaAgent&>(*agent);
+  double best = -1e300, worst = 1e300;
+  for (double u : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
+    best = std::max(best, sarsa.value(z, Eigen::VectorXd::Constant(1, u)));
+    worst = std::min(worst, sarsa.value(z, Eigen::VectorXd::Constant(1, u)));
+  }
+  CHECK(*v == best);
+  CHECK(worst < 0.0);  // the first trial has lowered Q around where the car went
+  // The next trial is the same with or without the reading.
+  Rng r2(2), t2(2);
+  CHECK(run_episode(*s.environment, *s.task, *agent, r2).total_reward ==
+        run_episode(*s.environment, *s.task, *twin, t2).total_reward);
+  CHECK_FALSE(state_value(*make_agent("zero", s), s.environment->action_space(), z).has_value());
 }

@@ -19,6 +19,7 @@
 /// | `summary.csv` | per trial across replications: `trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction`, then three columns per problem metric (below) |
 /// | `timing.csv` | `replication,trial,wall_time_s` (kept apart so the other files are reproducible) |
 /// | `trajectories/rep-NNNN-trial-NNNN.csv` | recorded trials (TrajectoryRecorder CSV) |
+/// | `values/rep-NNNN-trial-NNNN.csv` | with `[output] value_map = [n0, n1]` (2-D observations only): after each recorded trial, the agent's state_value() on an n0 x n1 grid over the observation box, `<z0 name>,<z1 name>,value`, z0 varying slowest (agents without one write nothing) |
 ///
 /// **Problem metrics.** A problem with trial_metric_names() (scenarios.hpp; the pendulum:
 /// `first_upright,upright_steps`) gets those columns appended to trials.csv and to the
@@ -55,6 +56,8 @@ struct ExperimentSpec {
   std::uint64_t seed = 0;              ///< [experiment] base seed
   std::vector<int> record_trials;      ///< [output] record = [1, 50]: trials whose trajectories are saved
                                        ///< (those beyond a --trials override are dropped)
+  std::vector<int> value_map;          ///< [output] value_map = [n0, n1]: value-function grid written after
+                                       ///< recorded trials (empty: none)
   std::string output_dir;              ///< [output] directory; default "results/<name>"
   Config config;                       ///< the parsed document (agent parameters are read from it)
 };

@@ -108,6 +108,14 @@ std::shared_ptr<const PendulumReference> pendulum_reference(const ProblemOptions
 /// solved once per process, about 0.6 s, then cached); none for the other pendulum presets.
 std::optional<double> reference_cost(const Scenario& scenario);
 
+/// The value an agent holds for observation z, for value-function pictures: for `sarsa`, the
+/// largest Q(z, u) over `action_candidates` (>= 2) actions per action dimension spaced evenly
+/// across the action box, ends included (read only: the agent's state and random streams are untouched); for
+/// `value-iteration`, the reference V_0(z); for `lqr`, minus its cost from z over the whole horizon
+/// (V_0 of the quadratic task, ignoring the box). Empty for other agents.
+std::optional<double> state_value(const Agent& agent, const BoxSpace& actions, const ConstVectorRef& z,
+                                  int action_candidates = 21);
+
 /// Problem-specific per-trial metrics (SPEC section 6), appended as columns to trials.csv for
 /// the problems that have them (the runner's format is documented in runner.hpp).
 /// `pendulum`: `first_upright`, the decisions until the state is first upright
