@@ -72,6 +72,19 @@ def test_pendulum_metric_columns_and_trajectory_plots(results, tmp_path):
         lara.plot.read_trajectory(out / "trials.csv")
 
 
+@needs_cli
+def test_value_maps_are_written_and_drawn(results, tmp_path):
+    # experiments/double-integrator-lqr.toml sets value_map = [41, 41]: minus the LQR cost to go.
+    vm = results / "values" / "rep-0000-trial-0001.csv"
+    names, p, v, values = lara.plot.read_value_map(vm)
+    assert names == ["p", "v"] and len(p) == 41 and len(v) == 41
+    assert values[40][20] == pytest.approx(-lara.reference_cost("double-integrator"), rel=1e-9)  # (1, 0)
+    assert lara.plot.main(["--values", str(vm), str(vm), "--out", str(tmp_path / "v.png")]) == 0
+    assert (tmp_path / "v.png").stat().st_size > 5000
+    with pytest.raises(ValueError, match="not a lara value map"):
+        lara.plot.read_value_map(results / "summary.csv")
+
+
 def test_plot_rejects_a_folder_without_summary(tmp_path):
     with pytest.raises(ValueError, match="no summary"):
         lara.plot.read_summary(tmp_path)
