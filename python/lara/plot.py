@@ -105,6 +105,33 @@ def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pa
     return out
 
 
+def _start_figure(out: "str | pathlib.Path", files: Sequence[object], labels: Optional[Sequence[str]],
+                  what: str) -> "tuple[object, pathlib.Path, List[str]]":
+    """pyplot on the Agg backend, the checked output path and one label per input file."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = pathlib.Path(out)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
+    labels = list(labels) if labels else [pathlib.Path(str(f)).stem for f in files]
+    if len(labels) != len(files):
+        raise ValueError(f"{len(labels)} labels for {len(files)} {what}")
+    return plt, out, labels
+
+
+def _save_figure(plt: object, fig: object, out: pathlib.Path, dpi: int = 100) -> pathlib.Path:
+    """Writes the figure through a temporary name, so a figure is never half-written."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp" + out.suffix)
+    fig.savefig(tmp, dpi=dpi)
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
 def read_trajectory(path: "str | pathlib.Path") -> "tuple[Dict[str, List[float]], List[str], List[str]]":
     """A TrajectoryRecorder CSV: its columns as floats (empty cells NaN), the state names and the
     action names (the header is ``t,<states>,<z_observations>,<actions>,reward``)."""
@@ -127,17 +154,7 @@ def read_trajectory(path: "str | pathlib.Path") -> "tuple[Dict[str, List[float]]
 def plot_trajectories(files: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
                       labels: Optional[Sequence[str]] = None, title: Optional[str] = None) -> pathlib.Path:
     """Writes one panel per state and action of the recorded trials ``files`` to ``out``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = pathlib.Path(out)
-    if out.suffix.lower() not in (".png", ".svg"):
-        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
-    labels = list(labels) if labels else [pathlib.Path(f).stem for f in files]
-    if len(labels) != len(files):
-        raise ValueError(f"{len(labels)} labels for {len(files)} trajectory files")
+    plt, out, labels = _start_figure(out, files, labels, "trajectory files")
     data = [read_trajectory(f) for f in files]
     panels = data[0][1] + data[0][2]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
@@ -153,12 +170,7 @@ def plot_trajectories(files: Sequence["str | pathlib.Path"], out: "str | pathlib
     if title:
         fig.suptitle(title)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp" + out.suffix)
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(out)
-    return out
+    return _save_figure(plt, fig, out)
 
 
 def read_value_map(path: "str | pathlib.Path") -> "tuple[List[str], List[float], List[float], List[List[float]]]":
@@ -184,17 +196,7 @@ def read_value_map(path: "str | pathlib.Path") -> "tuple[List[str], List[float],
 def plot_value_maps(files: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
                     labels: Optional[Sequence[str]] = None, title: Optional[str] = None) -> pathlib.Path:
     """Writes cost-to-go heat maps (minus the value) of the value-map CSVs ``files`` to ``out``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = pathlib.Path(out)
-    if out.suffix.lower() not in (".png", ".svg"):
-        raise ValueError(f"--out must end in .png or .svg, got '{out}'")
-    labels = list(labels) if labels else [pathlib.Path(f).stem for f in files]
-    if len(labels) != len(files):
-        raise ValueError(f"{len(labels)} labels for {len(files)} value-map files")
+    plt, out, labels = _start_figure(out, files, labels, "value-map files")
     maps = [read_value_map(f) for f in files]
     costs = [[[-v for v in row] for row in m[3]] for m in maps]
     lo = min(min(min(r) for r in c) for c in costs)
@@ -211,12 +213,7 @@ def plot_value_maps(files: Sequence["str | pathlib.Path"], out: "str | pathlib.P
     fig.colorbar(image, ax=axes[0].tolist(), label="cost to go (minus the value)")
     if title:
         fig.suptitle(title)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(out.name + ".tmp" + out.suffix)
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    tmp.replace(out)
-    return out
+    return _save_figure(plt, fig, out)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
