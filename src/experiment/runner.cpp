@@ -193,6 +193,12 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
         parse_integrator(problem.string("integrator", "rk4", {"rk4", "euler", "semi-implicit-euler"}));
   }
   if (problem.has("substeps")) spec.problem_options.substeps = static_cast<int>(problem.integer("substeps", 1, 1, 1000));
+  if (problem.has("sensor")) {
+    const Config sensor = problem.table("sensor");
+    for (std::int64_t k : sensor.integers("keep", {}, 0, 1000)) spec.problem_options.sensor_keep.push_back(static_cast<int>(k));
+    if (spec.problem_options.sensor_keep.empty()) sensor.fail("keep", "must name at least one observation entry");
+    spec.problem_options.sensor_noise = sensor.numbers("noise", {}, 0.0, 1e6);
+  }
 
   const Config agent = config.table("agent");
   spec.agent = agent.required_string("name", agent_names(spec.problem));
@@ -208,7 +214,14 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   if (!overrides.output_dir.empty()) config.resolve("output.directory", spec.output_dir = overrides.output_dir);
 
   // Build one replication's parts now, so that every parameter is read and checked up front.
-  Scenario scenario = make_problem(spec.problem, spec.problem_options);
+  Scenario scenario = [&] {
+    try {
+      return make_problem(spec.problem, spec.problem_options);
+    } catch (const std::invalid_argument& e) {
+      if (problem.has("sensor")) problem.table("sensor").fail("keep", e.what());
+      throw;
+    }
+  }();
   if (!spec.value_map.empty()) {
     if (spec.value_map.size() != 2) output.fail("value_map", "must have 2 entries (nodes per observation dimension)");
     if (scenario.environment->observation_space().dim() != 2) {

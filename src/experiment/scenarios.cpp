@@ -15,6 +15,8 @@
 #include "lara/approx/lookup_table.hpp"
 #include "lara/core/check.hpp"
 #include "lara/learn/lookahead.hpp"
+#include "lara/learn/perception.hpp"
+#include "lara/sim/sensor.hpp"
 #include "lara/learn/reactive_agent.hpp"
 #include "lara/learn/sarsa.hpp"
 
@@ -33,7 +35,9 @@ struct DoubleIntegratorParts {
 };
 
 std::optional<DoubleIntegratorParts> as_double_integrator(const Scenario& s) {
-  const auto* env = dynamic_cast<const DoubleIntegrator*>(s.environment.get());
+  const Environment* plant = s.environment.get();
+  if (const auto* sensor = dynamic_cast<const PartialSensor*>(plant)) plant = &sensor->inner();
+  const auto* env = dynamic_cast<const DoubleIntegrator*>(plant);
   const auto* task = dynamic_cast<const DoubleIntegratorTask*>(s.task.get());
   if (!env || !task) return std::nullopt;
   return DoubleIntegratorParts{env, task};
@@ -76,6 +80,19 @@ std::vector<std::string> preset_names(std::string_view problem) {
   return {};
 }
 
+namespace {
+
+// Puts the options' sensor, if any, between the plant and the agent.
+Scenario with_sensor(Scenario s) {
+  if (!s.options.sensor_keep.empty() || !s.options.sensor_noise.empty()) {
+    s.environment = std::make_unique<PartialSensor>(std::move(s.environment), s.options.sensor_keep,
+                                                    s.options.sensor_noise);
+  }
+  return s;
+}
+
+}  // namespace
+
 Scenario make_problem(std::string_view name, const ProblemOptions& options) {
   LARA_CHECK(!options.preset || !preset_names(name).empty(), "problem '", name, "' has no presets (got preset '",
              options.preset.value_or(""), "')");
@@ -88,7 +105,7 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
     s.options = options;
     s.environment = std::make_unique<Pendulum>(params);
     s.task = std::make_unique<PendulumTask>(params);
-    return s;
+    return with_sensor(std::move(s));
   }
   if (name == "double-integrator") {
     DoubleIntegratorParams params;
@@ -99,7 +116,7 @@ Scenario make_problem(std::string_view name, const ProblemOptions& options) {
     s.options = options;
     s.environment = std::make_unique<DoubleIntegrator>(params);
     s.task = std::make_unique<DoubleIntegratorTask>(params);
-    return s;
+    return with_sensor(std::move(s));
   }
   LARA_CHECK(false, "unknown problem '", name, "'; known problems: ", join(problem_names()));
   return {};
@@ -224,8 +241,19 @@ std::unique_ptr<Approximator> make_approximator(const Config& t, const BoxSpace&
   }
 }
 
-std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario, const Config& params,
-                                  std::uint64_t seed) {
+namespace {
+
+// The agent acting on the scenario's sensation (no perception function).
+std::unique_ptr<Agent> make_direct_agent(std::string_view name, const Scenario& scenario, const Config& params,
+                                         std::uint64_t seed) {
+  const bool full_state =
+      scenario.environment->observation_space().dim() == scenario.environment->state_space().dim();
+  if (name != "sarsa" && name != "zero") {
+    // Planning and optimal agents read the sensation as the state.
+    LARA_CHECK(full_state, "agent '", name, "' needs the full state; the sensor keeps ",
+               scenario.environment->observation_space().dim(), " of ", scenario.environment->state_space().dim(),
+               " entries: add an [agent.perception] that estimates it");
+  }
   if (name == "sarsa") {
     const Environment& env = *scenario.environment;
     SarsaParams p;
@@ -301,6 +329,53 @@ std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenari
   LARA_CHECK(false, "unknown agent '", name, "' for problem '", scenario.problem,
              "'; known agents: ", join(agent_names(scenario.problem)));
   return {};
+}
+
+// [agent.perception] kind = "observer": a LinearObserver of the linear plant behind the sensor,
+// with the gain L given row by row (state dimension x kept entries).
+std::unique_ptr<Perception> make_perception(const Config& perception, const Scenario& scenario,
+                                            const Scenario& plain) {
+  perception.string("kind", "observer", {"observer"});
+  const auto di = as_double_integrator(plain);
+  if (!di) perception.fail("kind", "observer: needs a linear problem; '" + scenario.problem + "' is not one");
+  const DiscreteLinearModel m = di->env->discrete_model();
+  const Eigen::Index n = m.A.rows();
+  std::vector<int> keep = scenario.options.sensor_keep;
+  if (keep.empty()) {
+    for (Eigen::Index i = 0; i < n; ++i) keep.push_back(static_cast<int>(i));
+  }
+  const auto p = static_cast<Eigen::Index>(keep.size());
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(p, n);
+  for (Eigen::Index r = 0; r < p; ++r) C(r, keep[static_cast<std::size_t>(r)]) = 1.0;
+  const std::vector<double> gain = perception.numbers("gain", {}, -1e6, 1e6);
+  if (static_cast<Eigen::Index>(gain.size()) != n * p) {
+    perception.fail("gain", "must have " + std::to_string(n * p) + " entries (" + std::to_string(n) + " states x " +
+                                std::to_string(p) + " sensed), row by row; got " + std::to_string(gain.size()));
+  }
+  Eigen::MatrixXd L(n, p);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < p; ++j) L(i, j) = gain[static_cast<std::size_t>(i * p + j)];
+  }
+  try {
+    return std::make_unique<LinearObserver>(m.A, m.B, C, L, di->env->state_space());
+  } catch (const std::invalid_argument& e) {
+    perception.fail("gain", e.what());
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Agent> make_agent(std::string_view name, const Scenario& scenario, const Config& params,
+                                  std::uint64_t seed) {
+  if (!params.has("perception")) return make_direct_agent(name, scenario, params, seed);
+  // The agent behind the perception is built for the plant without the sensor: it sees the
+  // perception's estimate of the state.
+  ProblemOptions options = scenario.options;
+  options.sensor_keep.clear();
+  options.sensor_noise.clear();
+  const Scenario plain = make_problem(scenario.problem, options);
+  std::unique_ptr<Perception> perception = make_perception(params.table("perception"), scenario, plain);
+  return std::make_unique<PerceivingAgent>(std::move(perception), make_direct_agent(name, plain, params, seed));
 }
 
 FiniteHorizonLqr double_integrator_lqr(const DoubleIntegrator& env, const DoubleIntegratorTask& task) {

@@ -33,6 +33,11 @@ PartialSensor::PartialSensor(Environment& inner, std::vector<int> keep, std::vec
   full_.resize(full.dim());
 }
 
+PartialSensor::PartialSensor(std::unique_ptr<Environment> inner, std::vector<int> keep, std::vector<double> noise)
+    : PartialSensor(*inner, std::move(keep), std::move(noise)) {
+  owned_ = std::move(inner);
+}
+
 void PartialSensor::reset(const ConstVectorRef& x, Rng& rng) {
   rng_ = rng.split("sensor");
   inner_.reset(x, rng);

@@ -276,3 +276,40 @@ TEST_CASE("runner: a sarsa value is the largest Q over the candidate actions and
         run_episode(*s.environment, *s.task, *twin, t2).total_reward);
   CHECK_FALSE(state_value(*make_agent("zero", s), s.environment->action_space(), z).has_value());
 }
+
+TEST_CASE("runner: a sensor and a perception function from the experiment file", "[unit]") {
+  const fs::path dir = fresh_dir("sensor");
+  const auto spec = [&](const std::string& sensor, const std::string& agent) {
+    return load_experiment(Config::parse_string("[experiment]\ntrials = 2\nreplications = 2\n[problem]\n"
+                                                "name = \"double-integrator\"\n" + sensor + "\n[agent]\n" + agent +
+                                                    "\n[output]\ndirectory = \"" + dir.string() + "\"\n",
+                                                "sensor.toml"));
+  };
+  const std::string sensor = "sensor = { keep = [0], noise = [0.005] }";
+  const std::string observer = "perception = { kind = \"observer\", gain = [0.5, 5.0] }";
+  // Observer + LQR from noisy positions: close to the LQR's 1.4394 with perfect perception.
+  REQUIRE(run_experiment(spec(sensor, "name = \"lqr\"\n" + observer), RunOptions{1, false, {}, nullptr}).complete);
+  std::istringstream trials(slurp(dir / "trials.csv"));
+  std::string line;
+  std::getline(trials, line);  // replication,trial,steps,outcome,total_reward,cost,...
+  std::size_t rows = 0;
+  while (std::getline(trials, line)) {
+    std::istringstream fields(line);
+    std::string field;
+    for (int k = 0; k <= 5; ++k) std::getline(fields, field, ',');
+    const double cost = std::stod(field);
+    CHECK(cost > 1.4394);
+    CHECK(cost < 1.47);
+    ++rows;
+  }
+  CHECK(rows == 4);
+  // Errors name the field, before anything runs.
+  CHECK_THROWS_WITH(spec("sensor = { keep = [2] }", "name = \"zero\""), Contains("sensor") && Contains("keep"));
+  CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\""), Contains("needs the full state") && Contains("[agent.perception]"));
+  CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\"\nperception = { kind = \"observer\", gain = [0.5] }"),
+                    Contains("agent.perception.gain must have 2 entries"));
+  CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\"\nperception = { kind = \"observer\", gain = [0.0, 0.0] }"),
+                    Contains("does not make the estimation error decay"));
+  CHECK_THROWS_WITH(spec("sensor = { keep = [0], noise = [0.1, 0.2] }", "name = \"zero\""), Contains("sensor.noise"));
+  fs::remove_all(dir);
+}

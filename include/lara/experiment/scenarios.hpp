@@ -30,6 +30,10 @@ struct ProblemOptions {
   std::optional<std::string> preset;         ///< a problem's named variant (pendulum: swingup, gymnasium-v1, doya)
   std::optional<IntegratorKind> integrator;  ///< default: the problem's own (RK4)
   std::optional<int> substeps;               ///< integrator sub-steps per decision
+  /// A partial and/or noisy sensor (PartialSensor): the observation entries kept (empty:
+  /// perfect perception, z = x) and the standard deviation of the noise added to each.
+  std::vector<int> sensor_keep;
+  std::vector<double> sensor_noise;
 };
 
 /// A problem instance: an environment and the task posed in it.
