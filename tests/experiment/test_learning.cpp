@@ -7,6 +7,7 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include "lara/experiment/runner.hpp"
@@ -60,4 +61,19 @@ TEST_CASE("learning: every chapter-4 configuration improves in a reduced run", "
       CHECK(last < r.max_ratio * first);
     }
   }
+}
+
+TEST_CASE("learning: every experiment file in experiments/ loads and validates", "[unit]") {
+  namespace fs = std::filesystem;
+  int files = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(std::string(LARA_TEST_DATA_DIR) + "/../../experiments")) {
+    if (e.path().extension() != ".toml") continue;
+    INFO(e.path().string());
+    ExperimentOverrides o;
+    o.trials = 1;
+    o.replications = 1;
+    CHECK_NOTHROW(load_experiment_file(e.path().string(), o));
+    ++files;
+  }
+  CHECK(files >= 16);
 }
