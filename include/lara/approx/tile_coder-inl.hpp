@@ -113,6 +113,20 @@ inline double TileCoder<D>::predict_unit(const double* u) const noexcept {
 }
 
 template <int D>
+inline void TileCoder<D>::head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
+  const auto stride = static_cast<std::size_t>(dim());
+  const double* off = offsets_.data();
+  for (int t = 0; t < tilings_; ++t, off += stride) {
+    std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
+    for (Eigen::Index d = 0; d < head_dim; ++d) {
+      const auto k = static_cast<std::size_t>(d);
+      key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
+    }
+    base[t] = key;
+  }
+}
+
+template <int D>
 template <int N, bool Hashed>
 inline void TileCoder<D>::predict_tails_n(const double* u_head, Eigen::Index head_dim,
                                           const Eigen::Ref<const Eigen::MatrixXd>& tails,
@@ -124,15 +138,8 @@ inline void TileCoder<D>::predict_tails_n(const double* u_head, Eigen::Index hea
   const double* theta = theta_.data();
   // The head's share of each tiling's key (the key is a sum over dimensions, see key_of).
   std::uint64_t base[kMaxTilings];
+  head_keys(u_head, head_dim, base);
   const double* off = offsets_.data();
-  for (int t = 0; t < tilings_; ++t, off += stride) {
-    std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
-    for (Eigen::Index d = 0; d < head_dim; ++d) {
-      const auto k = static_cast<std::size_t>(d);
-      key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
-    }
-    base[t] = key;
-  }
   // Candidates in chunks, tilings in the outer loop: each out[j] is still summed over the
   // tilings in order (the same bits as predict_unit), but the chunk's sums are independent
   // chains, so the additions overlap instead of waiting on each other.
@@ -170,20 +177,6 @@ inline void TileCoder<D>::predict_tails_n(const double* u_head, Eigen::Index hea
       }
     }
     for (Eigen::Index j = 0; j < count; ++j) out[first + j] = sum[j];
-  }
-}
-
-template <int D>
-inline void TileCoder<D>::head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
-  const auto stride = static_cast<std::size_t>(dim());
-  const double* off = offsets_.data();
-  for (int t = 0; t < tilings_; ++t, off += stride) {
-    std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
-    for (Eigen::Index d = 0; d < head_dim; ++d) {
-      const auto k = static_cast<std::size_t>(d);
-      key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
-    }
-    base[t] = key;
   }
 }
 
