@@ -88,6 +88,26 @@ void Approximator::do_predict_prepared(UnitPoint& u, const PreparedTails& tails,
   }
 }
 
+double Approximator::predict_mapped(const UnitPoint& u) const {
+  LARA_CHECK(u.size() == input_dim(), kind(), " predict_mapped: u must have ", input_dim(), " entries, got ", u.size());
+  return do_predict(u);
+}
+
+void Approximator::visit_mapped(const UnitPoint& u) {
+  LARA_CHECK(u.size() == input_dim(), kind(), " visit_mapped: u must have ", input_dim(), " entries, got ", u.size());
+  do_visit(u);
+}
+
+void Approximator::active_set_mapped(const UnitPoint& u, ActiveSet& out) const {
+  LARA_CHECK(u.size() == input_dim(), kind(), " active_set_mapped: u must have ", input_dim(), " entries, got ",
+             u.size());
+  out.clear();
+  const std::size_t need = max_active_size();
+  if (out.index.capacity() < need || out.weight.capacity() < need) out.reserve(need);
+  do_active_set(u, out);
+  LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
+}
+
 void Approximator::active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const {
   UnitPoint u;
   map_.map_checked(q, u, kind(), "active_set");

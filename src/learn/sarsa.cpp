@@ -62,9 +62,10 @@ double SarsaAgent::greedy_action(const ConstVectorRef& z, VectorRef u) { return 
 
 void SarsaAgent::begin_pair(const ConstVectorRef& z, const ConstVectorRef& u) {
   q_sa_ << z, u;
+  q_->map_input(q_sa_, u_sa_);  // also when not learning: set_learning(true) may come next
   if (!learning_) return;
-  q_->visit(q_sa_);
-  q_->active_set(q_sa_, active_);
+  q_->visit_mapped(u_sa_);
+  q_->active_set_mapped(u_sa_, active_);
   traces_.mark(active_, params_.traces);
 }
 
@@ -83,7 +84,7 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   const double q_next = choose(z, u, learning_);
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
-    const double delta = reward + params_.gamma * q_next - q_->predict(q_sa_);
+    const double delta = reward + params_.gamma * q_next - q_->predict_mapped(u_sa_);
     const double alpha_delta = params_.alpha * q_->step_size_scale() * delta;
     const double factor = params_.gamma * params_.lambda;
     if (double* theta = q_->linear_parameters()) {
@@ -106,7 +107,7 @@ void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
     // The time limit is not part of the task's state: the last state keeps its value.
     target += params_.gamma * choose(z, u_next_, true);
   }
-  apply(target - q_->predict(q_sa_));
+  apply(target - q_->predict_mapped(u_sa_));
   traces_.clear();
 }
 

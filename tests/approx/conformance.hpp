@@ -255,8 +255,25 @@ inline void run(const Spec& spec) {
       a->active_set(q, expected);
       if (!same_bits(a->evaluate(q, set), a->predict(q))) ++differing;
       if (set.index != expected.index || set.weight != expected.weight) ++differing;
+      // The mapped calls are the same calls on the input mapped once.
+      UnitPoint u;
+      a->map_input(q, u);
+      if (!same_bits(a->predict_mapped(u), a->predict(q))) ++differing;
+      a->active_set_mapped(u, set);
+      if (set.index != expected.index || set.weight != expected.weight) ++differing;
     }
     CHECK(differing == 0);
+    {
+      std::unique_ptr<Approximator> b = a->clone();
+      const Eigen::VectorXd q = inside(*a, rng);
+      UnitPoint u;
+      b->map_input(q, u);
+      a->visit(q);
+      b->visit_mapped(u);
+      CHECK(a->to_bytes() == b->to_bytes());
+      UnitPoint short_u(1);
+      if (a->input_dim() > 1) CHECK_THROWS_WITH(a->predict_mapped(short_u), Catch::Matchers::Contains("predict_mapped"));
+    }
     Eigen::VectorXd bad = inside(*a, rng);
     bad(0) = std::numeric_limits<double>::quiet_NaN();
     CHECK_THROWS_WITH(a->evaluate(bad, set), Catch::Matchers::Contains("q[0]"));

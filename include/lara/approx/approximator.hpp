@@ -159,6 +159,18 @@ class Approximator {
   /// entry of the assembled input. Never allocates.
   void predict_tails(const Eigen::Ref<const Eigen::VectorXd>& head, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                      double* out) const;
+  /// Validates q (as predict does) and writes its point of the skewed unit box into `u`, for
+  /// the *_mapped calls below: a learner that visits, takes the active set of and later
+  /// re-predicts the same input maps it once. The map is fixed for the approximator's life.
+  void map_input(const Eigen::Ref<const Eigen::VectorXd>& q, UnitPoint& u) const {
+    map_.map_checked(q, u, kind(), "map_input");
+  }
+  /// predict(q) for u = map_input(q).
+  double predict_mapped(const UnitPoint& u) const;
+  /// visit(q) for u = map_input(q).
+  void visit_mapped(const UnitPoint& u);
+  /// active_set(q, out) for u = map_input(q).
+  void active_set_mapped(const UnitPoint& u, ActiveSet& out) const;
   /// Validates and prepares `tails` (1 <= tails.rows() <= input_dim(), finite) for
   /// predict_prepared(); allocates.
   std::unique_ptr<PreparedTails> prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const;

@@ -79,6 +79,7 @@ class SarsaAgent final : public Agent {
   ActiveSet active_;
   Eigen::VectorXd q_in_;   // scratch [z; u] for scoring candidates
   Eigen::VectorXd q_sa_;   // the current pair (s, u)
+  UnitPoint u_sa_;         // q_sa_ mapped by q_ (visit, active set and the next TD error use it)
   Eigen::VectorXd u_next_;
   bool learning_ = true;
 };
