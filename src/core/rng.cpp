@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "lara/core/check.hpp"
+
 namespace lara {
 namespace {
 
@@ -24,6 +26,21 @@ Rng::Rng(std::uint64_t seed, std::uint64_t stream) noexcept : seed_(seed), strea
 
 Rng Rng::split(std::uint64_t stream) const noexcept {
   return Rng(derive_seed(seed_, stream_), stream);
+}
+
+Rng::State Rng::state() const noexcept {
+  State st;
+  for (int i = 0; i < 4; ++i) st.words[static_cast<std::size_t>(i)] = s_[i];
+  st.seed = seed_;
+  st.stream = stream_;
+  return st;
+}
+
+void Rng::set_state(const State& state) {
+  LARA_CHECK(valid_state(state.words), "rng state: the four xoshiro256** words are all zero");
+  for (int i = 0; i < 4; ++i) s_[i] = state.words[static_cast<std::size_t>(i)];
+  seed_ = state.seed;
+  stream_ = state.stream;
 }
 
 Rng::result_type Rng::operator()() noexcept {

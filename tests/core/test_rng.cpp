@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "lara/core/rng.hpp"
@@ -93,4 +94,27 @@ TEST_CASE("rng: shuffle is a seeded permutation", "[unit]") {
   int fixed = 0;
   for (int i = 0; i < 50; ++i) fixed += v[i] == i;
   CHECK(fixed < 10);
+}
+
+TEST_CASE("rng: state() and set_state() continue a generator exactly", "[unit]") {
+  Rng a(2026, 7);
+  for (int i = 0; i < 13; ++i) (void)a();
+  const Rng::State st = a.state();
+  Rng b(1, 1);  // another seed and stream
+  CHECK(b != a);
+  b.set_state(st);
+  CHECK(b == a);
+  CHECK(b.seed() == 2026);
+  CHECK(b.stream() == 7);
+  for (int i = 0; i < 100; ++i) REQUIRE(a() == b());
+  CHECK(a.normal() == b.normal());
+  // split() derives from (seed, stream), which the state carries.
+  Rng sa = a.split("x"), sb = b.split("x");
+  CHECK(sa() == sb());
+  // The all-zero words are not a xoshiro256** state; the generator is then unchanged.
+  Rng::State zero = st;
+  zero.words = {0, 0, 0, 0};
+  const Rng before = b;
+  CHECK_THROWS_AS(b.set_state(zero), std::invalid_argument);
+  CHECK(b == before);
 }

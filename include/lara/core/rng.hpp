@@ -11,6 +11,7 @@
 /// standard libraries; the numbers are therefore the same on every platform with IEEE doubles.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string_view>
@@ -58,6 +59,24 @@ class Rng {
 
   std::uint64_t seed() const noexcept { return seed_; }
   std::uint64_t stream() const noexcept { return stream_; }
+
+  /// The complete state of a generator: the four xoshiro256** words (what its future draws
+  /// depend on) and the (seed, stream) it was made from (what split() derives from).
+  struct State {
+    std::array<std::uint64_t, 4> words{};
+    std::uint64_t seed = 0;
+    std::uint64_t stream = 0;
+  };
+  /// The current state; `set_state(state())` on any generator makes it continue this one's
+  /// sequence exactly (for saving agents).
+  State state() const noexcept;
+  /// Replaces the state by one taken with state(). Throws std::invalid_argument when all four
+  /// words are zero (xoshiro256**'s one invalid state, which no seeding produces).
+  void set_state(const State& state);
+  /// Whether `words` can be a generator state (not all zero).
+  static bool valid_state(const std::array<std::uint64_t, 4>& words) noexcept {
+    return (words[0] | words[1] | words[2] | words[3]) != 0;
+  }
 
   static constexpr result_type min() noexcept { return 0; }
   static constexpr result_type max() noexcept { return std::numeric_limits<result_type>::max(); }
