@@ -3,7 +3,10 @@
 #include "lara/learn/lookahead.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
+#include "agent_io.hpp"
+#include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 
 namespace lara {
@@ -134,7 +137,10 @@ void LookaheadAgent::act(const ConstVectorRef& z, VectorRef u) {
   u_prev_ = u;
 }
 
-void LookaheadAgent::start(const ConstVectorRef& z, VectorRef u) { act(z, u); }
+void LookaheadAgent::start(const ConstVectorRef& z, VectorRef u) {
+  in_trial_ = true;
+  act(z, u);
+}
 
 void LookaheadAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   model_->observe(z_prev_, u_prev_, reward, z, false);
@@ -142,7 +148,179 @@ void LookaheadAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
 }
 
 void LookaheadAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  in_trial_ = false;
   model_->observe(z_prev_, u_prev_, reward, z, outcome == Outcome::Terminated);
 }
+
+// ---- persistence --------------------------------------------------------------------------------
+
+BinaryWriter LearnedTransitionModel::write_state() const {
+  BinaryWriter out;
+  detail::write_box(out, states_);
+  detail::write_box(out, actions_);
+  out.i64(params_.k);
+  out.f64(params_.sigma);
+  out.f64(params_.rho);
+  out.u64(params_.max_cases);
+  out.f64(params_.reach);
+  out.u64(delta_.size());
+  for (std::size_t i = 0; i < delta_.size(); ++i) {
+    out.vec(delta_[i]);
+    out.f64(reward_[i]);
+    out.f64(terminal_[i]);
+    out.f64(count_[i]);
+  }
+  out.str(memory_.to_bytes());
+  return out;
+}
+
+void LearnedTransitionModel::read_state(BinaryReader in) {
+  detail::expect_box(in, states_, "model states");
+  detail::expect_box(in, actions_, "model actions");
+  detail::expect_i64(in, params_.k, "learned_model.k");
+  detail::expect_f64(in, params_.sigma, "learned_model.sigma");
+  detail::expect_f64(in, params_.rho, "learned_model.rho");
+  const std::uint64_t max_cases = in.u64("learned_model.max_cases");
+  if (max_cases != params_.max_cases) {
+    in.fail(detail::concat("shape mismatch: the file's learned_model.max_cases is ", max_cases, ", this model's is ",
+                           params_.max_cases));
+  }
+  detail::expect_f64(in, params_.reach, "learned_model.reach");
+  const std::uint64_t n = in.u64("case count");
+  if (n > params_.max_cases) in.fail(detail::concat("corrupt: ", n, " cases exceed max_cases = ", params_.max_cases));
+  std::vector<Eigen::VectorXd> delta;
+  std::vector<double> reward, terminal, count;
+  for (std::uint64_t i = 0; i < n; ++i) {
+    Eigen::VectorXd d = in.vec("case state change");
+    const double r = in.f64("case reward"), t = in.f64("case terminal frequency"), c = in.f64("case count");
+    if (d.size() != states_.dim() || !d.allFinite()) {
+      in.fail(detail::concat("corrupt: case ", i, " has a state change of ", d.size(), " entries or not finite"));
+    }
+    if (!std::isfinite(r) || !(t >= 0.0 && t <= 1.0) || !(c >= 1.0 && std::isfinite(c))) {
+      in.fail(detail::concat("corrupt: case ", i, " has reward ", r, ", terminal frequency ", t, ", count ", c));
+    }
+    delta.push_back(std::move(d));
+    reward.push_back(r);
+    terminal.push_back(t);
+    count.push_back(c);
+  }
+  const std::string memory_bytes = in.str("case memory");
+  in.expect_end();
+  CaseMemory<Eigen::Dynamic> memory(joint_.dim());
+  try {
+    memory = CaseMemory<Eigen::Dynamic>::from_bytes(memory_bytes);
+  } catch (const std::runtime_error& e) {
+    in.fail(std::string("case memory: ") + e.what());
+  }
+  if (memory.dim() != joint_.dim()) {
+    in.fail(detail::concat("shape mismatch: the file's case memory has dimension ", memory.dim(), ", this model's ",
+                           joint_.dim()));
+  }
+  if (memory.size() != n) in.fail(detail::concat("corrupt: the case memory holds ", memory.size(), " points for ", n, " cases"));
+  const std::vector<CaseId> ids = memory.ids();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (ids[i] != i) in.fail(detail::concat("corrupt: the case memory's ids are not 0..", n - 1, " (id ", ids[i], ")"));
+  }
+  memory_ = std::move(memory);
+  delta_.swap(delta);
+  reward_.swap(reward);
+  terminal_.swap(terminal);
+  count_.swap(count);
+}
+
+std::string LearnedTransitionModel::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void LearnedTransitionModel::from_bytes(const std::string& bytes) {
+  read_state(unpack_binary(bytes, kKind, kFormatVersion, nullptr, "bytes"));
+}
+
+void LearnedTransitionModel::save(const std::string& path) const {
+  save_binary(path, kKind, kFormatVersion, write_state());
+}
+
+void LearnedTransitionModel::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
+
+namespace {
+// The model marker of a lookahead agent's payload.
+constexpr std::uint8_t kKnownModel = 0, kLearnedModel = 1;
+}  // namespace
+
+BinaryWriter LookaheadAgent::write_state() const {
+  LARA_CHECK(!in_trial_, "lookahead: cannot save during a trial (after start(), before end()): its previous "
+             "decision is not saved");
+  const auto* learned = dynamic_cast<const LearnedTransitionModel*>(model_.get());
+  const bool known = dynamic_cast<const KnownTransitionModel*>(model_.get()) != nullptr;
+  LARA_CHECK(learned != nullptr || known, "lookahead: only a KnownTransitionModel or a LearnedTransitionModel can be "
+             "saved");
+  BinaryWriter out;
+  detail::write_box(out, observations_);
+  detail::write_box(out, actions_);
+  out.f64(params_.alpha);
+  out.f64(params_.gamma);
+  out.i64(params_.horizon);
+  detail::write_search(out, params_.search);
+  detail::write_rng(out, rng_);
+  out.str(v_->to_bytes());
+  out.u8(learned ? kLearnedModel : kKnownModel);
+  if (learned) out.str(learned->to_bytes());
+  return out;
+}
+
+void LookaheadAgent::read_state(BinaryReader in) {
+  detail::expect_box(in, observations_, "observations");
+  detail::expect_box(in, actions_, "actions");
+  detail::expect_f64(in, params_.alpha, "lookahead.alpha");
+  detail::expect_f64(in, params_.gamma, "lookahead.gamma");
+  detail::expect_i64(in, params_.horizon, "lookahead.horizon");
+  detail::expect_search(in, params_.search, "lookahead.search");
+  const Rng::State rng = detail::read_rng(in);
+  const std::string v_bytes = in.str("value function");
+  const std::uint8_t marker = in.u8("model marker");
+  if (marker != kKnownModel && marker != kLearnedModel) {
+    in.fail(detail::concat("corrupt: model marker ", static_cast<int>(marker)));
+  }
+  std::string model_bytes;
+  if (marker == kLearnedModel) model_bytes = in.str("learned model");
+  in.expect_end();
+  const auto* learned = dynamic_cast<const LearnedTransitionModel*>(model_.get());
+  const bool known = dynamic_cast<const KnownTransitionModel*>(model_.get()) != nullptr;
+  if (marker == kKnownModel && !known) {
+    in.fail("model mismatch: the file's agent plans with a known model (not stored: it refers to a simulator); this "
+            "agent needs a KnownTransitionModel to load it");
+  }
+  if (marker == kLearnedModel && learned == nullptr) {
+    in.fail("model mismatch: the file holds a learned model; this agent does not have a LearnedTransitionModel");
+  }
+  // Everything into copies, so that nothing changes unless everything parsed.
+  std::unique_ptr<Approximator> v = v_->clone();
+  try {
+    v->from_bytes(v_bytes);
+  } catch (const std::runtime_error& e) {
+    in.fail(std::string("value function: ") + e.what());
+  }
+  std::unique_ptr<LearnedTransitionModel> model;
+  if (learned) {
+    model = std::make_unique<LearnedTransitionModel>(learned->states(), learned->actions(), learned->params());
+    try {
+      model->from_bytes(model_bytes);
+    } catch (const std::runtime_error& e) {
+      in.fail(std::string("learned model: ") + e.what());
+    }
+  }
+  v_ = std::move(v);
+  if (model) model_ = std::move(model);
+  rng_.set_state(rng);
+  in_trial_ = false;
+}
+
+std::string LookaheadAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void LookaheadAgent::from_bytes(const std::string& bytes) {
+  read_state(unpack_binary(bytes, kKind, kFormatVersion, nullptr, "bytes"));
+}
+
+void LookaheadAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
+
+void LookaheadAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
 }  // namespace lara

@@ -2,8 +2,14 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/learn/lqr.hpp"
 
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
 #include <Eigen/Cholesky>
 
+#include "agent_io.hpp"
+#include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 
 namespace lara {
@@ -79,5 +85,62 @@ void LqrAgent::start(const ConstVectorRef& z, VectorRef u) {
 }
 
 void LqrAgent::step(double /*reward*/, const ConstVectorRef& z, VectorRef u) { act(z, u); }
+
+BinaryWriter LqrAgent::write_state() const {
+  const LqrProblem& p = lqr_.problem();
+  BinaryWriter out;
+  out.u64(static_cast<std::uint64_t>(lqr_.state_dim()));
+  out.u64(static_cast<std::uint64_t>(lqr_.action_dim()));
+  detail::write_matrix(out, p.A);
+  detail::write_matrix(out, p.B);
+  detail::write_matrix(out, p.Q);
+  detail::write_matrix(out, p.R);
+  detail::write_matrix(out, p.Qf);
+  out.i64(p.horizon);
+  out.i64(t_);
+  return out;
+}
+
+void LqrAgent::read_state(BinaryReader in) {
+  const std::uint64_t n = in.u64("state dimension"), m = in.u64("action dimension");
+  if (n != static_cast<std::uint64_t>(lqr_.state_dim()) || m != static_cast<std::uint64_t>(lqr_.action_dim())) {
+    in.fail(detail::concat("shape mismatch: the file's LQR has ", n, " states and ", m, " actions, this agent's ",
+                           lqr_.state_dim(), " and ", lqr_.action_dim()));
+  }
+  LqrProblem p;
+  p.A = detail::read_matrix(in, "lqr.A");
+  p.B = detail::read_matrix(in, "lqr.B");
+  p.Q = detail::read_matrix(in, "lqr.Q");
+  p.R = detail::read_matrix(in, "lqr.R");
+  p.Qf = detail::read_matrix(in, "lqr.Qf");
+  const std::int64_t horizon = in.i64("lqr.horizon");
+  const std::int64_t t = in.i64("decision counter");
+  in.expect_end();
+  if (horizon < 1 || horizon > std::numeric_limits<int>::max()) in.fail(detail::concat("corrupt: lqr.horizon is ", horizon));
+  if (t < 0 || t > std::numeric_limits<int>::max()) in.fail(detail::concat("corrupt: the decision counter is ", t));
+  p.horizon = static_cast<int>(horizon);
+  // The constructor checks the dimensions (against n and m, through A and B) and solves.
+  if (p.A.rows() != lqr_.state_dim() || p.B.cols() != lqr_.action_dim()) {
+    in.fail("corrupt: lqr.A or lqr.B does not match the stored dimensions");
+  }
+  std::unique_ptr<FiniteHorizonLqr> lqr;
+  try {
+    lqr = std::make_unique<FiniteHorizonLqr>(std::move(p));
+  } catch (const std::invalid_argument& e) {
+    in.fail(std::string("corrupt: ") + e.what());
+  }
+  lqr_ = std::move(*lqr);
+  t_ = static_cast<int>(t);
+}
+
+std::string LqrAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void LqrAgent::from_bytes(const std::string& bytes) {
+  read_state(unpack_binary(bytes, kKind, kFormatVersion, nullptr, "bytes"));
+}
+
+void LqrAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
+
+void LqrAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
 }  // namespace lara

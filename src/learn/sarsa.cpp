@@ -3,7 +3,10 @@
 #include "lara/learn/sarsa.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
+#include "agent_io.hpp"
+#include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 
 namespace lara {
@@ -75,6 +78,7 @@ void SarsaAgent::apply(double delta) {
 
 void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
   traces_.clear();
+  in_trial_ = true;
   choose(z, u, learning_);
   begin_pair(z, u);
 }
@@ -100,6 +104,7 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
 }
 
 void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  in_trial_ = false;
   if (!learning_) return;
   double target = reward;
   if (outcome == Outcome::Truncated) {
@@ -109,5 +114,66 @@ void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
   apply(target - q_->predict(q_sa_));
   traces_.clear();
 }
+
+// ---- persistence --------------------------------------------------------------------------------
+
+BinaryWriter SarsaAgent::write_state() const {
+  LARA_CHECK(!in_trial_, "sarsa: cannot save during a trial (after start(), before end()): its eligibility "
+             "traces and current state-action pair are not saved");
+  BinaryWriter out;
+  detail::write_box(out, observations_);
+  detail::write_box(out, actions_);
+  out.f64(params_.alpha);
+  out.f64(params_.gamma);
+  out.f64(params_.lambda);
+  out.i64(static_cast<std::int64_t>(params_.traces));
+  out.f64(params_.trace_cutoff);
+  detail::write_search(out, params_.search);
+  out.u8(learning_ ? 1 : 0);
+  detail::write_rng(out, rng_);
+  out.str(q_->to_bytes());
+  return out;
+}
+
+void SarsaAgent::read_state(BinaryReader in) {
+  detail::expect_box(in, observations_, "observations");
+  detail::expect_box(in, actions_, "actions");
+  detail::expect_f64(in, params_.alpha, "sarsa.alpha");
+  detail::expect_f64(in, params_.gamma, "sarsa.gamma");
+  detail::expect_f64(in, params_.lambda, "sarsa.lambda");
+  detail::expect_i64(in, static_cast<std::int64_t>(params_.traces), "sarsa.traces");
+  detail::expect_f64(in, params_.trace_cutoff, "sarsa.trace_cutoff");
+  detail::expect_search(in, params_.search, "sarsa.search");
+  const bool learning = detail::read_flag(in, "learning flag");
+  const Rng::State rng = detail::read_rng(in);
+  const std::string q_bytes = in.str("Q approximator");
+  in.expect_end();
+  // Q into a copy, so that nothing changes unless everything parsed.
+  std::unique_ptr<Approximator> q = q_->clone();
+  try {
+    q->from_bytes(q_bytes);
+  } catch (const std::runtime_error& e) {
+    in.fail(std::string("Q approximator: ") + e.what());
+  }
+  std::unique_ptr<PreparedTails> grid;
+  if (grid_) grid = q->prepare_tails(search_.candidates());
+  // Commit (nothing below throws: the state was validated by read_rng).
+  q_ = std::move(q);
+  grid_ = std::move(grid);
+  rng_.set_state(rng);
+  learning_ = learning;
+  traces_.clear();
+  in_trial_ = false;
+}
+
+std::string SarsaAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void SarsaAgent::from_bytes(const std::string& bytes) {
+  read_state(unpack_binary(bytes, kKind, kFormatVersion, nullptr, "bytes"));
+}
+
+void SarsaAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
+
+void SarsaAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
 }  // namespace lara

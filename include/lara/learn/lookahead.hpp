@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -81,8 +82,31 @@ class LearnedTransitionModel final : public TransitionModel {
   void observe(const ConstVectorRef& x, const ConstVectorRef& u, double reward, const ConstVectorRef& x_next,
                bool terminal) override;
   std::size_t size() const noexcept override { return memory_.size(); }
+  const BoxSpace& states() const noexcept { return states_; }
+  const BoxSpace& actions() const noexcept { return actions_; }
+  const LearnedModelParams& params() const noexcept { return params_; }
+
+  /// The kind of the model's save files and byte strings.
+  static constexpr std::string_view kKind = "learned-transition-model";
+  /// The format version written (and the newest read).
+  static constexpr std::uint32_t kFormatVersion = 1;
+  /// The remembered transitions as a lara binary container of kind kKind: the state and action
+  /// boxes and the parameters (for checking), each case's mean state change, reward, terminal
+  /// frequency and count, and the case memory's own to_bytes(). Predictions of a loaded model
+  /// equal the saved one's bit for bit (case memory queries do not depend on its tree).
+  std::string to_bytes() const;
+  /// Restores a state written by to_bytes() into this model, which must have the same boxes
+  /// and parameters; otherwise, and for truncated, corrupted, foreign or newer bytes,
+  /// std::runtime_error naming the field, the model unchanged.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
 
  private:
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
   void key(const ConstVectorRef& x, const ConstVectorRef& u);
   BoxSpace states_, actions_, joint_;
   LearnedModelParams params_;
@@ -122,8 +146,40 @@ class LookaheadAgent final : public Agent {
   std::size_t memory_size() const override { return v_->size() + model_->size(); }
   const Approximator& value_function() const noexcept { return *v_; }
   const TransitionModel& model() const noexcept { return *model_; }
+  const LookaheadParams& params() const noexcept { return params_; }
+  /// True between start() and end(): a trial is in progress.
+  bool in_trial() const noexcept { return in_trial_; }
+
+  // ---- persistence ------------------------------------------------------------------------------
+
+  /// The kind of the agent's save files and byte strings.
+  static constexpr std::string_view kKind = "lookahead-agent";
+  /// The format version written (and the newest read).
+  static constexpr std::uint32_t kFormatVersion = 1;
+
+  /// The agent between trials as a lara binary container of kind kKind: the boxes and every
+  /// parameter (for checking), the generator's exact state, V's own to_bytes() and the model:
+  /// a LearnedTransitionModel's to_bytes(), or for a KnownTransitionModel only a marker (it
+  /// refers to a simulator and a task, which are not data). The previous decision (the only
+  /// state of a trial) is not stored, so a loaded agent's next start() continues exactly as
+  /// the saved one's would. Throws std::invalid_argument during a trial, or for a model of
+  /// another class.
+  std::string to_bytes() const;
+  /// Restores a state written by to_bytes() into this agent, which must have the same shape:
+  /// the same boxes, parameters (bit for bit), a V of the same kind and shape, and a model of
+  /// the same class (a known model marker needs this agent to have a KnownTransitionModel,
+  /// which is kept; a learned one needs a LearnedTransitionModel of the same boxes and
+  /// parameters). Otherwise, and for truncated, corrupted, foreign or newer bytes,
+  /// std::runtime_error naming the problem, the agent unchanged. Ends any trial in progress.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
 
  private:
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
   void act(const ConstVectorRef& z, VectorRef u);
   double score(const ConstVectorRef& z, const ConstVectorRef& u, double here);
   // An action the model cannot predict scores V(z): with optimistic initial values that makes
@@ -136,6 +192,7 @@ class LookaheadAgent final : public Agent {
   Rng rng_;
   ActiveSet active_;
   Eigen::VectorXd z_prev_, u_prev_, x_next_, x_ahead_;
+  bool in_trial_ = false;
 };
 
 }  // namespace lara

@@ -6,7 +6,9 @@
 /// reference solution of the double integrator).
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,6 +16,9 @@
 #include "lara/core/agent.hpp"
 
 namespace lara {
+
+class BinaryWriter;
+class BinaryReader;
 
 /// System x_{t+1} = A x_t + B u_t, cost sum_{t<N} (x_t' Q x_t + u_t' R u_t) + x_N' Qf x_N.
 struct LqrProblem {
@@ -61,8 +66,31 @@ class LqrAgent final : public Agent {
   void end(double, const ConstVectorRef&, Outcome) override {}
   std::string name() const override { return "lqr"; }
   const FiniteHorizonLqr& lqr() const noexcept { return lqr_; }
+  /// Decisions taken since the last start() (the gain used next is K_decisions()).
+  int decisions() const noexcept { return t_; }
+
+  /// The kind of the agent's save files and byte strings.
+  static constexpr std::string_view kKind = "lqr-agent";
+  /// The format version written (and the newest read).
+  static constexpr std::uint32_t kFormatVersion = 1;
+  /// The agent as a lara binary container of kind kKind: the problem (A, B, Q, R, Qf, the
+  /// horizon) and the decision counter, which is the whole state, so it may be saved at any
+  /// time, during a trial too.
+  std::string to_bytes() const;
+  /// Replaces the problem (the gains are recomputed from it, bit for bit as at construction)
+  /// and the decision counter by those of to_bytes() of an LqrAgent with the same state and
+  /// action dimensions. Truncated, corrupted, foreign, newer or other-dimension bytes, or a
+  /// problem the recursion rejects, raise std::runtime_error naming the field, the agent
+  /// unchanged.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
 
  private:
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
   void act(const ConstVectorRef& z, VectorRef u);
   FiniteHorizonLqr lqr_;
   int t_ = 0;

@@ -8,8 +8,10 @@
 /// is applied along eligibility traces of the active sets.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -63,8 +65,38 @@ class SarsaAgent final : public Agent {
   double greedy_action(const ConstVectorRef& z, VectorRef u);
   /// Live traces (for tests and diagnostics).
   const EligibilityTraces& traces() const noexcept { return traces_; }
+  /// True between start() and end(): a trial is in progress.
+  bool in_trial() const noexcept { return in_trial_; }
+
+  // ---- persistence ------------------------------------------------------------------------------
+
+  /// The kind of the agent's save files and byte strings.
+  static constexpr std::string_view kKind = "sarsa-agent";
+  /// The format version written (and the newest read).
+  static constexpr std::uint32_t kFormatVersion = 1;
+
+  /// The agent between trials as a lara binary container (binary_io.hpp) of kind kKind: the
+  /// observation and action boxes and every parameter (for checking), the learning flag, the
+  /// exploration generator's exact state and Q's own to_bytes(). Nothing of a trial is stored:
+  /// between trials the eligibility traces are empty and the current pair is dead, so a loaded
+  /// agent's next start() continues exactly as the saved one's would (same actions, same
+  /// updates, bit for bit). Throws std::invalid_argument during a trial (between start() and
+  /// end()), when the traces and the current pair would be lost.
+  std::string to_bytes() const;
+  /// Restores a state written by to_bytes() into this agent, which must have the same shape:
+  /// the same observation and action boxes, the same parameters (SarsaParams, compared bit for
+  /// bit) and a Q of the same kind and shape. Truncated, corrupted, foreign, newer or other-
+  /// shape bytes raise std::runtime_error naming the field, and leave the agent unchanged.
+  /// Ends any trial in progress (the traces are cleared; call start() next).
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
 
  private:
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
   double choose(const ConstVectorRef& z, VectorRef u, bool explore);
   void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u);
   void apply(double delta);
@@ -81,6 +113,7 @@ class SarsaAgent final : public Agent {
   Eigen::VectorXd q_sa_;   // the current pair (s, u)
   Eigen::VectorXd u_next_;
   bool learning_ = true;
+  bool in_trial_ = false;
 };
 
 }  // namespace lara
