@@ -314,7 +314,7 @@ class PythonTask(Task):
         """
 class Agent:
     """
-    A C++ agent (thesis table 2) driven by start/step/end. Agents cannot be pickled: their C++ side has no serialisation; save what they learned (e.g. SarsaAgent.q).
+    A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other agents cannot be pickled.
     """
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
@@ -1923,19 +1923,46 @@ class SarsaParams:
         ...
 class SarsaAgent(Agent):
     """
-    Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections 3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it back through agent.q).
+    Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections 3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it back through agent.q). Pickles, with to_bytes/from_bytes/save/load, between trials.
     """
+    def __getstate__(self) -> tuple[typing.Any, BoxSpace, BoxSpace, SarsaParams, bytes]:
+        ...
     def __init__(self, q: Approximator, observations: BoxSpace, actions: BoxSpace, params: SarsaParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         """
         q must be built over product(observations, actions); ValueError for a bad parameter or dimension.
+        """
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of an agent of the same shape (boxes, parameters bit for bit, q of the same kind and shape): it then continues exactly as the saved agent would. RuntimeError naming the problem (agent unchanged) for truncated, corrupt, foreign or other-shape bytes.
         """
     def greedy_action(self, z: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
         """
         (u, Q(z, u)) of the greedy action at z (no exploration).
         """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent between trials as a lara binary container (kind 'sarsa-agent'): its boxes and parameters, the learning flag, the exploration generator's exact state and q.to_bytes(). ValueError during a trial (its traces are not saved).
+        """
     def value(self, z: typing.Any, u: typing.Any) -> float:
         """
         Q(z, u) of the current estimate.
+        """
+    @property
+    def in_trial(self) -> bool:
+        """
+        True between start() and end() (to_bytes and pickling refuse then).
         """
     @property
     def learning(self) -> bool:
@@ -2058,7 +2085,36 @@ class LearnedTransitionModel(TransitionModel):
     """
     A model learned from experience in the case memory.
     """
+    def __getstate__(self) -> tuple[BoxSpace, BoxSpace, LearnedModelParams, bytes]:
+        ...
     def __init__(self, states: BoxSpace, actions: BoxSpace, params: LearnedModelParams = ...) -> None:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of a model with the same boxes and parameters; RuntimeError (model unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The remembered transitions as a lara binary container (kind 'learned-transition-model').
+        """
+    @property
+    def actions(self) -> BoxSpace:
+        ...
+    @property
+    def params(self) -> LearnedModelParams:
+        ...
+    @property
+    def states(self) -> BoxSpace:
         ...
 class LookaheadParams:
     """
@@ -2115,17 +2171,47 @@ class LookaheadParams:
         ...
 class LookaheadAgent(Agent):
     """
-    Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`.
+    Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
     """
+    def __getstate__(self) -> tuple[typing.Any, typing.Any, BoxSpace, BoxSpace, LookaheadParams, bytes]:
+        ...
     def __init__(self, v: Approximator, model: TransitionModel, observations: BoxSpace, actions: BoxSpace, params: LookaheadParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         """
         v must be built over `observations`.
+        """
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of an agent of the same shape (boxes, parameters, V, and a model of the same class: a known model's marker needs this agent to have a KnownTransitionModel). RuntimeError naming the problem (agent unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent between trials as a lara binary container (kind 'lookahead-agent'): its boxes and parameters, the generator's exact state, V's bytes and the learned model's bytes (a known model: only a marker). ValueError during a trial.
+        """
+    @property
+    def in_trial(self) -> bool:
+        """
+        True between start() and end() (to_bytes and pickling refuse then).
         """
     @property
     def model_size(self) -> int:
         """
         Transitions its model remembers.
         """
+    @property
+    def params(self) -> LookaheadParams:
+        ...
     @property
     def value_function(self) -> Approximator:
         """
@@ -2230,10 +2316,37 @@ class FiniteHorizonLqr:
         ...
 class LqrAgent(Agent):
     """
-    Applies the time-varying LQR gains, counting decisions from start().
+    Applies the time-varying LQR gains, counting decisions from start(). Pickles (the problem and the counter), during a trial too.
     """
+    def __getstate__(self) -> tuple[LqrProblem, bytes]:
+        ...
     def __init__(self, lqr: FiniteHorizonLqr) -> None:
         ...
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Replace the problem and the decision counter by those of to_bytes() of an LqrAgent with the same dimensions; RuntimeError (agent unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent as a lara binary container (kind 'lqr-agent'): the problem and the decision counter.
+        """
+    @property
+    def decisions(self) -> int:
+        """
+        Decisions taken since the last start().
+        """
     @property
     def lqr(self) -> FiniteHorizonLqr:
         ...

@@ -280,8 +280,9 @@ void bind_episode(py::module_& m) {
       .def_property_readonly("object", &PythonTask::object, "The wrapped Python object.");
 
   py::class_<AgentBox>(m, "Agent",
-                       "A C++ agent (thesis table 2) driven by start/step/end. Agents cannot be pickled: "
-                       "their C++ side has no serialisation; save what they learned (e.g. SarsaAgent.q).")
+                       "A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with "
+                       "a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other "
+                       "agents cannot be pickled.")
       .def("start", [](AgentBox& b, py::handle z) {
         F64Array v = as_vector(z, b.observations.dim(), "z");
         Eigen::VectorXd u = Eigen::VectorXd::Zero(b.actions.dim());
@@ -307,8 +308,8 @@ void bind_episode(py::module_& m) {
       .def_property_readonly("action_space", [](const AgentBox& b) { return b.actions; })
       .def("__reduce_ex__", [](py::object self, int) -> py::object {
         throw py::type_error("cannot pickle '" + py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() +
-                             "': lara's C++ agents have no serialisation (their traces and random streams "
-                             "are not saved); pickle or save what they learned instead (e.g. agent.q)");
+                             "': this agent has no serialisation (SarsaAgent, LookaheadAgent and LqrAgent "
+                             "have one); pickle or save what it uses instead");
       }, py::arg("protocol"));
 
   m.def(

@@ -48,6 +48,63 @@ Eigen::VectorXd vec(py::handle obj, Eigen::Index n, const char* name) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), n);
 }
 
+std::unique_ptr<SarsaBox> make_sarsa(const Approximator& q, BoxSpace observations, BoxSpace actions,
+                                     const SarsaParams& params, std::uint64_t seed) {
+  auto box = std::make_unique<SarsaBox>();
+  box->agent = std::make_unique<SarsaAgent>(q.clone(), observations, actions, params, seed);
+  box->observations = std::move(observations);
+  box->actions = std::move(actions);
+  return box;
+}
+
+std::unique_ptr<LookaheadBox> make_lookahead(const Approximator& v, const TransitionModel& model, BoxSpace observations,
+                                             BoxSpace actions, const LookaheadParams& params, std::uint64_t seed) {
+  auto box = std::make_unique<LookaheadBox>();
+  box->agent = std::make_unique<LookaheadAgent>(v.clone(), copy_model(model), observations, actions, params, seed);
+  box->observations = std::move(observations);
+  box->actions = std::move(actions);
+  return box;
+}
+
+std::unique_ptr<LqrBox> make_lqr(const FiniteHorizonLqr& lqr) {
+  auto box = std::make_unique<LqrBox>();
+  const Eigen::Index n = lqr.state_dim(), k = lqr.action_dim();
+  box->agent = std::make_unique<LqrAgent>(lqr);
+  // An LQR acts on any state; its boxes carry the dimensions (the widest finite box).
+  const double big = std::numeric_limits<double>::max();
+  box->observations = BoxSpace(Eigen::VectorXd::Constant(n, -big), Eigen::VectorXd::Constant(n, big));
+  box->actions = BoxSpace(Eigen::VectorXd::Constant(k, -big), Eigen::VectorXd::Constant(k, big));
+  return box;
+}
+
+std::string state_bytes(const py::tuple& t, std::size_t size) {
+  if (t.size() != size) {
+    throw std::runtime_error("bad pickle state: expected " + std::to_string(size) + " entries, got " +
+                             std::to_string(t.size()));
+  }
+  return t[size - 1].cast<std::string>();
+}
+
+/// to_bytes, from_bytes, save and load of an agent class whose C++ agent has them, and the
+/// __reduce_ex__ that lets pickle use the class's own __getstate__ / __setstate__.
+template <class Box, class Cls>
+void def_agent_io(Cls& cls, const char* to_bytes_doc, const char* from_bytes_doc) {
+  cls.def("to_bytes", [](const Box& b) { return py::bytes(b.get().to_bytes()); }, to_bytes_doc)
+      .def("from_bytes", [](Box& b, const py::bytes& data) { b.get().from_bytes(data.cast<std::string>()); },
+           py::arg("data"), from_bytes_doc)
+      .def("save", [](const Box& b, const std::string& path) { b.get().save(path); }, py::arg("path"),
+           "Write to_bytes() atomically to a file.")
+      .def("load", [](Box& b, const std::string& path) { b.get().load(path); }, py::arg("path"),
+           "from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind "
+           "or shape.");
+  // lara.Agent's __reduce_ex__ refuses to pickle; these classes pickle through their own
+  // __getstate__ / __setstate__ (and so copy.copy and copy.deepcopy work too). Protocols >= 2
+  // only, as for every pybind11 pickle (0 and 1 cannot allocate a pybind11 instance).
+  cls.def("__reduce_ex__", [](py::object self, int protocol) {
+    return py::module_::import("builtins").attr("object").attr("__reduce_ex__")(self, protocol);
+  }, py::arg("protocol"));
+}
+
 }  // namespace
 
 void bind_learn(py::module_& m) {
@@ -83,18 +140,11 @@ void bind_learn(py::module_& m) {
       .def("validate", &SarsaParams::validate, "Raise ValueError naming the first bad field.");
   def_fields(sarsa_params, {"alpha", "gamma", "lambda_", "traces", "trace_cutoff", "search"});
 
-  py::class_<SarsaBox, AgentBox>(m, "SarsaAgent",
+  py::class_<SarsaBox, AgentBox> sarsa_cls(m, "SarsaAgent",
                                  "Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections "
                                  "3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it "
-                                 "back through agent.q).")
-      .def(py::init([](const Approximator& q, BoxSpace observations, BoxSpace actions, const SarsaParams& params,
-                       std::uint64_t seed) {
-             auto box = std::make_unique<SarsaBox>();
-             box->agent = std::make_unique<SarsaAgent>(q.clone(), observations, actions, params, seed);
-             box->observations = std::move(observations);
-             box->actions = std::move(actions);
-             return box;
-           }),
+                                 "back through agent.q). Pickles, with to_bytes/from_bytes/save/load, between trials.");
+  sarsa_cls.def(py::init(&make_sarsa),
            py::arg("q"), py::arg("observations"), py::arg("actions"), py::arg("params") = SarsaParams{},
            py::arg("seed") = 0,
            "q must be built over product(observations, actions); ValueError for a bad parameter or dimension.")
@@ -113,7 +163,28 @@ void bind_learn(py::module_& m) {
         return py::make_tuple(u, v);
       }, py::arg("z"), "(u, Q(z, u)) of the greedy action at z (no exploration).")
       .def_property_readonly("trace_count", [](const SarsaBox& b) { return b.get().traces().size(); },
-                             "Live eligibility traces.");
+                             "Live eligibility traces.")
+      .def_property_readonly("in_trial", [](const SarsaBox& b) { return b.get().in_trial(); },
+                             "True between start() and end() (to_bytes and pickling refuse then).")
+      .def(py::pickle(
+          [](const SarsaBox& b) {
+            return py::make_tuple(py::cast(b.get().q().clone()), b.observations, b.actions, b.get().params(),
+                                  py::bytes(b.get().to_bytes()));
+          },
+          [](const py::tuple& t) {
+            const std::string bytes = state_bytes(t, 5);
+            auto box = make_sarsa(t[0].cast<const Approximator&>(), t[1].cast<BoxSpace>(), t[2].cast<BoxSpace>(),
+                                  t[3].cast<SarsaParams>(), 0);
+            box->get().from_bytes(bytes);
+            return box;
+          }));
+  def_agent_io<SarsaBox>(sarsa_cls,
+                         "The agent between trials as a lara binary container (kind 'sarsa-agent'): its boxes and "
+                         "parameters, the learning flag, the exploration generator's exact state and q.to_bytes(). "
+                         "ValueError during a trial (its traces are not saved).",
+                         "Restore to_bytes() of an agent of the same shape (boxes, parameters bit for bit, q of the "
+                         "same kind and shape): it then continues exactly as the saved agent would. RuntimeError "
+                         "naming the problem (agent unchanged) for truncated, corrupt, foreign or other-shape bytes.");
 
   // ---- lookahead ------------------------------------------------------------------------------
   py::class_<ModelOutcome>(m, "ModelOutcome", "Reward and terminal flag of one model transition.")
@@ -152,7 +223,29 @@ void bind_learn(py::module_& m) {
   py::class_<LearnedTransitionModel, TransitionModel>(m, "LearnedTransitionModel",
                                                       "A model learned from experience in the case memory.")
       .def(py::init<BoxSpace, BoxSpace, const LearnedModelParams&>(), py::arg("states"), py::arg("actions"),
-           py::arg("params") = LearnedModelParams{});
+           py::arg("params") = LearnedModelParams{})
+      .def_property_readonly("states", &LearnedTransitionModel::states)
+      .def_property_readonly("actions", &LearnedTransitionModel::actions)
+      .def_property_readonly("params", &LearnedTransitionModel::params)
+      .def("to_bytes", [](const LearnedTransitionModel& t) { return py::bytes(t.to_bytes()); },
+           "The remembered transitions as a lara binary container (kind 'learned-transition-model').")
+      .def("from_bytes", [](LearnedTransitionModel& t, const py::bytes& data) { t.from_bytes(data.cast<std::string>()); },
+           py::arg("data"),
+           "Restore to_bytes() of a model with the same boxes and parameters; RuntimeError (model unchanged) "
+           "otherwise.")
+      .def("save", &LearnedTransitionModel::save, py::arg("path"), "Write to_bytes() atomically to a file.")
+      .def("load", &LearnedTransitionModel::load, py::arg("path"), "from_bytes() of a file.")
+      .def(py::pickle(
+          [](const LearnedTransitionModel& t) {
+            return py::make_tuple(t.states(), t.actions(), t.params(), py::bytes(t.to_bytes()));
+          },
+          [](const py::tuple& t) {
+            const std::string bytes = state_bytes(t, 4);
+            auto model = std::make_unique<LearnedTransitionModel>(t[0].cast<BoxSpace>(), t[1].cast<BoxSpace>(),
+                                                                  t[2].cast<LearnedModelParams>());
+            model->from_bytes(bytes);
+            return model;
+          }));
 
   py::class_<LookaheadParams> la_params(m, "LookaheadParams", "Parameters of the lookahead agent.");
   la_params.def_readwrite("alpha", &LookaheadParams::alpha, "Backup step in (0, 1]; default 0.5.")
@@ -162,24 +255,49 @@ void bind_learn(py::module_& m) {
       .def_readwrite("search", &LookaheadParams::search, "Candidate actions (ActionSearchParams).");
   def_fields(la_params, {"alpha", "gamma", "horizon", "search"});
 
-  py::class_<LookaheadBox, AgentBox>(m, "LookaheadAgent",
-                                     "Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis "
-                                     "ch. 6). Owns copies of `v` and of `model`.")
-      .def(py::init([](const Approximator& v, const TransitionModel& model, BoxSpace observations, BoxSpace actions,
-                       const LookaheadParams& params, std::uint64_t seed) {
-             auto box = std::make_unique<LookaheadBox>();
-             box->agent = std::make_unique<LookaheadAgent>(v.clone(), copy_model(model), observations, actions, params, seed);
-             box->observations = std::move(observations);
-             box->actions = std::move(actions);
-             return box;
-           }),
+  py::class_<LookaheadBox, AgentBox> lookahead_cls(
+      m, "LookaheadAgent",
+      "Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of "
+      "`model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model "
+      "refers to a simulator and is not data).");
+  lookahead_cls.def(py::init(&make_lookahead),
            py::arg("v"), py::arg("model"), py::arg("observations"), py::arg("actions"),
            py::arg("params") = LookaheadParams{}, py::arg("seed") = 0, py::keep_alive<1, 3>(),
            "v must be built over `observations`.")
       .def_property_readonly("value_function", [](LookaheadBox& b) -> const Approximator& { return b.get().value_function(); },
                              py::return_value_policy::reference_internal, "The agent's own V approximator.")
       .def_property_readonly("model_size", [](const LookaheadBox& b) { return b.get().model().size(); },
-                             "Transitions its model remembers.");
+                             "Transitions its model remembers.")
+      .def_property_readonly("params", [](const LookaheadBox& b) { return b.get().params(); })
+      .def_property_readonly("in_trial", [](const LookaheadBox& b) { return b.get().in_trial(); },
+                             "True between start() and end() (to_bytes and pickling refuse then).")
+      .def(py::pickle(
+          [](const LookaheadBox& b) {
+            const auto* learned = dynamic_cast<const LearnedTransitionModel*>(&b.get().model());
+            if (learned == nullptr) {
+              throw py::type_error("cannot pickle a LookaheadAgent with a KnownTransitionModel (it refers to a "
+                                   "simulator); use to_bytes() and from_bytes() into an agent built with the same "
+                                   "known model");
+            }
+            return py::make_tuple(py::cast(b.get().value_function().clone()),
+                                  py::cast(std::make_unique<LearnedTransitionModel>(*learned)), b.observations,
+                                  b.actions, b.get().params(), py::bytes(b.get().to_bytes()));
+          },
+          [](const py::tuple& t) {
+            const std::string bytes = state_bytes(t, 6);
+            auto box = make_lookahead(t[0].cast<const Approximator&>(), t[1].cast<const TransitionModel&>(),
+                                      t[2].cast<BoxSpace>(), t[3].cast<BoxSpace>(), t[4].cast<LookaheadParams>(), 0);
+            box->get().from_bytes(bytes);
+            return box;
+          }));
+  def_agent_io<LookaheadBox>(
+      lookahead_cls,
+      "The agent between trials as a lara binary container (kind 'lookahead-agent'): its boxes and parameters, the "
+      "generator's exact state, V's bytes and the learned model's bytes (a known model: only a marker). ValueError "
+      "during a trial.",
+      "Restore to_bytes() of an agent of the same shape (boxes, parameters, V, and a model of the same class: a known "
+      "model's marker needs this agent to have a KnownTransitionModel). RuntimeError naming the problem (agent "
+      "unchanged) otherwise.");
 
   // ---- LQR ------------------------------------------------------------------------------------
   py::class_<LqrProblem> lqr_problem(m, "LqrProblem",
@@ -208,19 +326,25 @@ void bind_learn(py::module_& m) {
   m.def("double_integrator_lqr", &double_integrator_lqr, py::arg("env"), py::arg("task"),
         "The finite-horizon LQR of the double-integrator task: the reference optimum.");
 
-  py::class_<LqrBox, AgentBox>(m, "LqrAgent", "Applies the time-varying LQR gains, counting decisions from start().")
-      .def(py::init([](const FiniteHorizonLqr& lqr) {
-             auto box = std::make_unique<LqrBox>();
-             const Eigen::Index n = lqr.state_dim(), k = lqr.action_dim();
-             box->agent = std::make_unique<LqrAgent>(lqr);
-             // An LQR acts on any state; its boxes carry the dimensions (the widest finite box).
-             const double big = std::numeric_limits<double>::max();
-             box->observations = BoxSpace(Eigen::VectorXd::Constant(n, -big), Eigen::VectorXd::Constant(n, big));
-             box->actions = BoxSpace(Eigen::VectorXd::Constant(k, -big), Eigen::VectorXd::Constant(k, big));
-             return box;
-           }),
-           py::arg("lqr"))
-      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); });
+  py::class_<LqrBox, AgentBox> lqr_cls(m, "LqrAgent",
+                                       "Applies the time-varying LQR gains, counting decisions from start(). Pickles "
+                                       "(the problem and the counter), during a trial too.");
+  lqr_cls.def(py::init(&make_lqr), py::arg("lqr"))
+      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); })
+      .def_property_readonly("decisions", [](const LqrBox& b) { return b.get().decisions(); },
+                             "Decisions taken since the last start().")
+      .def(py::pickle(
+          [](const LqrBox& b) { return py::make_tuple(b.get().lqr().problem(), py::bytes(b.get().to_bytes())); },
+          [](const py::tuple& t) {
+            const std::string bytes = state_bytes(t, 2);
+            auto box = make_lqr(FiniteHorizonLqr(t[0].cast<LqrProblem>()));
+            box->get().from_bytes(bytes);
+            return box;
+          }));
+  def_agent_io<LqrBox>(lqr_cls,
+                       "The agent as a lara binary container (kind 'lqr-agent'): the problem and the decision counter.",
+                       "Replace the problem and the decision counter by those of to_bytes() of an LqrAgent with the "
+                       "same dimensions; RuntimeError (agent unchanged) otherwise.");
 
   // ---- grid and dynamic programming ----------------------------------------------------------
   py::class_<RegularGrid>(m, "RegularGrid",

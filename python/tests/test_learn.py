@@ -4,6 +4,7 @@
 the same seeds, the start/step/end protocol drives a C++ simulator, lookahead, LQR, and value /
 policy iteration on a regular grid."""
 
+import copy
 import pickle
 
 import numpy as np
@@ -90,7 +91,7 @@ def test_sarsa_accessors_and_errors():
         lara.SarsaAgent(agent.q, env.observation_space, env.action_space, lara.SarsaParams(alpha=2.0))
     with pytest.raises(ValueError):
         lara.SarsaAgent(lara.Cmac(env.state_space), env.observation_space, env.action_space)  # q over 2 inputs, not 3
-    with pytest.raises(TypeError, match="have no serialisation"):
+    with pytest.raises(ValueError, match="during a trial"):  # its traces are not saved
         pickle.dumps(agent)
 
 
@@ -158,3 +159,150 @@ def test_value_and_policy_iteration_on_a_regular_grid():
     with pytest.raises(ValueError, match="grid"):
         lara.RegularGrid(env.state_space, [1, 5])
     assert states.nodes().shape == (41 * 41, 2)
+
+
+# ---- save/load and pickling of agents ------------------------------------------------------------
+
+def exploring_sarsa(env, seed, alpha=0.3):
+    """SARSA whose actions depend on its generator (epsilon-greedy), so that its state matters."""
+    q = lara.Cmac(lara.product(env.observation_space, env.action_space), lara.TileCoderParams(tilings=4, resolution=[6]))
+    params = lara.SarsaParams(alpha=alpha, lambda_=0.8, search=lara.ActionSearchParams(count=5, epsilon=0.2))
+    return lara.SarsaAgent(q, env.observation_space, env.action_space, params, seed)
+
+
+def learned_lookahead(env, seed):
+    v = lara.Cmac(env.state_space, lara.TileCoderParams(tilings=4, resolution=[6]))
+    params = lara.LookaheadParams(alpha=0.3, gamma=0.98, horizon=3,
+                                  search=lara.ActionSearchParams(count=5, epsilon=0.1))
+    model = lara.LearnedTransitionModel(env.state_space, env.action_space)
+    return lara.LookaheadAgent(v, model, env.observation_space, env.action_space, params, seed)
+
+
+def trials(agent, streams):
+    env, task = lara.DoubleIntegrator(), lara.DoubleIntegratorTask()
+    return [(r.steps, r.total_reward) for r in (lara.run_episode(env, task, agent, seed=5, stream=t) for t in streams)]
+
+
+def test_a_pickled_sarsa_agent_continues_learning_identically(tmp_path):
+    env = lara.DoubleIntegrator()
+    agent = exploring_sarsa(env, 7)
+    trials(agent, range(3))
+    clone = pickle.loads(pickle.dumps(agent))
+    assert type(clone) is lara.SarsaAgent and not clone.in_trial
+    assert clone.to_bytes() == agent.to_bytes() and clone.params == agent.params
+    fresh = exploring_sarsa(env, 7)  # the control: the same seed without the experience
+    expected = trials(agent, range(3, 6))
+    assert trials(clone, range(3, 6)) == expected
+    assert trials(fresh, range(3, 6)) != expected
+    assert clone.q.to_bytes() == agent.q.to_bytes()
+    # from_bytes into an agent with another seed, save/load, deepcopy, the learning flag.
+    agent.learning = False
+    other = exploring_sarsa(env, 99)
+    other.from_bytes(agent.to_bytes())
+    assert other.to_bytes() == agent.to_bytes() and not other.learning
+    path = tmp_path / "sarsa.bin"
+    agent.save(str(path))
+    third = exploring_sarsa(env, 1)
+    third.load(str(path))
+    deep = copy.deepcopy(agent)
+    for protocol in range(2, pickle.HIGHEST_PROTOCOL + 1):  # pybind11 pickles need protocol >= 2
+        assert pickle.loads(pickle.dumps(agent, protocol=protocol)).to_bytes() == agent.to_bytes()
+    expected = trials(agent, [6])
+    assert trials(other, [6]) == expected and trials(third, [6]) == expected and trials(deep, [6]) == expected
+
+
+def test_bad_agent_bytes_raise_runtime_error_and_leave_the_agent_unchanged(tmp_path):
+    env = lara.DoubleIntegrator()
+    source = exploring_sarsa(env, 7)
+    trials(source, range(2))
+    good = source.to_bytes()
+    target = exploring_sarsa(env, 3)
+    trials(target, range(1))
+    before = target.to_bytes()
+    corrupt = bytearray(good)
+    corrupt[len(good) // 2] ^= 0x10
+    for bad, match in [(good[: len(good) // 2], "truncated"), (bytes(corrupt), "checksum"),
+                       (source.q.to_bytes(), "expected a 'sarsa-agent'"), (b"", "bad magic")]:
+        with pytest.raises(RuntimeError, match=match):
+            target.from_bytes(bad)
+        assert target.to_bytes() == before
+    other_shape = exploring_sarsa(env, 3, alpha=0.25)
+    with pytest.raises(RuntimeError, match="sarsa.alpha"):
+        other_shape.from_bytes(good)
+    with pytest.raises(RuntimeError, match="cannot open"):
+        target.load(str(tmp_path / "missing.bin"))
+    assert target.to_bytes() == before
+    with pytest.raises(RuntimeError, match="bad pickle state"):
+        lara.SarsaAgent.__new__(lara.SarsaAgent).__setstate__((1, 2))
+    # A lookahead agent's bytes are another kind.
+    with pytest.raises(RuntimeError, match="expected a 'sarsa-agent'"):
+        target.from_bytes(learned_lookahead(env, 1).to_bytes())
+
+
+def test_a_pickled_lookahead_agent_with_a_learned_model_continues_identically():
+    env = lara.DoubleIntegrator()
+    agent = learned_lookahead(env, 2)
+    trials(agent, range(3))
+    assert agent.model_size > 50
+    clone = pickle.loads(pickle.dumps(agent))
+    assert clone.model_size == agent.model_size and clone.to_bytes() == agent.to_bytes()
+    fresh = learned_lookahead(env, 2)
+    expected = trials(agent, range(3, 5))
+    assert trials(clone, range(3, 5)) == expected
+    assert trials(fresh, range(3, 5)) != expected
+    assert clone.value_function.to_bytes() == agent.value_function.to_bytes()
+    # The learned model on its own.
+    model = lara.LearnedTransitionModel(env.state_space, env.action_space)
+    model.observe(np.array([0.1, 0.2]), np.array([0.5]), -1.0, np.array([0.11, 0.25]), False)
+    again = pickle.loads(pickle.dumps(model))
+    assert again.size == 1 and again.to_bytes() == model.to_bytes()
+    assert again.predict(np.array([0.1, 0.2]), np.array([0.5]))[1] == -1.0
+    with pytest.raises(RuntimeError, match="learned_model.k"):
+        lara.LearnedTransitionModel(env.state_space, env.action_space, lara.LearnedModelParams(k=2)).from_bytes(
+            model.to_bytes())
+
+
+def test_a_lookahead_agent_with_a_known_model_saves_a_marker_but_does_not_pickle():
+    env, task = lara.DoubleIntegrator(), lara.DoubleIntegratorTask()
+    v = lara.Cmac(env.state_space, lara.TileCoderParams(tilings=4, resolution=[6]))
+    known = lara.KnownTransitionModel(lara.DoubleIntegrator(), lara.DoubleIntegratorTask())
+    params = lara.LookaheadParams(search=lara.ActionSearchParams(count=5, epsilon=0.1))
+    a = lara.LookaheadAgent(v, known, env.observation_space, env.action_space, params, seed=1)
+    b = lara.LookaheadAgent(v, known, env.observation_space, env.action_space, params, seed=2)
+    lara.run_episode(env, task, a)
+    b.from_bytes(a.to_bytes())
+    assert trials(a, [1, 2]) == trials(b, [1, 2])
+    with pytest.raises(TypeError, match="KnownTransitionModel"):
+        pickle.dumps(a)
+    c = lara.LookaheadAgent(v, lara.LearnedTransitionModel(env.state_space, env.action_space), env.observation_space,
+                            env.action_space, params, seed=1)
+    with pytest.raises(RuntimeError, match="needs a KnownTransitionModel"):
+        c.from_bytes(a.to_bytes())
+
+
+def test_lqr_agents_pickle_during_a_trial():
+    env, task = lara.DoubleIntegrator(), lara.DoubleIntegratorTask()
+    agent = lara.LqrAgent(lara.double_integrator_lqr(env, task))
+    z = np.array([0.5, -0.2])
+    agent.start(z)
+    for _ in range(4):
+        agent.step(0.0, z)
+    clone = pickle.loads(pickle.dumps(agent))
+    assert clone.decisions == agent.decisions == 5
+    for _ in range(3):
+        assert np.array_equal(agent.step(0.0, z), clone.step(0.0, z))
+    small = lara.LqrAgent(lara.FiniteHorizonLqr(lara.LqrProblem(A=np.eye(1), B=np.eye(1), Q=np.eye(1), R=np.eye(1))))
+    with pytest.raises(RuntimeError, match="shape mismatch"):
+        small.from_bytes(agent.to_bytes())
+
+
+def test_agents_without_serialisation_still_refuse_to_pickle():
+    env, task = lara.DoubleIntegrator(), lara.DoubleIntegratorTask()
+    model = lara.KnownModel(lara.DoubleIntegrator(), task)
+    states = lara.RegularGrid(env.state_space, 5)
+    actions = lara.RegularGrid(env.action_space, 3)
+    solution = lara.value_iteration(lara.TransitionTable(model, states, actions),
+                                    lara.ValueIterationParams(gamma=0.5, max_iterations=3))
+    agent = lara.ValueGreedyAgent(model, solution)
+    with pytest.raises(TypeError, match="has no serialisation"):
+        pickle.dumps(agent)
