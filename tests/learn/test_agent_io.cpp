@@ -170,7 +170,7 @@ TEST_CASE("agent io: a loaded sarsa agent continues learning bit for bit", "[uni
   }
 }
 
-TEST_CASE("agent io: sarsa save and load through a file; the learning flag is restored", "[unit]") {
+TEST_CASE("agent io: sarsa save and load through a file, with the learning flag", "[unit]") {
   Scenario s = make_problem("double-integrator");
   const QFactory q = [](const BoxSpace& b) { return cmac(b); };
   SarsaAgent original = sarsa(s, q, exploring(), 3);
