@@ -90,6 +90,27 @@ from lara._core import (
     __version__,
 )
 from lara.experiment import load_results, run_experiment
+from lara import _core as _core_module
+
+
+def _restore(cls, state):
+    """Rebuilds a pickled lara object the way pickle protocol 2 does: cls.__new__, then __setstate__."""
+    obj = cls.__new__(cls)
+    obj.__setstate__(state)
+    return obj
+
+
+def _reduce(self):
+    return (_restore, (type(self), self.__getstate__()))
+
+
+# pybind11's pickling works with protocols >= 2 only: protocols 0 and 1 build the object through
+# object.__new__ and abort the interpreter. An explicit __reduce__ sends every protocol (and
+# copy.deepcopy) through the same path as protocol 2.
+for _cls in vars(_core_module).values():
+    if isinstance(_cls, type) and "__getstate__" in vars(_cls) and "__setstate__" in vars(_cls):
+        _cls.__reduce__ = _reduce
+del _cls
 
 __all__ = [
     "ActionSearchParams",

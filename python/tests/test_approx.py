@@ -74,7 +74,8 @@ def test_pickle_bytes_and_files_round_trip_to_identical_predictions(a, tmp_path)
     train(a)
     q = queries()
     expected = a.predict(q)
-    for b in (pickle.loads(pickle.dumps(a)), copy.deepcopy(a), a.clone()):
+    pickled = [pickle.loads(pickle.dumps(a, protocol=p)) for p in range(pickle.HIGHEST_PROTOCOL + 1)]
+    for b in (*pickled, copy.deepcopy(a), a.clone()):
         assert type(b) is type(a)
         assert np.array_equal(b.predict(q), expected)
         assert b.to_bytes() == a.to_bytes()
@@ -159,7 +160,7 @@ def test_params_keywords_repr_equality_and_pickling():
     p = lara.CaseBasedParams(cases=300, sigma=0.2, placement=lara.CasePlacement.GRID)
     assert (p.cases, p.sigma, p.k) == (300, 0.2, 8)
     assert "cases=300" in repr(p)
-    assert pickle.loads(pickle.dumps(p)) == p
+    assert all(pickle.loads(pickle.dumps(p, protocol=k)) == p for k in range(pickle.HIGHEST_PROTOCOL + 1))
     assert p != lara.CaseBasedParams()
 
 

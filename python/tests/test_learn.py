@@ -205,7 +205,7 @@ def test_a_pickled_sarsa_agent_continues_learning_identically(tmp_path):
     third = exploring_sarsa(env, 1)
     third.load(str(path))
     deep = copy.deepcopy(agent)
-    for protocol in range(2, pickle.HIGHEST_PROTOCOL + 1):  # pybind11 pickles need protocol >= 2
+    for protocol in range(0, pickle.HIGHEST_PROTOCOL + 1):  # 0 and 1 through lara's __reduce__
         assert pickle.loads(pickle.dumps(agent, protocol=protocol)).to_bytes() == agent.to_bytes()
     expected = trials(agent, [6])
     assert trials(other, [6]) == expected and trials(third, [6]) == expected and trials(deep, [6]) == expected

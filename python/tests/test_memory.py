@@ -90,7 +90,8 @@ def test_pickle_bytes_and_files_round_trip(tmp_path):
     mem.insert_many(np.arange(300), rng.uniform(size=(300, 5)))
     q = rng.uniform(size=(20, 5))
     expected = mem.k_nearest(q, 4)
-    for copy in (pickle.loads(pickle.dumps(mem)), lara.CaseMemory.from_bytes(mem.to_bytes())):
+    pickled = [pickle.loads(pickle.dumps(mem, protocol=p)) for p in range(pickle.HIGHEST_PROTOCOL + 1)]
+    for copy in (*pickled, lara.CaseMemory.from_bytes(mem.to_bytes())):
         assert copy.dim == 5 and len(copy) == 300
         for a, b in zip(copy.k_nearest(q, 4), expected):
             np.testing.assert_array_equal(a, b)
