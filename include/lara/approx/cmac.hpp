@@ -74,10 +74,6 @@ class Cmac final : public Approximator {
                  double alpha_delta) override {
     coder_.update_unchecked(index, weight, n, alpha_delta);
   }
-  void do_update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
-                           double decay) override {
-    coder_.update_and_decay_unchecked(index, trace, n, alpha_delta, decay);
-  }
   double do_parameter(std::uint32_t index) const override { return coder_.parameters()[index]; }
   std::uint32_t format_version() const noexcept override { return TileCoderBase::kFormatVersion; }
   void write_payload(BinaryWriter& out) const override { coder_.write_state(out); }

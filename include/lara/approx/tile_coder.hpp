@@ -160,15 +160,6 @@ class TileCoderBase {
     for (std::size_t i = 0; i < n; ++i) theta[index[i]] += alpha_delta * weight[i];
   }
 
-  /// update_unchecked, then trace_i *= decay, in one pass (Approximator::update_and_decay).
-  void update_and_decay_unchecked(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
-                                  double decay) noexcept {
-    double* theta = theta_.data();
-    for (std::size_t i = 0; i < n; ++i) {
-      theta[index[i]] += alpha_delta * trace[i];
-      trace[i] *= decay;
-    }
-  }
   /// "cmac(8 tilings, asymmetric, dense, 10x10x10)".
   std::string name() const;
 
