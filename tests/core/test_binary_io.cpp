@@ -65,6 +65,20 @@ TEST_CASE("binary io: wrong kind, newer version and trailing bytes are named", "
   CHECK_THROWS_WITH(r.expect_end(), Contains("unexpected trailing bytes"));
 }
 
+TEST_CASE("binary io: expect_equal names the field, both values and the owner", "[unit]") {
+  const BinaryReader r(std::string(), "mem");
+  CHECK_NOTHROW(r.expect_equal("tilings", 8u, 8u, "tile coder"));
+  CHECK_THROWS_WITH(r.expect_equal("tilings", 8u, 4u, "tile coder"),
+                    "mem: shape mismatch: the file's tilings is 8, this tile coder's is 4");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH(r.expect_equal("sigma", nan, nan, "approximator"),
+                    "mem: shape mismatch: the file's sigma is nan, this approximator's is nan");
+  CHECK_THROWS_WITH(r.expect_equal("sigma", 0.1, 0.30000000000000004, "approximator"),
+                    Contains("sigma is 0.10000000000000001, this approximator's is 0.30000000000000004"));
+  CHECK_THROWS_WITH(r.fail_mismatch("offsets", 1, "uniform", "tile coder"),
+                    "mem: shape mismatch: the file's offsets is 1, this tile coder's is uniform");
+}
+
 TEST_CASE("binary io: a corrupted array length does not allocate without bound", "[unit]") {
   BinaryWriter w;
   w.u64(std::uint64_t{1} << 60);  // claims 2^60 doubles

@@ -29,6 +29,8 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/check.hpp"
+
 namespace lara {
 
 /// The container's own version.
@@ -73,6 +75,23 @@ class BinaryReader {
   void expect_end() const;
   /// Throws std::runtime_error "<source>: <message>".
   [[noreturn]] void fail(const std::string& message) const;
+  /// The check of a loader whose object must have the file's shape: unless
+  /// `file_value == own_value` (so NaN never matches), fails with "shape mismatch: the file's
+  /// <field> is <file_value>, this <owner>'s is <own_value>", e.g. field "tilings", owner
+  /// "tile coder". Both values have one type, so that the comparison is the one meant.
+  template <class T>
+  void expect_equal(std::string_view field, const T& file_value, const T& own_value,
+                    std::string_view owner) const {
+    if (!(file_value == own_value)) fail_mismatch(field, file_value, own_value, owner);
+  }
+  /// Fails with expect_equal's message, for a check whose compared values are not the ones to
+  /// show (an enumeration stored as a byte, a range). Values are streamed as LARA_CHECK's are.
+  template <class F, class O>
+  [[noreturn]] void fail_mismatch(std::string_view field, const F& file_value, const O& own_value,
+                                  std::string_view owner) const {
+    fail(detail::concat("shape mismatch: the file's ", field, " is ", file_value, ", this ", owner, "'s is ",
+                        own_value));
+  }
   const std::string& source() const noexcept { return source_; }
 
  private:
