@@ -189,26 +189,15 @@ void CaseBased::write_payload(BinaryWriter& out) const {
   out.f64s(theta_);
 }
 
-namespace {
-
-template <class T>
-void expect_param(BinaryReader& in, const char* field, T file, T mine) {
-  if (!(file == mine)) {
-    in.fail(detail::concat("shape mismatch: the file's ", field, " is ", file, ", this approximator's is ", mine));
-  }
-}
-
-}  // namespace
-
 std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*version*/) {
-  expect_param(in, "cases", in.u64("cases"), std::uint64_t{params_.cases});
-  expect_param(in, "k", in.u64("k"), std::uint64_t{params_.k});
-  expect_param(in, "sigma", in.f64("sigma"), params_.sigma);
-  expect_param(in, "eta", in.f64("eta"), params_.eta);
-  expect_param(in, "learn_gradient", int{in.u8("learn_gradient")}, params_.learn_gradient ? 1 : 0);
-  expect_param(in, "placement", int{in.u8("placement")}, static_cast<int>(params_.placement));
-  expect_param(in, "seed", in.u64("seed"), std::uint64_t{params_.seed});
-  expect_param(in, "initial_value", in.f64("initial_value"), params_.initial_value);
+  in.expect_equal("cases", in.u64("cases"), std::uint64_t{params_.cases}, "approximator");
+  in.expect_equal("k", in.u64("k"), std::uint64_t{params_.k}, "approximator");
+  in.expect_equal("sigma", in.f64("sigma"), params_.sigma, "approximator");
+  in.expect_equal("eta", in.f64("eta"), params_.eta, "approximator");
+  in.expect_equal("learn_gradient", int{in.u8("learn_gradient")}, params_.learn_gradient ? 1 : 0, "approximator");
+  in.expect_equal("placement", int{in.u8("placement")}, static_cast<int>(params_.placement), "approximator");
+  in.expect_equal("seed", in.u64("seed"), std::uint64_t{params_.seed}, "approximator");
+  in.expect_equal("initial_value", in.f64("initial_value"), params_.initial_value, "approximator");
   const auto d = static_cast<std::size_t>(input_dim());
   struct State {
     std::vector<double> positions, theta;

@@ -48,18 +48,15 @@ void InputMap::write(BinaryWriter& out) const {
 }
 
 void InputMap::expect_same(BinaryReader& in) const {
-  const std::uint32_t n = in.u32("input dimension");
-  if (n != static_cast<std::uint32_t>(dim())) {
-    in.fail("shape mismatch: the file's input dimension is " + std::to_string(n) + ", this one's is " +
-            std::to_string(dim()));
-  }
+  // The input map does not know what it belongs to: "this one's".
+  in.expect_equal("input dimension", in.u32("input dimension"), static_cast<std::uint32_t>(dim()), "one");
   const Eigen::VectorXd low = in.vec("bounds low");
   const Eigen::VectorXd high = in.vec("bounds high");
   if (low.size() != dim() || high.size() != dim()) in.fail("corrupt: bounds do not match the input dimension");
   for (Eigen::Index i = 0; i < dim(); ++i) {
     if (low(i) != bounds_.low()(i) || high(i) != bounds_.high()(i)) {
-      in.fail(detail::concat("shape mismatch: the file's bounds of ", bounds_.name(i), " are [", low(i), ", ",
-                             high(i), "], this one's are [", bounds_.low()(i), ", ", bounds_.high()(i), "]"));
+      in.fail_mismatch(detail::concat("bounds of ", bounds_.name(i)), detail::concat("[", low(i), ", ", high(i), "]"),
+                       detail::concat("[", bounds_.low()(i), ", ", bounds_.high()(i), "]"), "one");
     }
   }
   const Skewing file_skew = Skewing::read(in);
@@ -68,10 +65,10 @@ void InputMap::expect_same(BinaryReader& in) const {
     const SkewMap& a = file_skew[i];
     const SkewMap& b = skewing_[i];
     if (a != b) {
-      in.fail(detail::concat("shape mismatch: the file's skewing of ", bounds_.name(i), " is ",
-                             to_string(a.kind()), "(centre ", a.centre(), ", strength ", a.strength(),
-                             "), this one's is ", to_string(b.kind()), "(centre ", b.centre(),
-                             ", strength ", b.strength(), ")"));
+      const auto text = [](const SkewMap& m) {
+        return detail::concat(to_string(m.kind()), "(centre ", m.centre(), ", strength ", m.strength(), ")");
+      };
+      in.fail_mismatch(detail::concat("skewing of ", bounds_.name(i)), text(a), text(b), "one");
     }
   }
 }

@@ -240,23 +240,12 @@ void InstanceBased::write_payload(BinaryWriter& out) const {
   for (std::uint32_t s = head_; s != kNone; s = next_[s]) out.u32(s);
 }
 
-namespace {
-
-template <class T>
-void expect_param(BinaryReader& in, const char* field, T file, T mine) {
-  if (!(file == mine)) {
-    in.fail(detail::concat("shape mismatch: the file's ", field, " is ", file, ", this approximator's is ", mine));
-  }
-}
-
-}  // namespace
-
 std::function<void()> InstanceBased::read_payload(BinaryReader& in, std::uint32_t /*version*/) {
-  expect_param(in, "k", in.u64("k"), std::uint64_t{params_.k});
-  expect_param(in, "sigma", in.f64("sigma"), params_.sigma);
-  expect_param(in, "rho", in.f64("rho"), params_.rho);
-  expect_param(in, "max_cases", in.u64("max_cases"), std::uint64_t{params_.max_cases});
-  expect_param(in, "initial_value", in.f64("initial_value"), params_.initial_value);
+  in.expect_equal("k", in.u64("k"), std::uint64_t{params_.k}, "approximator");
+  in.expect_equal("sigma", in.f64("sigma"), params_.sigma, "approximator");
+  in.expect_equal("rho", in.f64("rho"), params_.rho, "approximator");
+  in.expect_equal("max_cases", in.u64("max_cases"), std::uint64_t{params_.max_cases}, "approximator");
+  in.expect_equal("initial_value", in.f64("initial_value"), params_.initial_value, "approximator");
   const auto d = static_cast<std::size_t>(input_dim());
 
   struct State {

@@ -63,17 +63,10 @@ std::function<void()> LookupTable::read_payload(BinaryReader& in, std::uint32_t 
   const std::uint32_t dims = in.u32("resolution count");
   if (dims != params_.resolution.size()) in.fail("corrupt: resolution count differs from the input dimension");
   for (std::uint32_t d = 0; d < dims; ++d) {
-    const std::uint32_t n = in.u32("resolution");
-    if (n != static_cast<std::uint32_t>(params_.resolution[d])) {
-      in.fail("shape mismatch: the file's resolution[" + std::to_string(d) + "] is " + std::to_string(n) +
-              ", this lookup table's is " + std::to_string(params_.resolution[d]));
-    }
+    in.expect_equal(detail::concat("resolution[", d, "]"), in.u32("resolution"),
+                    static_cast<std::uint32_t>(params_.resolution[d]), "lookup table");
   }
-  const double initial = in.f64("initial value");
-  if (!(initial == params_.initial_value)) {
-    in.fail(detail::concat("shape mismatch: the file's initial_value is ", initial, ", this lookup table's is ",
-                           params_.initial_value));
-  }
+  in.expect_equal("initial_value", in.f64("initial value"), params_.initial_value, "lookup table");
   auto values = std::make_shared<std::vector<double>>(in.f64s("values"));
   if (values->size() != values_.size()) {
     in.fail("corrupt: " + std::to_string(values->size()) + " values for " + std::to_string(values_.size()) +

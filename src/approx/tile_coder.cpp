@@ -163,31 +163,25 @@ void TileCoderBase::write_state(BinaryWriter& out) const {
 }
 
 TileCoderBase::State TileCoderBase::parse_state(BinaryReader& in) const {
-  const auto mismatch = [&](const char* field, const auto& file, const auto& mine) {
-    in.fail(detail::concat("shape mismatch: the file's ", field, " is ", file, ", this tile coder's is ", mine));
-  };
-  const std::uint32_t tilings = in.u32("tilings");
-  if (tilings != static_cast<std::uint32_t>(tilings_)) mismatch("tilings", tilings, tilings_);
+  const char* const owner = "tile coder";
+  in.expect_equal("tilings", in.u32("tilings"), static_cast<std::uint32_t>(tilings_), owner);
+  // Enumerations are stored as bytes; the message shows the file's byte and this coder's name.
   const std::uint8_t offsets = in.u8("offsets");
   if (offsets != static_cast<std::uint8_t>(params_.offsets)) {
-    mismatch("offsets", static_cast<int>(offsets), to_string(params_.offsets));
+    in.fail_mismatch("offsets", static_cast<int>(offsets), to_string(params_.offsets), owner);
   }
   const std::uint8_t storage = in.u8("storage");
   if (storage != static_cast<std::uint8_t>(params_.storage)) {
-    mismatch("storage", static_cast<int>(storage), to_string(params_.storage));
+    in.fail_mismatch("storage", static_cast<int>(storage), to_string(params_.storage), owner);
   }
-  const std::uint32_t hash_size = in.u32("hash size");
-  if (hash_size != (hashed_ ? params_.hash_size : 0u)) mismatch("hash_size", hash_size, params_.hash_size);
+  in.expect_equal("hash_size", in.u32("hash size"), hashed_ ? params_.hash_size : 0u, owner);
   const std::uint32_t dims = in.u32("resolution count");
-  if (dims != params_.resolution.size()) mismatch("resolution count", dims, params_.resolution.size());
+  in.expect_equal("resolution count", std::size_t{dims}, params_.resolution.size(), owner);
   for (std::uint32_t d = 0; d < dims; ++d) {
-    const std::uint32_t n = in.u32("resolution");
-    if (n != static_cast<std::uint32_t>(params_.resolution[d])) {
-      mismatch(("resolution[" + std::to_string(d) + "]").c_str(), n, params_.resolution[d]);
-    }
+    in.expect_equal(detail::concat("resolution[", d, "]"), in.u32("resolution"),
+                    static_cast<std::uint32_t>(params_.resolution[d]), owner);
   }
-  const double initial = in.f64("initial value");
-  if (!(initial == params_.initial_value)) mismatch("initial_value", initial, params_.initial_value);
+  in.expect_equal("initial_value", in.f64("initial value"), params_.initial_value, owner);
 
   State s;
   s.theta = in.f64s("parameters");

@@ -12,28 +12,35 @@ void write_box(BinaryWriter& out, const BoxSpace& box) {
   out.vec(box.high());
 }
 
+namespace {
+
+// "[low_0, high_0] x [low_1, high_1] ...", for a shape mismatch message.
+std::string box_text(const Eigen::VectorXd& low, const Eigen::VectorXd& high) {
+  std::string text;
+  for (Eigen::Index i = 0; i < low.size(); ++i) text += concat(i ? " x [" : "[", low(i), ", ", high(i), "]");
+  return text;
+}
+
+}  // namespace
+
 void expect_box(BinaryReader& in, const BoxSpace& mine, const char* field) {
   const std::uint64_t dim = in.u64(field);
-  if (dim != static_cast<std::uint64_t>(mine.dim())) {
-    in.fail(concat("shape mismatch: the file's ", field, " have dimension ", dim, ", this agent's have ", mine.dim()));
-  }
+  in.expect_equal(concat(field, " dimension"), dim, static_cast<std::uint64_t>(mine.dim()), "agent");
   const Eigen::VectorXd low = in.vec(field), high = in.vec(field);
   if (low.size() != mine.dim() || high.size() != mine.dim()) {
     in.fail(concat("corrupt: the bounds of ", field, " do not have ", dim, " entries"));
   }
   if (low != mine.low() || high != mine.high()) {
-    in.fail(concat("shape mismatch: the file's ", field, " have other bounds than this agent's"));
+    in.fail_mismatch(concat("bounds of ", field), box_text(low, high), box_text(mine.low(), mine.high()), "agent");
   }
 }
 
 void expect_f64(BinaryReader& in, double mine, const char* field) {
-  const double v = in.f64(field);
-  if (!(v == mine)) in.fail(concat("shape mismatch: the file's ", field, " is ", v, ", this agent's is ", mine));
+  in.expect_equal(field, in.f64(field), mine, "agent");
 }
 
 void expect_i64(BinaryReader& in, std::int64_t mine, const char* field) {
-  const std::int64_t v = in.i64(field);
-  if (v != mine) in.fail(concat("shape mismatch: the file's ", field, " is ", v, ", this agent's is ", mine));
+  in.expect_equal(field, in.i64(field), mine, "agent");
 }
 
 void write_search(BinaryWriter& out, const ActionSearchParams& p) {

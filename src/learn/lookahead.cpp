@@ -180,11 +180,8 @@ void LearnedTransitionModel::read_state(BinaryReader in) {
   detail::expect_i64(in, params_.k, "learned_model.k");
   detail::expect_f64(in, params_.sigma, "learned_model.sigma");
   detail::expect_f64(in, params_.rho, "learned_model.rho");
-  const std::uint64_t max_cases = in.u64("learned_model.max_cases");
-  if (max_cases != params_.max_cases) {
-    in.fail(detail::concat("shape mismatch: the file's learned_model.max_cases is ", max_cases, ", this model's is ",
-                           params_.max_cases));
-  }
+  in.expect_equal("learned_model.max_cases", in.u64("learned_model.max_cases"), std::uint64_t{params_.max_cases},
+                  "model");
   detail::expect_f64(in, params_.reach, "learned_model.reach");
   const std::uint64_t n = in.u64("case count");
   if (n > params_.max_cases) in.fail(detail::concat("corrupt: ", n, " cases exceed max_cases = ", params_.max_cases));
@@ -212,10 +209,7 @@ void LearnedTransitionModel::read_state(BinaryReader in) {
   } catch (const std::runtime_error& e) {
     in.fail(std::string("case memory: ") + e.what());
   }
-  if (memory.dim() != joint_.dim()) {
-    in.fail(detail::concat("shape mismatch: the file's case memory has dimension ", memory.dim(), ", this model's ",
-                           joint_.dim()));
-  }
+  in.expect_equal("case memory dimension", memory.dim(), joint_.dim(), "model");
   if (memory.size() != n) in.fail(detail::concat("corrupt: the case memory holds ", memory.size(), " points for ", n, " cases"));
   const std::vector<CaseId> ids = memory.ids();
   for (std::size_t i = 0; i < ids.size(); ++i) {

@@ -103,10 +103,8 @@ BinaryWriter LqrAgent::write_state() const {
 
 void LqrAgent::read_state(BinaryReader in) {
   const std::uint64_t n = in.u64("state dimension"), m = in.u64("action dimension");
-  if (n != static_cast<std::uint64_t>(lqr_.state_dim()) || m != static_cast<std::uint64_t>(lqr_.action_dim())) {
-    in.fail(detail::concat("shape mismatch: the file's LQR has ", n, " states and ", m, " actions, this agent's ",
-                           lqr_.state_dim(), " and ", lqr_.action_dim()));
-  }
+  in.expect_equal("LQR state dimension", n, static_cast<std::uint64_t>(lqr_.state_dim()), "agent");
+  in.expect_equal("LQR action dimension", m, static_cast<std::uint64_t>(lqr_.action_dim()), "agent");
   LqrProblem p;
   p.A = detail::read_matrix(in, "lqr.A");
   p.B = detail::read_matrix(in, "lqr.B");

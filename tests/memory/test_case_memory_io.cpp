@@ -135,7 +135,7 @@ TEST_CASE("case memory io: to_bytes and from_bytes, fixed and dynamic", "[unit]"
   CHECK(dynamic.k_nearest(Eigen::Vector3d(0.5, 0, 0), 4) == original.k_nearest(Eigen::Vector3d(0.5, 0, 0), 4));
 
   CHECK_THROWS_WITH(CaseMemory<2>::from_bytes(bytes),
-                    "bytes: holds a case memory of dimension 3, this memory has dimension 2");
+                    "bytes: shape mismatch: the file's dimension is 3, this case memory's is 2");
   const lara::DynamicCaseMemory empty(4);
   const lara::DynamicCaseMemory empty_copy = lara::DynamicCaseMemory::from_bytes(empty.to_bytes());
   CHECK(empty_copy.dim() == 4);
@@ -184,10 +184,10 @@ TEST_CASE("case memory io: wrong kind, newer version and other dimension are nam
 
   CaseMemory<3> three;
   three.insert(5, Eigen::Vector3d(1, 2, 3));
-  expect_rejected(target, three.to_bytes(), "holds a case memory of dimension 3, this memory has dimension 2");
+  expect_rejected(target, three.to_bytes(), "shape mismatch: the file's dimension is 3, this case memory's is 2");
   lara::DynamicCaseMemory dynamic(2);
   dynamic.insert(8, Eigen::Vector2d(0.5, 0.5));
-  expect_rejected(dynamic, three.to_bytes(), "dimension 3, this memory has dimension 2");
+  expect_rejected(dynamic, three.to_bytes(), "dimension is 3, this case memory's is 2");
 }
 
 TEST_CASE("case memory io: a well-formed container with a bad payload is rejected", "[unit]") {

@@ -780,9 +780,7 @@ template <int Dim>
 CaseMemory<Dim> CaseMemory<Dim>::parse(BinaryReader& in, Eigen::Index expected_dim) {
   const std::uint64_t dim = in.u64("dimension");
   if (dim < 1 || dim > (std::uint64_t{1} << 20)) in.fail(detail::concat("corrupt: dimension ", dim));
-  if (expected_dim > 0 && dim != static_cast<std::uint64_t>(expected_dim)) {
-    in.fail(detail::concat("holds a case memory of dimension ", dim, ", this memory has dimension ", expected_dim));
-  }
+  if (expected_dim > 0) in.expect_equal("dimension", dim, static_cast<std::uint64_t>(expected_dim), "case memory");
   CaseMemoryParams params;
   params.leaf_size = static_cast<std::size_t>(in.u64("leaf_size"));
   params.balance = in.f64("balance");
