@@ -12,16 +12,14 @@
 #include <vector>
 
 #include "../approx/conformance.hpp"
+#include "fixtures.hpp"
 #include "lara/approx/case_based.hpp"
 #include "lara/core/rng.hpp"
 
 using namespace lara;
+using namespace lara::test;
 
 namespace {
-
-BoxSpace box3() { return BoxSpace(Eigen::Vector3d(-1.0, 0.0, -5.0), Eigen::Vector3d(2.0, 49.0, 5.0)); }
-BoxSpace square() { return BoxSpace::cube(2, -1.0, 1.0); }
-Skewing mixed_skew() { return Skewing({SkewMap::power(0.3, 2.0), SkewMap::sigmoid(0.5, 5.0), SkewMap::identity()}); }
 
 CaseBasedParams params(std::size_t cases, std::size_t k, double sigma, double eta, bool gradient,
                        CasePlacement placement = CasePlacement::random) {
@@ -35,24 +33,10 @@ CaseBasedParams params(std::size_t cases, std::size_t k, double sigma, double et
   return p;
 }
 
-Eigen::VectorXd to_unit(const Approximator& a, const Eigen::VectorXd& q) {
-  Eigen::VectorXd u(a.input_dim());
-  a.input_map().map(q, u.data());
-  return u;
-}
-
-double squared_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0.0;
-  for (Eigen::Index i = 0; i < a.size(); ++i) s += (a(i) - b(i)) * (a(i) - b(i));
-  return s;
-}
-
 // sum_i w_i (v_i + g_i^T (u - c_i)) over the k nearest cases, by brute force.
 double brute_predict(const CaseBased& a, const Eigen::VectorXd& q) {
   const Eigen::VectorXd u = to_unit(a, q);
-  std::vector<std::pair<double, std::uint32_t>> all;
-  for (std::uint32_t i = 0; i < a.size(); ++i) all.emplace_back(squared_distance(u, a.unit_position(i)), i);
-  std::sort(all.begin(), all.end());
+  std::vector<std::pair<double, std::uint32_t>> all = nearest_first(u, unit_positions(a));
   all.resize(a.params().k);
   const double s2 = a.params().sigma * a.params().sigma;
   double wsum = 0.0, f = 0.0;
@@ -254,9 +238,7 @@ TEST_CASE("case-based: visit moves the nearest cases toward the input by eta * w
     g_before.push_back(a.gradient(i));
   }
   // The 4 nearest and their normalised weights, by brute force.
-  std::vector<std::pair<double, std::uint32_t>> all;
-  for (std::uint32_t i = 0; i < a.size(); ++i) all.emplace_back(squared_distance(u, before[i]), i);
-  std::sort(all.begin(), all.end());
+  const std::vector<std::pair<double, std::uint32_t>> all = nearest_first(u, before);
   double wsum = 0.0;
   for (int j = 0; j < 4; ++j) wsum += std::exp(-all[j].first / 0.01);
   a.visit(q);
@@ -304,10 +286,7 @@ TEST_CASE("case-based: cases concentrate where the inputs are dense", "[unit]") 
   const auto mean_nearest = [&] {
     double s = 0.0;
     for (int i = 0; i < 4000; i += 10) {
-      const Eigen::VectorXd u = to_unit(a, qs[static_cast<std::size_t>(i)]);
-      double best = std::numeric_limits<double>::infinity();
-      for (std::uint32_t c = 0; c < a.size(); ++c) best = std::min(best, squared_distance(u, a.unit_position(c)));
-      s += std::sqrt(best);
+      s += std::sqrt(nearest_squared_distance(a, to_unit(a, qs[static_cast<std::size_t>(i)])));
     }
     return s / 400.0;
   };

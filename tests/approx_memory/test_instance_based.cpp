@@ -12,16 +12,14 @@
 #include <vector>
 
 #include "../approx/conformance.hpp"
+#include "fixtures.hpp"
 #include "lara/approx/instance_based.hpp"
 #include "lara/core/rng.hpp"
 
 using namespace lara;
+using namespace lara::test;
 
 namespace {
-
-BoxSpace box3() { return BoxSpace(Eigen::Vector3d(-1.0, 0.0, -5.0), Eigen::Vector3d(2.0, 49.0, 5.0)); }
-BoxSpace square() { return BoxSpace::cube(2, -1.0, 1.0); }
-Skewing mixed_skew() { return Skewing({SkewMap::power(0.3, 2.0), SkewMap::sigmoid(0.5, 5.0), SkewMap::identity()}); }
 
 InstanceBasedParams params(std::size_t k, double sigma, double rho, std::size_t max_cases) {
   InstanceBasedParams p;
@@ -32,25 +30,11 @@ InstanceBasedParams params(std::size_t k, double sigma, double rho, std::size_t 
   return p;
 }
 
-Eigen::VectorXd to_unit(const Approximator& a, const Eigen::VectorXd& q) {
-  Eigen::VectorXd u(a.input_dim());
-  a.input_map().map(q, u.data());
-  return u;
-}
-
-double squared_distance(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-  double s = 0.0;
-  for (Eigen::Index i = 0; i < a.size(); ++i) s += (a(i) - b(i)) * (a(i) - b(i));
-  return s;
-}
-
 // The kernel average over every instance by brute force: the k nearest by (distance, slot),
 // raw weights exp(-d^2 / sigma^2), normalised.
 double brute_predict(const InstanceBased& a, const Eigen::VectorXd& q, ActiveSet* set = nullptr) {
   const Eigen::VectorXd u = to_unit(a, q);
-  std::vector<std::pair<double, std::uint32_t>> all;
-  for (std::uint32_t s = 0; s < a.size(); ++s) all.emplace_back(squared_distance(u, a.unit_position(s)), s);
-  std::sort(all.begin(), all.end());
+  std::vector<std::pair<double, std::uint32_t>> all = nearest_first(u, unit_positions(a));
   all.resize(std::min(all.size(), a.params().k));
   if (all.empty()) return a.params().initial_value;
   double wsum = 0.0, f = 0.0;
@@ -173,10 +157,7 @@ TEST_CASE("instance-based: no two instances are within rho, and every visited in
   CHECK(too_close == 0);
   std::size_t uncovered = 0;
   for (const Eigen::VectorXd& q : visited) {
-    const Eigen::VectorXd u = to_unit(a, q);
-    double best = std::numeric_limits<double>::infinity();
-    for (std::uint32_t s = 0; s < a.size(); ++s) best = std::min(best, squared_distance(u, a.unit_position(s)));
-    if (best > rho * rho) ++uncovered;
+    if (nearest_squared_distance(a, to_unit(a, q)) > rho * rho) ++uncovered;
   }
   CHECK(uncovered == 0);
 }
@@ -239,8 +220,7 @@ TEST_CASE("instance-based: eviction keeps size <= max_cases and reuses the least
     const Eigen::VectorXd q = square().sample(rng);
     const std::size_t n = a.size();
     const std::vector<std::uint32_t> order = a.usage_order();
-    std::vector<Eigen::VectorXd> before;
-    for (std::uint32_t s = 0; s < n; ++s) before.push_back(a.unit_position(s));
+    const std::vector<Eigen::VectorXd> before = unit_positions(a);
     a.visit(q);
     CHECK(a.size() <= max_cases);
     CHECK(a.usage_order().size() == a.size());
@@ -256,9 +236,7 @@ TEST_CASE("instance-based: eviction keeps size <= max_cases and reuses the least
         // The neighbours of q count as used first, so the victim is the least recently used
         // slot among the others.
         const Eigen::VectorXd u = to_unit(a, q);
-        std::vector<std::pair<double, std::uint32_t>> all;
-        for (std::uint32_t s = 0; s < n; ++s) all.emplace_back(squared_distance(u, before[s]), s);
-        std::sort(all.begin(), all.end());
+        const std::vector<std::pair<double, std::uint32_t>> all = nearest_first(u, before);
         std::uint32_t victim = 0;
         for (auto it = order.rbegin(); it != order.rend(); ++it) {
           bool neighbour = false;
