@@ -7,13 +7,9 @@
 //   build/release/bench/bench_dp
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <string>
-#include <utility>
-#include <vector>
-
 #include "lara/experiment/scenarios.hpp"
 #include "lara/learn/dynamic_programming.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -69,32 +65,10 @@ void BM_GreedyDecision(benchmark::State& state) {
 }
 BENCHMARK(BM_GreedyDecision);
 
-// Prints each benchmark's time as a ratio of the baseline's after the usual table.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) times_.emplace_back(run.benchmark_name(), run.GetAdjustedRealTime());
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    double baseline = 0;
-    for (const auto& [name, t] : times_) if (name == "BM_ModelTransition") baseline = t;
-    if (baseline <= 0) return;
-    std::printf("\nratio to one model step (baseline):\n");
-    for (const auto& [name, t] : times_) std::printf("  %-28s %8.3fx\n", name.c_str(), t / baseline);
-  }
-
- private:
-  std::vector<std::pair<std::string, double>> times_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  lara::bench::Summary summary;
+  summary.ratios("ratio to one model step (baseline)", "BM_ModelTransition", {"BM_TableBackup", "BM_GreedyDecision"});
+  return lara::bench::run(argc, argv, summary);
 }

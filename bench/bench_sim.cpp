@@ -5,9 +5,8 @@
 //   build/release/bench/bench_sim
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-
 #include "lara/sim/double_integrator.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -39,32 +38,10 @@ void BM_ExactDiscreteStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ExactDiscreteStep);
 
-// Prints each benchmark's time as a ratio of the baseline's after the usual table.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) times_.emplace_back(run.benchmark_name(), run.GetAdjustedRealTime());
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    double baseline = 0;
-    for (const auto& [name, t] : times_) if (name == "BM_ExactDiscreteStep") baseline = t;
-    if (baseline <= 0) return;
-    std::printf("\nratio to the exact discrete step (baseline):\n");
-    for (const auto& [name, t] : times_) std::printf("  %-28s %8.2fx\n", name.c_str(), t / baseline);
-  }
-
- private:
-  std::vector<std::pair<std::string, double>> times_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  lara::bench::Summary summary;
+  summary.ratios("ratio to the exact discrete step (baseline)", "BM_ExactDiscreteStep", {"BM_DoubleIntegratorStep"});
+  return lara::bench::run(argc, argv, summary);
 }
