@@ -11,16 +11,13 @@
 #include <box2d/box2d.h>
 
 #include <cmath>
-#include <cstdio>
-#include <map>
 #include <memory>
-#include <string>
-#include <utility>
 #include <vector>
 
 #include "lara/sim/ray_caster.hpp"
 #include "lara/sim/rover_world.hpp"
 #include "lara/sim/world.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -286,43 +283,13 @@ void BM_RoverWorldReset(benchmark::State& state) {
 }
 BENCHMARK(BM_RoverWorldReset);
 
-// Prints the ratios of the contenders to their baselines after the usual table, from real and
-// from CPU time (on a loaded machine the CPU time is the steadier of the two). With
-// --benchmark_repetitions the medians are used.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
-      times_[run.run_name.str()] = {run.GetAdjustedRealTime(), run.GetAdjustedCPUTime()};
-    }
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    auto ratio = [&](const char* a, const char* b) {
-      const auto ia = times_.find(a), ib = times_.find(b);
-      if (ia == times_.end() || ib == times_.end() || ib->second.first <= 0) return;
-      std::printf("  %-30s / %-22s real %5.2fx  cpu %5.2fx\n", a, b,
-                  ia->second.first / ib->second.first, ia->second.second / ib->second.second);
-    };
-    std::printf("\nratios (same run):\n");
-    ratio("BM_RoverDecision_Box2DRays", "BM_BareBox2D_Decision");
-    ratio("BM_RoverDecision_AnalyticRays", "BM_BareBox2D_Decision");
-    ratio("BM_Ray_Analytic", "BM_Ray_Box2D");
-    ratio("BM_Fan16_Analytic", "BM_Fan16_Box2D");
-  }
-
- private:
-  std::map<std::string, std::pair<double, double>> times_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  lara::bench::Summary summary;
+  summary.ratios("decision step, ratio to bare Box2D (baseline)", "BM_BareBox2D_Decision",
+                 {"BM_RoverDecision_Box2DRays", "BM_RoverDecision_AnalyticRays"});
+  summary.ratios("one ray, ratio to Box2D's ray cast (baseline)", "BM_Ray_Box2D", {"BM_Ray_Analytic"});
+  summary.ratios("a 16-ray fan, ratio to 16 Box2D ray casts (baseline)", "BM_Fan16_Box2D", {"BM_Fan16_Analytic"});
+  return lara::bench::run(argc, argv, summary);
 }
