@@ -13,17 +13,16 @@
 //   build-approx/bench/bench_approx            (see docs/benchmarks-approx.md)
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
-#include <cstdio>
 #include <map>
+#include <ostream>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "lara/approx/cmac.hpp"
 #include "lara/approx/lookup_table.hpp"
 #include "lara/approx/tile_coder.hpp"
 #include "lara/core/rng.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -54,9 +53,6 @@ const std::vector<Eigen::Vector3d>& inputs() {
   return qs;
 }
 
-// The minimum over repetitions: on a shared machine the least-disturbed estimate of the cost.
-double minimum(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
-
 template <class Predict>
 void run_predict(benchmark::State& state, Predict&& predict) {
   const std::vector<Eigen::Vector3d>& qs = inputs();
@@ -75,33 +71,33 @@ void BM_LookupTablePredict(benchmark::State& state) {
   const lara::Approximator& a = table;
   run_predict(state, [&](const Eigen::Vector3d& q) { return a.predict(q); });
 }
-BENCHMARK(BM_LookupTablePredict)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_LookupTablePredict);
 
 void BM_TileCoder3Predict(benchmark::State& state) {
   const lara::TileCoder<3> coder(box(), cmac_params());
   run_predict(state, [&](const Eigen::Vector3d& q) { return coder.predict(q); });
 }
-BENCHMARK(BM_TileCoder3Predict)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_TileCoder3Predict);
 
 void BM_TileCoderDynamicPredict(benchmark::State& state) {
   const lara::TileCoder<Eigen::Dynamic> coder(box(), cmac_params());
   run_predict(state, [&](const Eigen::Vector3d& q) { return coder.predict(q); });
 }
-BENCHMARK(BM_TileCoderDynamicPredict)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_TileCoderDynamicPredict);
 
 void BM_CmacPredict(benchmark::State& state) {
   const lara::Cmac cmac(box(), cmac_params());
   const lara::Approximator& a = cmac;
   run_predict(state, [&](const Eigen::Vector3d& q) { return a.predict(q); });
 }
-BENCHMARK(BM_CmacPredict)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_CmacPredict);
 
 void BM_CmacHashedPredict(benchmark::State& state) {
   const lara::Cmac cmac(box(), cmac_params(lara::TileStorage::hashed));
   const lara::Approximator& a = cmac;
   run_predict(state, [&](const Eigen::Vector3d& q) { return a.predict(q); });
 }
-BENCHMARK(BM_CmacHashedPredict)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_CmacHashedPredict);
 
 void BM_CmacActiveSet(benchmark::State& state) {
   const lara::Cmac cmac(box(), cmac_params());
@@ -115,7 +111,7 @@ void BM_CmacActiveSet(benchmark::State& state) {
     i = (i + 1) & 1023;
   }
 }
-BENCHMARK(BM_CmacActiveSet)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_CmacActiveSet);
 
 // What a learner calls at each step: the active set and f(q) with one input mapping.
 void BM_CmacEvaluate(benchmark::State& state) {
@@ -130,7 +126,7 @@ void BM_CmacEvaluate(benchmark::State& state) {
     i = (i + 1) & 1023;
   }
 }
-BENCHMARK(BM_CmacEvaluate)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_CmacEvaluate);
 
 // A replacing-trace set: `live` distinct parameter indices of a 3-D, 8-tiling CMAC, built from
 // the active sets of consecutive inputs as a learner would, with traces (gamma lambda)^k.
@@ -179,7 +175,7 @@ void BM_RawTraceLoop(benchmark::State& state) {
   }
   set_trace_counters(state, live);
 }
-BENCHMARK(BM_RawTraceLoop)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_RawTraceLoop)->Arg(100)->Arg(200)->Arg(400)->Arg(800);
 
 void BM_TileCoder3UpdateTraces(benchmark::State& state) {
   const auto live = static_cast<std::size_t>(state.range(0));
@@ -193,7 +189,7 @@ void BM_TileCoder3UpdateTraces(benchmark::State& state) {
   }
   set_trace_counters(state, live);
 }
-BENCHMARK(BM_TileCoder3UpdateTraces)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_TileCoder3UpdateTraces)->Arg(100)->Arg(200)->Arg(400)->Arg(800);
 
 void BM_CmacUpdateTraces(benchmark::State& state) {
   const auto live = static_cast<std::size_t>(state.range(0));
@@ -208,65 +204,43 @@ void BM_CmacUpdateTraces(benchmark::State& state) {
   }
   set_trace_counters(state, live);
 }
-BENCHMARK(BM_CmacUpdateTraces)->Arg(100)->Arg(200)->Arg(400)->Arg(800)->ComputeStatistics("min", minimum);
+BENCHMARK(BM_CmacUpdateTraces)->Arg(100)->Arg(200)->Arg(400)->Arg(800);
 
-// After the usual table: predict times as ratios of the lookup table's, and update times per
-// live trace with their ratio to the bare loop at the same trace count. CPU times, so that a
-// loaded machine's descheduling does not enter the figures.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    // With --benchmark_repetitions the minima over the repetitions replace the single runs.
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Iteration) {
-        if (!minima_) times_[run.run_name.str()] = run.GetAdjustedCPUTime();
-      } else if (run.aggregate_name == "min") {
-        if (!minima_) times_.clear();
-        minima_ = true;
-        times_[run.run_name.str()] = run.GetAdjustedCPUTime();
-      }
+// The paths with the 30 ns predict goal, and the trace counts of the update benchmarks.
+constexpr const char* kGoalPredicts[] = {"BM_TileCoder3Predict", "BM_TileCoderDynamicPredict", "BM_CmacPredict"};
+constexpr const char* kLiveTraces[] = {"100", "200", "400", "800"};
+
+// The medians against the goals of the header comment.
+void print_goals(const lara::bench::Times& t, std::ostream& out) {
+  using lara::bench::duration;
+  std::string above;
+  for (const char* name : kGoalPredicts) {
+    if (t.has(name) && t.median(name) > 30.0) above += "  " + std::string(name) + ": " + duration(t.median(name)) + "\n";
+  }
+  for (const char* live : kLiveTraces) {
+    for (const char* update : {"BM_TileCoder3UpdateTraces/", "BM_CmacUpdateTraces/"}) {
+      const std::string name = update + std::string(live);
+      const double per_trace = t.median(name) / std::stod(live);
+      if (t.has(name) && per_trace > 3.0) above += "  " + name + ": " + duration(per_trace) + " per trace\n";
     }
   }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    std::map<std::string, double>& t = times_;
-    if (minima_) std::printf("\n(CPU time, minimum over the repetitions)");
-    const double lut = t.count("BM_LookupTablePredict") ? t["BM_LookupTablePredict"] : 0.0;
-    if (lut > 0.0) {
-      std::printf("\npredict, ratio to the lookup table (baseline, %.2f ns):\n", lut);
-      for (const char* name : {"BM_TileCoder3Predict", "BM_TileCoderDynamicPredict", "BM_CmacPredict",
-                               "BM_CmacHashedPredict", "BM_CmacActiveSet", "BM_CmacEvaluate"}) {
-        if (t.count(name)) std::printf("  %-28s %7.2f ns %7.2fx%s\n", name, t[name], t[name] / lut,
-                                       std::string(name).find("Predict") != std::string::npos && t[name] > 30.0
-                                           ? "   (above the 30 ns goal)" : "");
-      }
-    }
-    std::printf("\nupdate over replacing traces, ns per live trace (ratio to the bare loop):\n");
-    for (const char* live : {"100", "200", "400", "800"}) {
-      const std::string raw = std::string("BM_RawTraceLoop/") + live;
-      if (!t.count(raw)) continue;
-      const double n = std::stod(live);
-      std::printf("  %4s traces: bare %.2f", live, t[raw] / n);
-      for (const char* name : {"BM_TileCoder3UpdateTraces/", "BM_CmacUpdateTraces/"}) {
-        const std::string key = std::string(name) + live;
-        if (t.count(key)) std::printf("  %s %.2f (%.2fx)", name + 3, t[key] / n, t[key] / t[raw]);
-      }
-      std::printf("\n");
-    }
-  }
-
- private:
-  std::map<std::string, double> times_;
-  bool minima_ = false;
-};
+  out << "\ngoals (medians): predict <= 30 ns, update <= 3 ns per live trace: "
+      << (above.empty() ? "met\n" : "above the goal:\n" + above);
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  lara::bench::Summary summary;
+  summary.ratios("predict, ratio to the lookup table (baseline)", "BM_LookupTablePredict",
+                 {"BM_TileCoder3Predict", "BM_TileCoderDynamicPredict", "BM_CmacPredict", "BM_CmacHashedPredict",
+                  "BM_CmacActiveSet", "BM_CmacEvaluate"});
+  for (const char* live : kLiveTraces) {
+    summary.ratios("update over " + std::string(live) + " live traces: time per trace, ratio to the bare loop (baseline)",
+                   "BM_RawTraceLoop/" + std::string(live),
+                   {"BM_TileCoder3UpdateTraces/" + std::string(live), "BM_CmacUpdateTraces/" + std::string(live)},
+                   std::stod(live));
+  }
+  summary.lines(print_goals);
+  return lara::bench::run(argc, argv, summary);
 }
