@@ -19,7 +19,6 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -30,6 +29,7 @@
 #include "lara/approx/instance_based.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/memory/case_memory.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -189,56 +189,16 @@ BENCHMARK(BM_CaseUpdate)->Arg(10000)->Arg(100000);
 void BM_CaseStep(benchmark::State& state) { run_step(state, case_memory(static_cast<std::size_t>(state.range(0)))); }
 BENCHMARK(BM_CaseStep)->Arg(10000)->Arg(100000);
 
-// After the usual table: every time as a ratio of the CMAC predict. CPU times, so that a loaded
-// machine inflates both sides alike.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Iteration) {
-        if (!medians_) times_[run.run_name.str()] = run.GetAdjustedCPUTime();
-      } else if (run.aggregate_name == "median") {
-        if (!medians_) times_.clear();
-        medians_ = true;
-        times_[run.run_name.str()] = run.GetAdjustedCPUTime();
-      }
-    }
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    std::map<std::string, double>& t = times_;
-    const double cmac = t.count("BM_CmacPredict") ? t["BM_CmacPredict"] : 0.0;
-    if (cmac <= 0.0) return;
-    if (medians_) std::printf("\n(medians of the repetitions)");
-    std::printf("\nratio to the CMAC predict (baseline, %.2f ns):\n", cmac);
-    std::printf("  %-22s %12s %12s\n", "", "10k cases", "100k cases");
-    for (const char* name : {"BM_MemoryKnn", "BM_InstancePredict", "BM_InstanceUpdate", "BM_InstanceStep", "BM_CasePredict",
-                             "BM_CaseUpdate", "BM_CaseStep"}) {
-      std::printf("  %-22s", name);
-      for (const char* n : {"/10000", "/100000"}) {
-        const std::string key = std::string(name) + n;
-        if (t.count(key)) {
-          std::printf(" %7.0f ns %5.1fx", t[key], t[key] / cmac);
-        } else {
-          std::printf(" %17s", "-");
-        }
-      }
-      std::printf("\n");
-    }
-  }
-
- private:
-  std::map<std::string, double> times_;
-  bool medians_ = false;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  RatioReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  std::vector<std::string> contenders;
+  for (const char* name : {"BM_MemoryKnn", "BM_InstancePredict", "BM_InstanceUpdate", "BM_InstanceStep", "BM_CasePredict",
+                           "BM_CaseUpdate", "BM_CaseStep"}) {
+    for (const char* cases : {"/10000", "/100000"}) contenders.push_back(std::string(name) + cases);
+  }
+  lara::bench::Summary summary;
+  summary.ratios("ratio to the CMAC predict (baseline); /N: N cases in the memory", "BM_CmacPredict",
+                 contenders);
+  return lara::bench::run(argc, argv, summary);
 }
