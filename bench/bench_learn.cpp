@@ -12,9 +12,9 @@
 //   build/release/bench/bench_learn
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <map>
 #include <memory>
+#include <ostream>
+#include <string>
 
 #include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
@@ -22,6 +22,7 @@
 #include "lara/core/episode.hpp"
 #include "lara/experiment/scenarios.hpp"
 #include "lara/learn/sarsa.hpp"
+#include "ratio_report.hpp"
 
 namespace {
 
@@ -140,43 +141,42 @@ void BM_EpisodeLoop(benchmark::State& state) {
 }
 BENCHMARK(BM_EpisodeLoop)->Unit(benchmark::kMicrosecond);
 
-class BreakdownReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    // CPU time, so that other processes on the machine do not inflate the figures.
-    for (const auto& run : runs) {
-      const double cpu_ns = run.GetAdjustedCPUTime() * (run.time_unit == benchmark::kMicrosecond ? 1e3 : 1.0);
-      const auto it = run.counters.find("steps");
-      const double per_iteration_steps = it != run.counters.end() ? it->second.value / run.iterations : 1.0;
-      ns_[run.benchmark_name()] = cpu_ns / per_iteration_steps;
-    }
-  }
-  void Finalize() override {
-    ConsoleReporter::Finalize();
-    const double full = ns_["full_step/cmac"], search = ns_["search/cmac"], env = ns_["BM_EpisodeLoop"];
-    std::printf("\nCPU time per decision, CMAC agent (goal: full step <= 400 ns):\n");
-    std::printf("  full step (in run_episode)     %8.1f ns  %s\n", full, full <= 400.0 ? "meets the goal" : "above the goal");
-    std::printf("  search (9 candidates)          %8.1f ns  %5.1f%%\n", search, 100 * search / full);
-    std::printf("  update (the rest)              %8.1f ns  %5.1f%%\n", full - search - env, 100 * (full - search - env) / full);
-    std::printf("  environment, reward and loop   %8.1f ns  %5.1f%%\n", env, 100 * env / full);
-    for (const char* kind : {"instance_10k", "case_10k"}) {
-      if (ns_.count(std::string("full_step/") + kind) == 0) continue;  // filtered out
-      const double f = ns_[std::string("full_step/") + kind], sr = ns_[std::string("search/") + kind];
-      std::printf("SARSA with %-13s full step %9.1f ns (%5.1fx the CMAC's), search %9.1f ns\n", kind, f, f / full, sr);
-    }
-  }
+// CPU time per decision, ns: per iteration divided by the decisions of an iteration (the "steps"
+// counter of the whole-trial benchmarks; search has none and decides once per iteration).
+double cpu_ns_per_decision(const benchmark::BenchmarkReporter::Run& run) {
+  const auto it = run.counters.find("steps");
+  if (it == run.counters.end()) return lara::bench::cpu_ns(run);
+  return lara::bench::cpu_ns(run) * static_cast<double>(run.iterations) / it->second.value;
+}
 
- private:
-  std::map<std::string, double> ns_;
-};
+// The CMAC agent's full step split into search, environment and the rest (the update).
+void print_breakdown(const lara::bench::Times& t, std::ostream& out) {
+  using lara::bench::duration;
+  using lara::bench::format;
+  if (!t.has("full_step/cmac") || !t.has("search/cmac") || !t.has("BM_EpisodeLoop")) return;
+  const double full = t.median("full_step/cmac"), search = t.median("search/cmac"), env = t.median("BM_EpisodeLoop");
+  const double full_min = t.min("full_step/cmac"), search_min = t.min("search/cmac"), env_min = t.min("BM_EpisodeLoop");
+  out << "\nCMAC agent, CPU time per decision (goal: median full step <= 400 ns):\n";
+  out << format("  %-30s %10s %10s  %s\n", "", "min", "median", "share of the median");
+  const auto row = [&](const char* part, double lo, double mid, const std::string& note) {
+    out << format("  %-30s %10s %10s  %s\n", part, duration(lo).c_str(), duration(mid).c_str(), note.c_str());
+  };
+  row("full step (in run_episode)", full_min, full, full <= 400.0 ? "goal met" : "above the goal");
+  row("search (9 candidates)", search_min, search, format("%.1f%%", 100 * search / full));
+  row("update (the rest)", full_min - search_min - env_min, full - search - env,
+      format("%.1f%%", 100 * (full - search - env) / full));
+  row("environment, reward and loop", env_min, env, format("%.1f%%", 100 * env / full));
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  BreakdownReporter reporter;
-  benchmark::RunSpecifiedBenchmarks(&reporter);
-  benchmark::Shutdown();
-  return 0;
+  lara::bench::Summary summary;
+  summary.measure(cpu_ns_per_decision, "CPU time per decision");
+  summary.ratios("SARSA's full step, ratio to the CMAC agent's (baseline)", "full_step/cmac",
+                 {"full_step/instance_10k", "full_step/case_10k"});
+  summary.ratios("search (9 candidates), ratio to the CMAC agent's (baseline)", "search/cmac",
+                 {"search/instance_10k", "search/case_10k"});
+  summary.lines(print_breakdown);
+  return lara::bench::run(argc, argv, summary);
 }
