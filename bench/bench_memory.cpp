@@ -11,9 +11,10 @@
 //   buffer, rebuild @  a static nanoflann tree plus a linearly scanned buffer of recent
 //                      inserts, rebuilt when the buffer passes 2 sqrt(n) or n/8 points
 //   brute force        a linear scan keeping the k best
-// Times are per operation (wall clock; the worst single insert in thread CPU time); "x static" is
-// the query time over the static tree's, measured in the same run (the best of --repeats rounds,
-// interleaved for the first two rows).
+// Times are per operation (wall clock; the worst single insert in thread CPU time); queries are
+// timed in --repeats rounds (default 5, interleaved for the first two rows), and "x static" gives
+// the ratios of the minima and of the medians of the rounds to the static tree's, measured in the
+// same run.
 //   build-memory/bench/bench_memory [--n N] [--queries Q] [--repeats R] [--sweep]
 // nanoflann 1.4's dynamic adaptor copies sub-trees whose bounding box is not yet set, which GCC
 // reports from inside the header; it is harmless there and not lara's code.
@@ -81,7 +82,7 @@ using DynamicTree =
 struct Row {
   std::string name;
   std::string build;  // build or growth figure, formatted
-  double query_us = 0;
+  std::vector<double> query_us;  // one mean time per query for each round
   std::string note;
 };
 
@@ -95,15 +96,23 @@ std::string fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
-// Best (smallest) mean time per call of `run_queries` over `repeats` rounds, microseconds.
-double time_queries(const std::function<void()>& run_queries, std::size_t queries, int repeats) {
-  double best = 1e300;
+// The mean time per call of `run_queries` in each of `repeats` rounds, microseconds.
+std::vector<double> time_queries(const std::function<void()>& run_queries, std::size_t queries, int repeats) {
+  std::vector<double> us;
   for (int r = 0; r < repeats; ++r) {
     const Clock::time_point t0 = Clock::now();
     run_queries();
-    best = std::min(best, seconds_since(t0) * 1e6 / static_cast<double>(queries));
+    us.push_back(seconds_since(t0) * 1e6 / static_cast<double>(queries));
   }
-  return best;
+  return us;
+}
+
+double min_of(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 // A static nanoflann tree plus a buffer of recent inserts scanned linearly; the whole tree is
@@ -208,10 +217,10 @@ std::vector<Row> run_dimension(std::size_t n, std::size_t queries, int repeats, 
   }
   const lara::CaseMemoryStats grown_stats = grown.stats();
 
-  double static_us = 1e300, grown_us = 1e300;
+  std::vector<double> static_us, grown_us;
   for (int r = 0; r < repeats; ++r) {  // interleaved, so that load on the machine hits both
-    static_us = std::min(static_us, time_queries(static_queries, queries, 1));
-    grown_us = std::min(grown_us, time_queries(lara_queries(grown), queries, 1));
+    static_us.push_back(time_queries(static_queries, queries, 1).front());
+    grown_us.push_back(time_queries(lara_queries(grown), queries, 1).front());
   }
   rows.push_back({"static nanoflann", fmt("build %.1f ms", build_s * 1e3), static_us, "baseline"});
   rows.push_back({"lara grown", fmt("insert %.2f us mean, %.0f us worst", lara_insert.mean_us, lara_insert.worst_us),
@@ -328,11 +337,13 @@ std::vector<Row> run_dimension(std::size_t n, std::size_t queries, int repeats, 
 
 void print(int dim, std::size_t n, const std::vector<Row>& rows) {
   std::printf("\nd = %d, N = %zu, k = %zu\n", dim, n, kK);
-  std::printf("  %-28s %-38s %10s %9s  %s\n", "structure", "build / growth", "query us", "x static", "");
-  const double baseline = rows.front().query_us;
+  std::printf("  %-28s %-38s %20s %18s\n", "", "", "query us", "x static");
+  std::printf("  %-28s %-38s %9s %10s %8s %9s\n", "structure", "build / growth", "min", "median", "min/min", "med/med");
+  const double base_min = min_of(rows.front().query_us), base_median = median_of(rows.front().query_us);
   for (const Row& r : rows) {
-    std::printf("  %-28s %-38s %10.3f %8.2fx  %s\n", r.name.c_str(), r.build.c_str(), r.query_us, r.query_us / baseline,
-                r.note.c_str());
+    const double lo = min_of(r.query_us), mid = median_of(r.query_us);
+    std::printf("  %-28s %-38s %9.3f %10.3f %7.2fx %8.2fx  %s\n", r.name.c_str(), r.build.c_str(), lo, mid,
+                lo / base_min, mid / base_median, r.note.c_str());
   }
 }
 
@@ -340,7 +351,7 @@ void print(int dim, std::size_t n, const std::vector<Row>& rows) {
 
 int main(int argc, char** argv) {
   std::size_t n = 100000, queries = 20000;
-  int repeats = 3;
+  int repeats = 5;
   bool sweep = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -365,6 +376,9 @@ int main(int argc, char** argv) {
     const lara::CaseMemoryParams defaults;
     std::printf("lara::CaseMemory defaults: leaf_size %zu, balance %.2f, rebuild_fraction %.2f\n", defaults.leaf_size,
                 defaults.balance, defaults.rebuild_fraction);
+    std::printf("query times over %d rounds (brute force: 1); x static: the ratios of the minima and of the medians\n"
+                "to the static tree's (quote med/med)\n",
+                repeats);
     print(3, n, run_dimension<3>(n, queries, repeats, defaults, false));
     print(6, n, run_dimension<6>(n, queries, repeats, defaults, false));
     return 0;
@@ -375,9 +389,9 @@ int main(int argc, char** argv) {
       const lara::CaseMemoryParams p{leaf, balance, 0.5};
       const std::vector<Row> r3 = run_dimension<3>(n, queries, repeats, p, true);
       const std::vector<Row> r6 = run_dimension<6>(n, queries, repeats, p, true);
-      std::printf("leaf %2zu balance %.2f | d=3 %s, query %.2fx | d=6 %s, query %.2fx\n", leaf, balance,
-                  r3[1].build.c_str(), r3[1].query_us / r3[0].query_us, r6[1].build.c_str(),
-                  r6[1].query_us / r6[0].query_us);
+      std::printf("leaf %2zu balance %.2f | d=3 %s, query %.2fx | d=6 %s, query %.2fx (medians)\n", leaf, balance,
+                  r3[1].build.c_str(), median_of(r3[1].query_us) / median_of(r3[0].query_us), r6[1].build.c_str(),
+                  median_of(r6[1].query_us) / median_of(r6[0].query_us));
     }
   }
   return 0;
