@@ -13,7 +13,15 @@ endif()
 option(LARA_BUILD_TESTS "Build the Catch2 test executables and the consumer tests" ${PROJECT_IS_TOP_LEVEL})
 option(LARA_BUILD_PYTHON "Build the pybind11 extension lara._core" OFF)
 option(LARA_BUILD_APPS "Build the lara command-line runner" ${PROJECT_IS_TOP_LEVEL})
-option(LARA_BUILD_BENCH "Build the benchmarks in bench/" ${PROJECT_IS_TOP_LEVEL})
+# The benchmarks need Google Benchmark, which a plain configure must not require: AUTO (the
+# default at top level) builds them when it is found and says how to get it when not, ON makes
+# it an error to lack it, OFF skips them (bench/CMakeLists.txt).
+if(PROJECT_IS_TOP_LEVEL)
+  set(LARA_BUILD_BENCH AUTO CACHE STRING "Build the benchmarks in bench/: AUTO (if Google Benchmark is found), ON or OFF")
+else()
+  set(LARA_BUILD_BENCH OFF CACHE STRING "Build the benchmarks in bench/: AUTO (if Google Benchmark is found), ON or OFF")
+endif()
+set_property(CACHE LARA_BUILD_BENCH PROPERTY STRINGS AUTO ON OFF)
 option(LARA_INSTALL "Generate the install and export rules" ${PROJECT_IS_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
@@ -34,7 +42,7 @@ endif()
 if(LARA_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
-if(LARA_BUILD_BENCH)
+if(LARA_BUILD_BENCH)  # ON or AUTO: if() takes any value but a false constant as true
   add_subdirectory(bench)
 endif()
 if(LARA_BUILD_TESTS)
