@@ -23,8 +23,9 @@ APT_PACKAGES=(
   libcli11-dev libtomlplusplus-dev nlohmann-json3-dev libfmt-dev
   python3 python3-dev python3-venv python3-pip
 )
-PY_PACKAGES=("scikit-build-core>=0.10" "pybind11>=3" "numpy>=1.22" "pytest>=7" "gymnasium>=1.0"
-             "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "pykdtree>=1.3")  # the last two: bench/bench_python.py baselines
+# pybind11 and pybind11-stubgen are pinned: python/lara/_core.pyi is their output, compared in a test.
+PY_PACKAGES=("scikit-build-core>=0.10" "pybind11==3.1.0" "pybind11-stubgen==2.5.5" "numpy>=1.22" "pytest>=7"
+             "gymnasium>=1.0" "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "pykdtree>=1.3")  # the last two: bench/bench_python.py baselines
 
 say() { printf '[setup] %s\n' "$*"; }
 

@@ -7,7 +7,7 @@
 //   build/release/bench/bench_dp
 #include <benchmark/benchmark.h>
 
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/dynamic_programming.hpp"
 #include "ratio_report.hpp"
 

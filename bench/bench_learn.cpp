@@ -20,7 +20,7 @@
 #include "lara/approx/cmac.hpp"
 #include "lara/approx/instance_based.hpp"
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/sarsa.hpp"
 #include "ratio_report.hpp"
 

@@ -27,10 +27,26 @@ target_compile_definitions(lara PUBLIC $<$<CONFIG:RelWithDebInfo>:LARA_ENABLE_AS
 # Every src/<area>/sources.cmake sets LARA_AREA_SOURCES (relative to its folder) and may find
 # and link the area's private dependencies.
 file(GLOB LARA_AREA_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS */sources.cmake)
+set(LARA_ALL_SOURCES "")
 foreach(area_file IN LISTS LARA_AREA_FILES)
   get_filename_component(area ${area_file} DIRECTORY)
   set(LARA_AREA_SOURCES "")
   include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/sources.cmake)
   list(TRANSFORM LARA_AREA_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/${area}/)
   target_sources(lara PRIVATE ${LARA_AREA_SOURCES})
+  list(APPEND LARA_ALL_SOURCES ${LARA_AREA_SOURCES})
 endforeach()
+
+# The built-in registry entries: every `LARA_REGISTRATION(id)` line of the sources above is
+# called from one generated register_builtins() (core/registry.hpp), so that the linker keeps
+# each registering object file of the static library. Regenerated whenever a source changes;
+# the file is rewritten only when its contents change.
+set(LARA_REGISTRATIONS_CPP ${PROJECT_BINARY_DIR}/generated/src/registrations.cpp)
+add_custom_command(
+  OUTPUT ${LARA_REGISTRATIONS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${LARA_REGISTRATIONS_CPP} "-DSOURCES=${LARA_ALL_SOURCES}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/laraRegistrations.cmake
+  DEPENDS ${LARA_ALL_SOURCES} ${PROJECT_SOURCE_DIR}/cmake/laraRegistrations.cmake
+  COMMENT "Collecting lara's built-in registrations"
+  VERBATIM)
+target_sources(lara PRIVATE ${LARA_REGISTRATIONS_CPP})

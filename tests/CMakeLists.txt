@@ -38,11 +38,16 @@ if(TARGET lara_cli)
   endfunction()
   lara_cli_test(run_lqr 0 "steps: 200  outcome: truncated\ncost: 1\\.4394" run double-integrator --agent lqr)
   lara_cli_test(run_zero 0 "cost: 10\\.000000" run double-integrator --agent zero)
-  lara_cli_test(list 0 "double-integrator: lookahead lqr sarsa zero\n  pendulum: lookahead sarsa value-iteration zero\npresets [^\n]*\n  pendulum: swingup gymnasium-v1 doya\n" list)
-  lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, pendulum\n$"
+  lara_cli_test(list 0 "  double-integrator: [^\n]*\n    agents: lookahead, lqr, sarsa, value-iteration, zero\n.*      mass              = 1 kg +> 0\n.*  pendulum: [^\n]*\n.*    presets: swingup gymnasium-v1 doya\n" list)
+  lara_cli_test(show_problem 0 "^problem pendulum: [^\n]*\n.*preset doya: gravity = 9.8, max_torque = 5, [^\n]*\n.*  max_torque +number +3 +> 0 +N m +[|]tau[|] <= max_torque\n"
+                show pendulum)
+  lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, pendulum[^\n]*\n$"
                 run moon-lander)
-  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle' for problem 'double-integrator'[^\n]*\n$"
+  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle'; known agents: lookahead, lqr, [^\n]*\n$"
                 run double-integrator --agent oracle)
+  lara_cli_test(inapplicable_agent 2 "^lara: error: agent 'lqr' needs a linear problem[^\n]*\n$" run pendulum --agent lqr)
+  lara_cli_test(substeps_out_of_range 2 "^lara: error: substeps must be in \\[1, 1000\\], got 2000000000\n$"
+                run double-integrator --substeps 2000000000)
   lara_cli_test(unknown_option 2 "^lara: error: [^\n]*--frobnicate[^\n]*\n$" run double-integrator --frobnicate)
   lara_cli_test(bad_integrator 2 "^lara: error: --integrator must be one of[^\n]*'leapfrog'[^\n]*\n$"
                 run double-integrator --integrator leapfrog)

@@ -7,7 +7,8 @@ incomplete knowledge. The compiled core lives in :mod:`lara._core`; this package
 spaces and seeded generators, simulators and tasks, approximators (LookupTable, Cmac,
 InstanceBased, CaseBased, with skewing), the k-d tree CaseMemory, agents (SarsaAgent,
 LookaheadAgent, LqrAgent, ValueGreedyAgent), dynamic programming on a RegularGrid, and
-run_episode, which runs C++ or Python-defined environments, tasks and agents in lara's loop.
+run_episode, which runs C++ or Python-defined environments, tasks and agents in lara's loop;
+make_problem / make_agent build any registered problem or agent by name (lara.registry).
 """
 
 from lara._core import (
@@ -50,12 +51,14 @@ from lara._core import (
     Outcome,
     Pendulum,
     PendulumParams,
+    PendulumReward,
     PendulumTask,
     PolicyIterationParams,
     PythonEnvironment,
     PythonTask,
     RegularGrid,
     Rng,
+    Scenario,
     SarsaAgent,
     SarsaParams,
     SkewKind,
@@ -90,6 +93,8 @@ from lara._core import (
     __version__,
 )
 from lara.experiment import load_results, run_experiment
+from lara import registry
+from lara.registry import describe, make_agent, make_problem
 from lara import _core as _core_module
 
 
@@ -152,12 +157,14 @@ __all__ = [
     "Outcome",
     "Pendulum",
     "PendulumParams",
+    "PendulumReward",
     "PendulumTask",
     "PolicyIterationParams",
     "PythonEnvironment",
     "PythonTask",
     "RegularGrid",
     "Rng",
+    "Scenario",
     "SarsaAgent",
     "SarsaParams",
     "SkewKind",
@@ -192,4 +199,8 @@ __all__ = [
     "__version__",
     "run_experiment",
     "load_results",
+    "make_problem",
+    "make_agent",
+    "describe",
+    "registry",
 ]

@@ -4,7 +4,7 @@
 # binding, regenerate them (this header is kept by hand) with
 #   pybind11-stubgen lara._core -o /tmp/stubs --numpy-array-use-type-var --ignore-invalid-expressions '.*'
 # and replace the text below this header by /tmp/stubs/lara/_core.pyi (python/tests/test_stubs.py
-# fails while a public name is missing).
+# regenerates them and fails while they differ; setup.sh pins pybind11 and pybind11-stubgen).
 """
 lara's compiled core: spaces, seeded generators, simulators, approximators, the case memory, agents, dynamic programming and runners.
 """
@@ -13,305 +13,95 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'generate_world', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'run_episode', 'run_navigation_trial', 'run_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
-class Rng:
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'generate_world', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'run_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+class ActionSearchParams:
     """
-    Seeded xoshiro256** generator with independent named streams.
+    One-step search over continuous actions (SPEC section 5).
+    
+    Fields (keyword arguments of the constructor):
+        candidates: a grid of count values per action dimension, or count random actions per decision (default "grid"; grid | random)
+        count: K: grid values per dimension (>= 2), or random samples (default 9; [1, 100000])
+        refine_iterations: passes of local pattern search around the best candidate (greedy choices); 0 = off (default 0; [0, 64])
+        exploration: how a candidate is chosen from its score (default "epsilon-greedy"; greedy | epsilon-greedy | boltzmann)
+        epsilon: epsilon-greedy: probability of a uniformly random candidate (default 0; [0, 1])
+        temperature: Boltzmann temperature (default 1; (0, 1e+12]; score)
     """
     __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: Rng) -> bool:
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
         ...
-    def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __getstate__(self) -> dict:
         ...
-    def below(self, n: typing.SupportsInt | typing.SupportsIndex) -> int:
+    def __init__(self, **kwargs) -> None:
         """
-        Uniform integer in [0, n).
+        The defaults, with any of the fields given by keyword: ActionSearchParams(field=value, ...); a value out of its range raises ValueError naming the field.
         """
-    def next_u64(self) -> int:
-        """
-        The next 64 random bits.
-        """
-    def normal(self) -> float:
-        """
-        Standard normal deviate.
-        """
-    @typing.overload
-    def split(self, stream: typing.SupportsInt | typing.SupportsIndex) -> Rng:
-        """
-        An independent generator for a numbered sub-stream (does not advance this one).
-        """
-    @typing.overload
-    def split(self, name: str) -> Rng:
-        """
-        An independent generator for a named sub-stream.
-        """
-    @typing.overload
-    def uniform(self) -> float:
-        """
-        Uniform in [0, 1).
-        """
-    @typing.overload
-    def uniform(self, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
-    @property
-    def seed(self) -> int:
-        ...
-    @property
-    def stream(self) -> int:
-        ...
-class BoxSpace:
-    """
-    A box [low, high] in R^n with optional dimension names.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: BoxSpace) -> bool:
-        ...
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], list[str]]:
-        ...
-    def __init__(self, low: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], high: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], names: collections.abc.Sequence[str] = []) -> None:
+    def __reduce__(self):
         ...
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
-    def clamp(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    def _fields(self) -> dict:
         """
-        The point clamped into the box.
+        The fields as a dict.
         """
-    def contains(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> bool:
-        ...
-    def from_unit(self, y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    def sample(self, rng: Rng) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    def to_unit(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    def validate(self) -> None:
         """
-        Affine map of the box onto the unit box (no clamping).
-        """
-    def validate(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], field: str = 'x') -> None:
-        """
-        Raise ValueError naming `field` unless x has dim finite entries.
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
         """
     @property
-    def dim(self) -> int:
+    def candidates(self) -> CandidateKind:
+        """
+        a grid of count values per action dimension, or count random actions per decision (default "grid"; grid | random)
+        """
+    @candidates.setter
+    def candidates(self, arg0: CandidateKind) -> None:
         ...
     @property
-    def high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    def count(self) -> int:
+        """
+        K: grid values per dimension (>= 2), or random samples (default 9; [1, 100000])
+        """
+    @count.setter
+    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    def epsilon(self) -> float:
+        """
+        epsilon-greedy: probability of a uniformly random candidate (default 0; [0, 1])
+        """
+    @epsilon.setter
+    def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def names(self) -> list[str]:
-        ...
-class Outcome:
-    """
-    Members:
-    
-      TERMINATED
-    
-      TRUNCATED
-    """
-    TERMINATED: typing.ClassVar[Outcome]
-    TRUNCATED: typing.ClassVar[Outcome]
-    __members__: typing.ClassVar[dict[str, Outcome]]
-    @typing.overload
-    def __eq__(self, other: Outcome) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: Outcome) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
+    def exploration(self) -> ExplorationKind:
+        """
+        how a candidate is chosen from its score (default "epsilon-greedy"; greedy | epsilon-greedy | boltzmann)
+        """
+    @exploration.setter
+    def exploration(self, arg0: ExplorationKind) -> None:
         ...
     @property
-    def name(self) -> str:
+    def refine_iterations(self) -> int:
+        """
+        passes of local pattern search around the best candidate (greedy choices); 0 = off (default 0; [0, 64])
+        """
+    @refine_iterations.setter
+    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def value(self) -> int:
+    def temperature(self) -> float:
+        """
+        Boltzmann temperature (default 1; (0, 1e+12]; score)
+        """
+    @temperature.setter
+    def temperature(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-class CriterionKind:
-    """
-    Members:
-    
-      FINITE_HORIZON
-    
-      DISCOUNTED
-    
-      AVERAGE_REWARD
-    """
-    AVERAGE_REWARD: typing.ClassVar[CriterionKind]
-    DISCOUNTED: typing.ClassVar[CriterionKind]
-    FINITE_HORIZON: typing.ClassVar[CriterionKind]
-    __members__: typing.ClassVar[dict[str, CriterionKind]]
-    @typing.overload
-    def __eq__(self, other: CriterionKind) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: CriterionKind) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class EpisodeResult:
-    """
-    The summary of one trial.
-    """
-    @property
-    def cost(self) -> float:
-        ...
-    @property
-    def criterion_value(self) -> float:
-        ...
-    @property
-    def outcome(self) -> Outcome:
-        ...
-    @property
-    def steps(self) -> int:
-        ...
-    @property
-    def total_reward(self) -> float:
-        ...
-class Environment:
-    """
-    An environment (SPEC section 1): state x, actions in a box, dynamics x' = F(x, u), sensation z = H(x). Base of the simulators and of PythonEnvironment.
-    """
-    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The sensation z of the current state.
-        """
-    def reset(self, x: typing.Any, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        Set the state to x (validated); `seed` seeds any noise.
-        """
-    def step(self, u: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        One decision under action u (clamped); returns a copy of the new state.
-        """
-    def step_into(self, u: typing.Any, out: typing.Any) -> None:
-        """
-        One decision under u, writing the new state into the caller's array `out` (no allocation: the fast path for Python agents). out must be a writeable C-contiguous float64 array of the state dimension (TypeError otherwise; ValueError for a wrong length or a read-only array); u is an action of the action dimension (a float64 array is read in place).
-        """
-    @property
-    def action_space(self) -> BoxSpace:
-        """
-        The action box (step clamps into it).
-        """
-    @property
-    def decision_interval(self) -> float:
-        """
-        Seconds per decision.
-        """
-    @property
-    def observation_space(self) -> BoxSpace:
-        """
-        The range of z.
-        """
-    @property
-    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        A copy of the current state x.
-        """
-    @property
-    def state_space(self) -> BoxSpace:
-        """
-        The nominal region of x.
-        """
-class PythonEnvironment(Environment):
-    """
-    An Environment written in Python, usable wherever lara takes one (run_episode, KnownModel, TransitionTable, KnownTransitionModel). The wrapped object provides
-    
-    * state_space, action_space (lara.BoxSpace, or objects with low/high arrays), read once;
-    * optionally observation_space (default: state_space) and decision_interval (default 1.0);
-    * reset(x): start at state x (a float64 array);
-    * step(u): advance one decision under the clamped action u and return the new state;
-    * optionally observe() -> z (default: z = the state).
-    
-    Results are validated (shape, finiteness) and errors raised in Python propagate unchanged.
-    """
-    def __init__(self, env: typing.Any) -> None:
-        ...
-    @property
-    def object(self) -> typing.Any:
-        """
-        The wrapped Python object.
-        """
-class Task:
-    """
-    A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.
-    """
-    def initial_state(self, rng: Rng, dim: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The start state (of `dim` entries) drawn from a copy of `rng`.
-        """
-    def is_terminal(self, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        """
-        Whether the trial ends in x_next.
-        """
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        """
-        The reward of a transition.
-        """
-    @property
-    def time_limit(self) -> int:
-        """
-        Decisions per trial.
-        """
-class PythonTask(Task):
-    """
-    A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).
-    """
-    def __init__(self, task: typing.Any) -> None:
-        ...
-    @property
-    def object(self) -> typing.Any:
-        """
-        The wrapped Python object.
-        """
 class Agent:
     """
     A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other agents cannot be pickled.
@@ -346,541 +136,14 @@ class Agent:
     @property
     def observation_space(self) -> BoxSpace:
         ...
-class Integrator:
+class AnalyticRayCaster:
     """
-    Members:
-    
-      RK4
-    
-      EULER
-    
-      SEMI_IMPLICIT_EULER
+    Box2D-identical ray casting against circles and walls.
     """
-    EULER: typing.ClassVar[Integrator]
-    RK4: typing.ClassVar[Integrator]
-    SEMI_IMPLICIT_EULER: typing.ClassVar[Integrator]
-    __members__: typing.ClassVar[dict[str, Integrator]]
-    @typing.overload
-    def __eq__(self, other: Integrator) -> bool:
+    def __init__(self, layout: WorldLayout) -> None:
         ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
+    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
         ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: Integrator) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class DoubleIntegratorParams:
-    """
-    Physical parameters of the double integrator (SPEC section 6).
-    """
-    integrator: Integrator
-    def __init__(self) -> None:
-        ...
-    def validate(self) -> None:
-        ...
-    @property
-    def decision_interval(self) -> float:
-        ...
-    @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def force_bound(self) -> float:
-        ...
-    @force_bound.setter
-    def force_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def mass(self) -> float:
-        ...
-    @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def position_bound(self) -> float:
-        ...
-    @position_bound.setter
-    def position_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def substeps(self) -> int:
-        ...
-    @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def velocity_bound(self) -> float:
-        ...
-    @velocity_bound.setter
-    def velocity_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class DoubleIntegrator(Environment):
-    """
-    A car on a frictionless line: p' = v, v' = u / m, perfect perception.
-    """
-    def __init__(self, params: DoubleIntegratorParams = ...) -> None:
-        ...
-    def discrete_model(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
-        """
-        (A, B) of the exact zero-order-hold discretisation.
-        """
-    def exact_flow(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], u: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The observation (perfect perception: the state).
-        """
-    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        Set the state (validated).
-        """
-    def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        One decision interval under force u (clamped); returns the new state.
-        """
-    @property
-    def action_space(self) -> BoxSpace:
-        ...
-    @property
-    def decision_interval(self) -> float:
-        ...
-    @property
-    def params(self) -> DoubleIntegratorParams:
-        ...
-    @property
-    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def state_space(self) -> BoxSpace:
-        ...
-class DoubleIntegratorTaskParams:
-    """
-    The regulation task (SPEC section 6).
-    """
-    def __init__(self) -> None:
-        ...
-    @property
-    def action_weight(self) -> float:
-        ...
-    @action_weight.setter
-    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def exit_reward(self) -> float:
-        ...
-    @exit_reward.setter
-    def exit_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def position_weight(self) -> float:
-        ...
-    @position_weight.setter
-    def position_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @start.setter
-    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-    @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class DoubleIntegratorTask(Task):
-    """
-    Reward -(p^2 + u^2) dt; leaving the box ends the trial.
-    """
-    def __init__(self, env: DoubleIntegratorParams = ..., task: DoubleIntegratorTaskParams = ...) -> None:
-        ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
-    @property
-    def params(self) -> DoubleIntegratorTaskParams:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-class PendulumParams:
-    """
-    Pendulum parameters; PendulumParams.preset(name) gives a preset.
-    """
-    integrator: Integrator
-    random_start: bool
-    trig_observation: bool
-    @staticmethod
-    def preset(name: str) -> PendulumParams:
-        """
-        'swingup' (default), 'gymnasium-v1' or 'doya'.
-        """
-    @staticmethod
-    def preset_names() -> list[str]:
-        ...
-    def __init__(self) -> None:
-        ...
-    @property
-    def action_weight(self) -> float:
-        ...
-    @action_weight.setter
-    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def com_distance(self) -> float:
-        ...
-    @com_distance.setter
-    def com_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def decision_interval(self) -> float:
-        ...
-    @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def friction(self) -> float:
-        ...
-    @friction.setter
-    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def gravity(self) -> float:
-        ...
-    @gravity.setter
-    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def inertia(self) -> float:
-        ...
-    @inertia.setter
-    def inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def length(self) -> float:
-        ...
-    @length.setter
-    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def mass(self) -> float:
-        ...
-    @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_speed(self) -> float:
-        ...
-    @max_speed.setter
-    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_torque(self) -> float:
-        ...
-    @max_torque.setter
-    def max_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def substeps(self) -> int:
-        ...
-    @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-    @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class Pendulum(Environment):
-    """
-    Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].
-    """
-    def __init__(self, params: PendulumParams = ...) -> None:
-        ...
-    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The observation of the current state.
-        """
-    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        Set the state (validated).
-        """
-    def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        One decision under torque u (clipped); returns the new state.
-        """
-    @property
-    def action_space(self) -> BoxSpace:
-        ...
-    @property
-    def observation_space(self) -> BoxSpace:
-        ...
-    @property
-    def params(self) -> PendulumParams:
-        ...
-    @property
-    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def state_space(self) -> BoxSpace:
-        ...
-class PendulumTask(Task):
-    """
-    The swing-up task of a preset: start, reward, time limit.
-    """
-    def __init__(self, params: PendulumParams = ...) -> None:
-        ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-class SkewKind:
-    """
-    The family of a skewing map (thesis ch. 4.3).
-    
-    Members:
-    
-      IDENTITY : y = x
-    
-      POWER : power law around the centre, exponent 1/strength
-    
-      SIGMOID : asinh-shaped map around the centre
-    """
-    IDENTITY: typing.ClassVar[SkewKind]
-    POWER: typing.ClassVar[SkewKind]
-    SIGMOID: typing.ClassVar[SkewKind]
-    __members__: typing.ClassVar[dict[str, SkewKind]]
-    @typing.overload
-    def __eq__(self, other: SkewKind) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: SkewKind) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class SkewParams:
-    """
-    Parameters of one skewing map: kind, centre in [0, 1] (unit box), strength.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: SkewParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def centre(self) -> float:
-        """
-        Where resolution is finest, in [0, 1]; default 0.5.
-        """
-    @centre.setter
-    def centre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def kind(self) -> SkewKind:
-        """
-        The family; default IDENTITY.
-        """
-    @kind.setter
-    def kind(self, arg0: SkewKind) -> None:
-        ...
-    @property
-    def strength(self) -> float:
-        """
-        power: exponent p in [1, 8]; sigmoid: gain k in (0, 1000]; default 2.
-        """
-    @strength.setter
-    def strength(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class SkewMap:
-    """
-    A monotone, invertible map of [0, 1] onto itself fixing 0, c and 1 (thesis ch. 4.3).
-    """
-    @staticmethod
-    def identity() -> SkewMap:
-        """
-        The identity map.
-        """
-    @staticmethod
-    def power(centre: typing.SupportsFloat | typing.SupportsIndex, exponent: typing.SupportsFloat | typing.SupportsIndex) -> SkewMap:
-        """
-        Power law around `centre` with exponent >= 1.
-        """
-    @staticmethod
-    def sigmoid(centre: typing.SupportsFloat | typing.SupportsIndex, strength: typing.SupportsFloat | typing.SupportsIndex) -> SkewMap:
-        """
-        asinh map around `centre` with gain > 0.
-        """
-    def __eq__(self, arg0: SkewMap) -> bool:
-        ...
-    def __getstate__(self) -> tuple[int, float, float]:
-        ...
-    def __hash__(self) -> int:
-        ...
-    @typing.overload
-    def __init__(self) -> None:
-        """
-        The identity map.
-        """
-    @typing.overload
-    def __init__(self, params: SkewParams) -> None:
-        """
-        A map from its parameters; ValueError names SkewParams.centre or .strength when out of range.
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def apply(self, x: typing.Any) -> typing.Any:
-        """
-        y = s(x) for a float or an array (entries clamped into [0, 1]; NaN raises ValueError).
-        """
-    def derivative(self, x: typing.Any) -> typing.Any:
-        """
-        ds/dx for a float or an array (+inf at the centre of a power law).
-        """
-    def inverse(self, y: typing.Any) -> typing.Any:
-        """
-        x = s^-1(y) for a float or an array.
-        """
-    @property
-    def centre(self) -> float:
-        """
-        The centre c in [0, 1].
-        """
-    @property
-    def kind(self) -> SkewKind:
-        """
-        The family.
-        """
-    @property
-    def strength(self) -> float:
-        """
-        power: exponent; sigmoid: gain.
-        """
-class Skewing:
-    """
-    One SkewMap per input dimension; Skewing() is the identity of any dimension (thesis ch. 4.3).
-    """
-    __hash__: typing.ClassVar[None] = None
-    @staticmethod
-    def identity(n: typing.SupportsInt | typing.SupportsIndex) -> Skewing:
-        """
-        The identity in each of n dimensions.
-        """
-    @staticmethod
-    def uniform(n: typing.SupportsInt | typing.SupportsIndex, map: SkewMap) -> Skewing:
-        """
-        The same map in each of n dimensions.
-        """
-    def __eq__(self, arg0: Skewing) -> bool:
-        ...
-    def __getstate__(self) -> list:
-        ...
-    @typing.overload
-    def __init__(self) -> None:
-        """
-        The identity, of any dimension.
-        """
-    @typing.overload
-    def __init__(self, maps: collections.abc.Sequence[SkewMap]) -> None:
-        """
-        One map per dimension.
-        """
-    def __len__(self) -> int:
-        ...
-    def __setstate__(self, arg0: list) -> None:
-        ...
-    def apply(self, u: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        The maps applied to a point (dim,) or points (n, dim) of the unit box.
-        """
-    def inverse(self, y: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        The inverse maps applied to a point or points.
-        """
-    def is_identity(self) -> bool:
-        """
-        True when every map is the identity.
-        """
-    @property
-    def dim(self) -> int:
-        """
-        Number of maps (0: the identity of any dimension).
-        """
-    @property
-    def maps(self) -> list[SkewMap]:
-        """
-        The maps, one per dimension.
-        """
 class Approximator:
     """
     A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased.
@@ -991,88 +254,68 @@ class Approximator:
         """
         Factor applied to alpha before update (1/T for a CMAC, 1 otherwise).
         """
-class LookupTableParams:
+class BoxSpace:
     """
-    Configuration of a LookupTable.
+    A box [low, high] in R^n with optional dimension names.
     """
     __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
+    def __eq__(self, arg0: BoxSpace) -> bool:
         ...
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], list[str]]:
         ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: LookupTableParams(field=value, ...).
-        """
+    def __init__(self, low: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], high: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], names: collections.abc.Sequence[str] = []) -> None:
+        ...
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def initial_value(self) -> float:
-        """
-        Every cell's value before learning; default 0.
-        """
-    @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def resolution(self) -> list[int]:
-        """
-        Cells per dimension (one entry per dimension, or one for all); default [10].
-        """
-    @resolution.setter
-    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
-        ...
-class LookupTable(Approximator):
-    """
-    A regular grid over the skewed unit box, one value per cell (thesis ch. 4.2).
-    """
-    def __copy__(self) -> LookupTable:
-        ...
-    def __deepcopy__(self, memo: dict) -> LookupTable:
-        ...
-    def __getstate__(self) -> tuple[BoxSpace, LookupTableParams, list, bytes]:
-        ...
-    def __init__(self, bounds: BoxSpace, params: LookupTableParams = ..., skewing: Skewing = ...) -> None:
-        """
-        A table over `bounds`; ValueError names the field of `params` out of range.
-        """
     def __setstate__(self, arg0: tuple) -> None:
         ...
-    def cell(self, q: typing.Any) -> int:
+    def clamp(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        The flat index of the cell holding q.
+        The point clamped into the box.
+        """
+    def contains(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> bool:
+        ...
+    def from_unit(self, y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def sample(self, rng: Rng) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def to_unit(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Affine map of the box onto the unit box (no clamping).
+        """
+    def validate(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], field: str = 'x') -> None:
+        """
+        Raise ValueError naming `field` unless x has dim finite entries.
         """
     @property
-    def params(self) -> LookupTableParams:
-        """
-        The configuration (resolution expanded).
-        """
+    def dim(self) -> int:
+        ...
     @property
-    def values(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        A copy of every cell value, by flat index (dimension 0 fastest).
-        """
-class TileOffsets:
+    def high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def names(self) -> list[str]:
+        ...
+class CandidateKind:
     """
-    How the tilings are displaced.
+    How one-step search generates candidate actions.
     
     Members:
     
-      UNIFORM : o_{t,d} = t / T
+      GRID : K evenly spaced values per action dimension, bounds included
     
-      ASYMMETRIC : o_{t,d} = ((t (2d + 1)) mod T) / T
+      RANDOM : K actions drawn uniformly at every decision
     """
-    ASYMMETRIC: typing.ClassVar[TileOffsets]
-    UNIFORM: typing.ClassVar[TileOffsets]
-    __members__: typing.ClassVar[dict[str, TileOffsets]]
+    GRID: typing.ClassVar[CandidateKind]  # value = <CandidateKind.GRID: 0>
+    RANDOM: typing.ClassVar[CandidateKind]  # value = <CandidateKind.RANDOM: 1>
+    __members__: typing.ClassVar[dict[str, CandidateKind]]  # value = {'GRID': <CandidateKind.GRID: 0>, 'RANDOM': <CandidateKind.RANDOM: 1>}
     @typing.overload
-    def __eq__(self, other: TileOffsets) -> bool:
+    def __eq__(self, other: CandidateKind) -> bool:
         ...
     @typing.overload
     def __eq__(self, other: typing.Any) -> bool:
@@ -1088,10 +331,12 @@ class TileOffsets:
     def __int__(self) -> int:
         ...
     @typing.overload
-    def __ne__(self, other: TileOffsets) -> bool:
+    def __ne__(self, other: CandidateKind) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
         ...
     def __repr__(self) -> str:
         ...
@@ -1104,387 +349,6 @@ class TileOffsets:
         ...
     @property
     def value(self) -> int:
-        ...
-class TileStorage:
-    """
-    How tile parameters are stored.
-    
-    Members:
-    
-      DENSE : one parameter per tile
-    
-      HASHED : a fixed table of hash_size slots
-    """
-    DENSE: typing.ClassVar[TileStorage]
-    HASHED: typing.ClassVar[TileStorage]
-    __members__: typing.ClassVar[dict[str, TileStorage]]
-    @typing.overload
-    def __eq__(self, other: TileStorage) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: TileStorage) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class TileCoderParams:
-    """
-    Configuration of a Cmac (tile coder).
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: TileCoderParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def hash_size(self) -> int:
-        """
-        Slots of the hashed table; default 65536.
-        """
-    @hash_size.setter
-    def hash_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def initial_value(self) -> float:
-        """
-        The prediction before learning; default 0.
-        """
-    @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def offsets(self) -> TileOffsets:
-        """
-        Displacement of the tilings; default ASYMMETRIC.
-        """
-    @offsets.setter
-    def offsets(self, arg0: TileOffsets) -> None:
-        ...
-    @property
-    def resolution(self) -> list[int]:
-        """
-        Tiles per dimension per tiling; default [10].
-        """
-    @resolution.setter
-    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
-        ...
-    @property
-    def storage(self) -> TileStorage:
-        """
-        DENSE (default) or HASHED.
-        """
-    @storage.setter
-    def storage(self, arg0: TileStorage) -> None:
-        ...
-    @property
-    def tilings(self) -> int:
-        """
-        Number of tilings T in [1, 1024]; default 8.
-        """
-    @tilings.setter
-    def tilings(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class Cmac(Approximator):
-    """
-    A CMAC (tile coding, the TileCoder of the C++ library): T displaced tilings over the skewed unit box; step_size_scale = 1/T (thesis ch. 4.2).
-    """
-    def __copy__(self) -> Cmac:
-        ...
-    def __deepcopy__(self, memo: dict) -> Cmac:
-        ...
-    def __getstate__(self) -> tuple[BoxSpace, TileCoderParams, list, bytes]:
-        ...
-    def __init__(self, bounds: BoxSpace, params: TileCoderParams = ..., skewing: Skewing = ...) -> None:
-        """
-        A CMAC over `bounds`; ValueError names the field of `params` out of range.
-        """
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def tiles(self, q: typing.Any) -> numpy.typing.NDArray[numpy.uint32]:
-        """
-        The T parameter indices of q's tiles.
-        """
-    @property
-    def collisions(self) -> int:
-        """
-        Distinct tiles whose hashed slot was taken (0 dense).
-        """
-    @property
-    def params(self) -> TileCoderParams:
-        """
-        The configuration (resolution expanded).
-        """
-    @property
-    def tilings(self) -> int:
-        """
-        Number of tilings T.
-        """
-class InstanceBasedParams:
-    """
-    Configuration of an InstanceBased approximator.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: InstanceBasedParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def initial_value(self) -> float:
-        """
-        Prediction of an empty memory; default 0.
-        """
-    @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def k(self) -> int:
-        """
-        Neighbours in the kernel average, in [1, 64]; default 8.
-        """
-    @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_cases(self) -> int:
-        """
-        Most instances kept (LRU eviction); default 100000.
-        """
-    @max_cases.setter
-    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rho(self) -> float:
-        """
-        Density radius for storing a new instance, >= 0; default 0.05.
-        """
-    @rho.setter
-    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def sigma(self) -> float:
-        """
-        Kernel width (skewed unit box), > 0; default 0.1.
-        """
-    @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class InstanceBased(Approximator):
-    """
-    A growing memory of instances (q_i, v_i) in a k-d tree; f is the normalised-kernel average of the k nearest (thesis ch. 4.3).
-    """
-    def __copy__(self) -> InstanceBased:
-        ...
-    def __deepcopy__(self, memo: dict) -> InstanceBased:
-        ...
-    def __getstate__(self) -> tuple[BoxSpace, InstanceBasedParams, list, bytes]:
-        ...
-    def __init__(self, bounds: BoxSpace, params: InstanceBasedParams = ..., skewing: Skewing = ...) -> None:
-        """
-        An empty memory over `bounds`; ValueError names the field of `params` out of range.
-        """
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def position(self, slot: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The instance's position in input units.
-        """
-    def unit_position(self, slot: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The position in the skewed unit box.
-        """
-    def usage_order(self) -> list[int]:
-        """
-        Slots from most to least recently used.
-        """
-    def value(self, slot: typing.SupportsInt | typing.SupportsIndex) -> float:
-        """
-        The instance's value.
-        """
-    @property
-    def params(self) -> InstanceBasedParams:
-        """
-        The configuration.
-        """
-class CasePlacement:
-    """
-    Initial placement of the cases in the skewed unit box.
-    
-    Members:
-    
-      RANDOM : uniform positions drawn from the seed
-    
-      GRID : the centres of a regular m^n grid
-    """
-    GRID: typing.ClassVar[CasePlacement]
-    RANDOM: typing.ClassVar[CasePlacement]
-    __members__: typing.ClassVar[dict[str, CasePlacement]]
-    @typing.overload
-    def __eq__(self, other: CasePlacement) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: CasePlacement) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class CaseBasedParams:
-    """
-    Configuration of a CaseBased approximator.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: CaseBasedParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def cases(self) -> int:
-        """
-        The budget N of cases, in [1, 2^26]; default 1000.
-        """
-    @cases.setter
-    def cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def eta(self) -> float:
-        """
-        Self-organisation rate in [0, 1]; default 0.05.
-        """
-    @eta.setter
-    def eta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def initial_value(self) -> float:
-        """
-        Every case's value before learning; default 0.
-        """
-    @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def k(self) -> int:
-        """
-        Neighbours in the kernel average, in [1, 64], <= cases; default 8.
-        """
-    @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def learn_gradient(self) -> bool:
-        """
-        Learn local gradients; default True.
-        """
-    @learn_gradient.setter
-    def learn_gradient(self, arg0: bool) -> None:
-        ...
-    @property
-    def placement(self) -> CasePlacement:
-        """
-        RANDOM (default) or GRID.
-        """
-    @placement.setter
-    def placement(self, arg0: CasePlacement) -> None:
-        ...
-    @property
-    def seed(self) -> int:
-        """
-        Seed of the random placement; default 1.
-        """
-    @seed.setter
-    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def sigma(self) -> float:
-        """
-        Kernel width (skewed unit box), > 0; default 0.1.
-        """
-    @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class CaseBased(Approximator):
     """
@@ -1500,6 +364,8 @@ class CaseBased(Approximator):
         """
         N cases over `bounds`; ValueError names the field of `params` out of range.
         """
+    def __reduce__(self):
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def gradient(self, i: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -1532,6 +398,112 @@ class CaseBased(Approximator):
         """
         Parameter slots per case.
         """
+class CaseBasedParams:
+    """
+    Configuration of a CaseBased approximator.
+    
+    Fields (keyword arguments of the constructor):
+        cases: the budget N of cases, all preallocated (default 1000; [1, 67108864])
+        k: neighbours in the kernel average; <= cases (default 8; [1, 64])
+        sigma: kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
+        eta: self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i) (default 0.05; [0, 1])
+        learn_gradient: learn the local gradients (else each case is a constant) (default true)
+        placement: initial positions: random, or the centres of a regular m^n grid (cases = m^n) (default "random"; random | grid)
+        seed: seed of the random placement (default 1; >= 0)
+        initial_value: every case's value before learning (default 0)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: CaseBasedParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def cases(self) -> int:
+        """
+        the budget N of cases, all preallocated (default 1000; [1, 67108864])
+        """
+    @cases.setter
+    def cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def eta(self) -> float:
+        """
+        self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i) (default 0.05; [0, 1])
+        """
+    @eta.setter
+    def eta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial_value(self) -> float:
+        """
+        every case's value before learning (default 0)
+        """
+    @initial_value.setter
+    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k(self) -> int:
+        """
+        neighbours in the kernel average; <= cases (default 8; [1, 64])
+        """
+    @k.setter
+    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def learn_gradient(self) -> bool:
+        """
+        learn the local gradients (else each case is a constant) (default true)
+        """
+    @learn_gradient.setter
+    def learn_gradient(self, arg0: bool) -> None:
+        ...
+    @property
+    def placement(self) -> CasePlacement:
+        """
+        initial positions: random, or the centres of a regular m^n grid (cases = m^n) (default "random"; random | grid)
+        """
+    @placement.setter
+    def placement(self, arg0: CasePlacement) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of the random placement (default 1; >= 0)
+        """
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma(self) -> float:
+        """
+        kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
+        """
+    @sigma.setter
+    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class CaseMemory:
     """
     The k-d tree case memory (SPEC section 4): points in R^dim under integer ids in [0, 2^63), with insert, remove, move, k-nearest and radius queries whose results equal a brute-force scan (sorted by distance, then id). Batch queries take an (n, dim) float64 array, return arrays and release the GIL.
@@ -1553,6 +525,8 @@ class CaseMemory:
         """
         Number of points stored.
         """
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: bytes) -> None:
@@ -1635,21 +609,21 @@ class CaseMemory:
         """
         Number of points stored.
         """
-class CandidateKind:
+class CasePlacement:
     """
-    How one-step search generates candidate actions.
+    Initial placement of the cases in the skewed unit box.
     
     Members:
     
-      GRID : K evenly spaced values per action dimension, bounds included
+      RANDOM : uniform positions drawn from the seed
     
-      RANDOM : K actions drawn uniformly at every decision
+      GRID : the centres of a regular m^n grid
     """
-    GRID: typing.ClassVar[CandidateKind]
-    RANDOM: typing.ClassVar[CandidateKind]
-    __members__: typing.ClassVar[dict[str, CandidateKind]]
+    GRID: typing.ClassVar[CasePlacement]  # value = <CasePlacement.GRID: 1>
+    RANDOM: typing.ClassVar[CasePlacement]  # value = <CasePlacement.RANDOM: 0>
+    __members__: typing.ClassVar[dict[str, CasePlacement]]  # value = {'RANDOM': <CasePlacement.RANDOM: 0>, 'GRID': <CasePlacement.GRID: 1>}
     @typing.overload
-    def __eq__(self, other: CandidateKind) -> bool:
+    def __eq__(self, other: CasePlacement) -> bool:
         ...
     @typing.overload
     def __eq__(self, other: typing.Any) -> bool:
@@ -1665,10 +639,12 @@ class CandidateKind:
     def __int__(self) -> int:
         ...
     @typing.overload
-    def __ne__(self, other: CandidateKind) -> bool:
+    def __ne__(self, other: CasePlacement) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
         ...
     def __repr__(self) -> str:
         ...
@@ -1682,24 +658,72 @@ class CandidateKind:
     @property
     def value(self) -> int:
         ...
-class ExplorationKind:
+class Cmac(Approximator):
     """
-    How a candidate is chosen from its score.
-    
+    A CMAC (tile coding, the TileCoder of the C++ library): T displaced tilings over the skewed unit box; step_size_scale = 1/T (thesis ch. 4.2).
+    """
+    def __copy__(self) -> Cmac:
+        ...
+    def __deepcopy__(self, memo: dict) -> Cmac:
+        ...
+    def __getstate__(self) -> tuple[BoxSpace, TileCoderParams, list, bytes]:
+        ...
+    def __init__(self, bounds: BoxSpace, params: TileCoderParams = ..., skewing: Skewing = ...) -> None:
+        """
+        A CMAC over `bounds`; ValueError names the field of `params` out of range.
+        """
+    def __reduce__(self):
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def tiles(self, q: typing.Any) -> numpy.typing.NDArray[numpy.uint32]:
+        """
+        The T parameter indices of q's tiles.
+        """
+    @property
+    def collisions(self) -> int:
+        """
+        Distinct tiles whose hashed slot was taken (0 dense).
+        """
+    @property
+    def params(self) -> TileCoderParams:
+        """
+        The configuration (resolution expanded).
+        """
+    @property
+    def tilings(self) -> int:
+        """
+        Number of tilings T.
+        """
+class CollisionEvent:
+    @property
+    def impact_speed(self) -> float:
+        ...
+    @property
+    def obstacle(self) -> int:
+        ...
+    @property
+    def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class CriterionKind:
+    """
     Members:
     
-      GREEDY : the best score (random tie-breaking)
+      FINITE_HORIZON
     
-      EPSILON_GREEDY : random with probability epsilon, else greedy
+      DISCOUNTED
     
-      BOLTZMANN : probability proportional to exp(score / temperature)
+      AVERAGE_REWARD
     """
-    BOLTZMANN: typing.ClassVar[ExplorationKind]
-    EPSILON_GREEDY: typing.ClassVar[ExplorationKind]
-    GREEDY: typing.ClassVar[ExplorationKind]
-    __members__: typing.ClassVar[dict[str, ExplorationKind]]
+    AVERAGE_REWARD: typing.ClassVar[CriterionKind]  # value = <CriterionKind.AVERAGE_REWARD: 2>
+    DISCOUNTED: typing.ClassVar[CriterionKind]  # value = <CriterionKind.DISCOUNTED: 1>
+    FINITE_HORIZON: typing.ClassVar[CriterionKind]  # value = <CriterionKind.FINITE_HORIZON: 0>
+    __members__: typing.ClassVar[dict[str, CriterionKind]]  # value = {'FINITE_HORIZON': <CriterionKind.FINITE_HORIZON: 0>, 'DISCOUNTED': <CriterionKind.DISCOUNTED: 1>, 'AVERAGE_REWARD': <CriterionKind.AVERAGE_REWARD: 2>}
     @typing.overload
-    def __eq__(self, other: ExplorationKind) -> bool:
+    def __eq__(self, other: CriterionKind) -> bool:
         ...
     @typing.overload
     def __eq__(self, other: typing.Any) -> bool:
@@ -1715,10 +739,12 @@ class ExplorationKind:
     def __int__(self) -> int:
         ...
     @typing.overload
-    def __ne__(self, other: ExplorationKind) -> bool:
+    def __ne__(self, other: CriterionKind) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
         ...
     def __repr__(self) -> str:
         ...
@@ -1732,135 +758,92 @@ class ExplorationKind:
     @property
     def value(self) -> int:
         ...
-class TraceKind:
+class Disc:
     """
-    Eligibility traces: replacing (e = w) or accumulating (e += w).
-    
-    Members:
-    
-      REPLACING
-    
-      ACCUMULATING
+    A disc (obstacle or base station), metres.
     """
-    ACCUMULATING: typing.ClassVar[TraceKind]
-    REPLACING: typing.ClassVar[TraceKind]
-    __members__: typing.ClassVar[dict[str, TraceKind]]
-    @typing.overload
-    def __eq__(self, other: TraceKind) -> bool:
-        ...
-    @typing.overload
-    def __eq__(self, other: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> int:
-        ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: TraceKind) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __str__(self) -> str:
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def name(self) -> str:
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def value(self) -> int:
+    def radius(self) -> float:
         ...
-class ActionSearchParams:
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DoubleIntegrator(Environment):
     """
-    One-step search over continuous actions (SPEC section 5).
+    A car on a frictionless line: p' = v, v' = u / m, perfect perception.
+    """
+    def __init__(self, params: DoubleIntegratorParams = ...) -> None:
+        ...
+    def discrete_model(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
+        """
+        (A, B) of the exact zero-order-hold discretisation.
+        """
+    def exact_flow(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], u: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The observation (perfect perception: the state).
+        """
+    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        Set the state (validated).
+        """
+    def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        One decision interval under force u (clamped); returns the new state.
+        """
+    @property
+    def action_space(self) -> BoxSpace:
+        ...
+    @property
+    def decision_interval(self) -> float:
+        ...
+    @property
+    def params(self) -> DoubleIntegratorParams:
+        ...
+    @property
+    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def state_space(self) -> BoxSpace:
+        ...
+class DoubleIntegratorParams:
+    """
+    Physical parameters of the double integrator (SPEC section 6).
+    
+    Fields (keyword arguments of the constructor):
+        mass: m in v' = u / m (default 1; > 0; kg)
+        position_bound: the box is |p| <= position_bound (default 1; > 0; m)
+        velocity_bound: and |v| <= velocity_bound (default 1; > 0; m/s)
+        force_bound: |u| <= force_bound (default 1; > 0; N)
+        decision_interval: Delta, time per decision (default 0.05; (0, 3600]; s)
+        substeps: integrator sub-steps per decision (default 4; [1, 1000])
+        integrator: integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
     """
     __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
     def __eq__(self, arg0: typing.Any) -> bool:
         ...
     def __getstate__(self) -> dict:
         ...
     def __init__(self, **kwargs) -> None:
         """
-        Default parameters, with any of the fields given by keyword: ActionSearchParams(field=value, ...).
+        The defaults, with any of the fields given by keyword: DoubleIntegratorParams(field=value, ...); a value out of its range raises ValueError naming the field.
         """
-    def __repr__(self) -> str:
+    def __reduce__(self):
         ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def candidates(self) -> CandidateKind:
-        """
-        GRID (default) or RANDOM.
-        """
-    @candidates.setter
-    def candidates(self, arg0: CandidateKind) -> None:
-        ...
-    @property
-    def count(self) -> int:
-        """
-        K: values per dimension (grid, >= 2) or samples (>= 1); default 9.
-        """
-    @count.setter
-    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def epsilon(self) -> float:
-        """
-        In [0, 1]; default 0.
-        """
-    @epsilon.setter
-    def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def exploration(self) -> ExplorationKind:
-        """
-        GREEDY, EPSILON_GREEDY (default) or BOLTZMANN.
-        """
-    @exploration.setter
-    def exploration(self, arg0: ExplorationKind) -> None:
-        ...
-    @property
-    def refine_iterations(self) -> int:
-        """
-        Passes of local pattern search around a greedy choice; default 0.
-        """
-    @refine_iterations.setter
-    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def temperature(self) -> float:
-        """
-        Boltzmann temperature > 0; default 1.
-        """
-    @temperature.setter
-    def temperature(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class SarsaParams:
-    """
-    SARSA(lambda) parameters (SPEC section 5).
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: SarsaParams(field=value, ...).
-        """
     def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -1871,168 +854,108 @@ class SarsaParams:
         """
     def validate(self) -> None:
         """
-        Raise ValueError naming the first bad field.
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
         """
     @property
-    def alpha(self) -> float:
+    def decision_interval(self) -> float:
         """
-        Step size in (0, 1]; default 0.5.
+        Delta, time per decision (default 0.05; (0, 3600]; s)
         """
-    @alpha.setter
-    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @decision_interval.setter
+    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def gamma(self) -> float:
+    def force_bound(self) -> float:
         """
-        Discount in [0, 1]; default 1.
+        |u| <= force_bound (default 1; > 0; N)
         """
-    @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @force_bound.setter
+    def force_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def lambda_(self) -> float:
+    def integrator(self) -> Integrator:
         """
-        Trace decay in [0, 1]; default 0.9 ('lambda' is a keyword).
+        integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
         """
-    @lambda_.setter
-    def lambda_(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @integrator.setter
+    def integrator(self, arg0: Integrator) -> None:
         ...
     @property
-    def search(self) -> ActionSearchParams:
+    def mass(self) -> float:
         """
-        The one-step search (ActionSearchParams).
+        m in v' = u / m (default 1; > 0; kg)
         """
-    @search.setter
-    def search(self, arg0: ActionSearchParams) -> None:
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def trace_cutoff(self) -> float:
+    def position_bound(self) -> float:
         """
-        Traces below this are dropped; in [0, 1); default 1e-3.
+        the box is |p| <= position_bound (default 1; > 0; m)
         """
-    @trace_cutoff.setter
-    def trace_cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @position_bound.setter
+    def position_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def traces(self) -> TraceKind:
+    def substeps(self) -> int:
         """
-        REPLACING (default) or ACCUMULATING.
+        integrator sub-steps per decision (default 4; [1, 1000])
         """
-    @traces.setter
-    def traces(self, arg0: TraceKind) -> None:
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
-class SarsaAgent(Agent):
+    @property
+    def velocity_bound(self) -> float:
+        """
+        and |v| <= velocity_bound (default 1; > 0; m/s)
+        """
+    @velocity_bound.setter
+    def velocity_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class DoubleIntegratorTask(Task):
     """
-    Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections 3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it back through agent.q). Pickles, with to_bytes/from_bytes/save/load, between trials.
+    Reward -(p^2 + u^2) dt; leaving the box ends the trial.
     """
-    def __getstate__(self) -> tuple[typing.Any, BoxSpace, BoxSpace, SarsaParams, bytes]:
+    def __init__(self, env: DoubleIntegratorParams = ..., task: DoubleIntegratorTaskParams = ...) -> None:
         ...
-    def __init__(self, q: Approximator, observations: BoxSpace, actions: BoxSpace, params: SarsaParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        q must be built over product(observations, actions); ValueError for a bad parameter or dimension.
-        """
-    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def from_bytes(self, data: bytes) -> None:
-        """
-        Restore to_bytes() of an agent of the same shape (boxes, parameters bit for bit, q of the same kind and shape): it then continues exactly as the saved agent would. RuntimeError naming the problem (agent unchanged) for truncated, corrupt, foreign or other-shape bytes.
-        """
-    def greedy_action(self, z: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
-        """
-        (u, Q(z, u)) of the greedy action at z (no exploration).
-        """
-    def load(self, path: str) -> None:
-        """
-        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
-        """
-    def save(self, path: str) -> None:
-        """
-        Write to_bytes() atomically to a file.
-        """
-    def to_bytes(self) -> bytes:
-        """
-        The agent between trials as a lara binary container (kind 'sarsa-agent'): its boxes and parameters, the learning flag, the exploration generator's exact state and q.to_bytes(). ValueError during a trial (its traces are not saved).
-        """
-    def value(self, z: typing.Any, u: typing.Any) -> float:
-        """
-        Q(z, u) of the current estimate.
-        """
-    @property
-    def in_trial(self) -> bool:
-        """
-        True between start() and end() (to_bytes and pickling refuse then).
-        """
-    @property
-    def learning(self) -> bool:
-        """
-        Learning and exploration on (default) or off (greedy on a frozen Q).
-        """
-    @learning.setter
-    def learning(self, arg1: bool) -> None:
+    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
         ...
     @property
-    def params(self) -> SarsaParams:
+    def params(self) -> DoubleIntegratorTaskParams:
         ...
     @property
-    def q(self) -> Approximator:
-        """
-        The agent's own Q approximator.
-        """
-    @property
-    def trace_count(self) -> int:
-        """
-        Live eligibility traces.
-        """
-class ModelOutcome:
-    """
-    Reward and terminal flag of one model transition.
-    """
-    @property
-    def reward(self) -> float:
+    def time_limit(self) -> int:
         ...
-    @property
-    def terminal(self) -> bool:
-        ...
-class TransitionModel:
+class DoubleIntegratorTaskParams:
     """
-    What the lookahead agent plans with.
-    """
-    def observe(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], reward: typing.SupportsFloat | typing.SupportsIndex, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], terminal: bool) -> None:
-        """
-        Learn from one transition (a known model ignores it).
-        """
-    def predict(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Any:
-        """
-        (x_next, reward, terminal), or None when the model cannot predict yet.
-        """
-    @property
-    def size(self) -> int:
-        """
-        Transitions remembered.
-        """
-class KnownTransitionModel(TransitionModel):
-    """
-    The exact model of a deterministic simulator and task.
-    """
-    def __init__(self, simulator: Environment, task: Task) -> None:
-        """
-        Steps `simulator` (a scratch instance, not the environment of the running trial) to predict.
-        """
-class LearnedModelParams:
-    """
-    Parameters of the learned transition model.
+    The regulation task (SPEC section 6).
+    
+    Fields (keyword arguments of the constructor):
+        start: start state (p, v); must lie in the box (default [1, 0]; 2 entries; m, m/s)
+        random_start: start uniformly in the box instead (from the trial's stream) (default false)
+        exit_reward: reward of the transition that leaves the box (ends the trial) (default -50)
+        time_limit: decisions per trial (truncation) (default 200; [1, 100000000])
+        position_weight: w_p in r = -(w_p p^2 + w_u u^2) Delta (default 1; >= 0)
+        action_weight: w_u (default 1; >= 0)
     """
     __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
     def __eq__(self, arg0: typing.Any) -> bool:
         ...
     def __getstate__(self) -> dict:
         ...
     def __init__(self, **kwargs) -> None:
         """
-        Default parameters, with any of the fields given by keyword: LearnedModelParams(field=value, ...).
+        The defaults, with any of the fields given by keyword: DoubleIntegratorTaskParams(field=value, ...); a value out of its range raises ValueError naming the field.
         """
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: dict) -> None:
@@ -2041,531 +964,57 @@ class LearnedModelParams:
         """
         The fields as a dict.
         """
-    @property
-    def k(self) -> int:
+    def validate(self) -> None:
         """
-        Neighbours averaged, in [1, 64]; default 4.
-        """
-    @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_cases(self) -> int:
-        """
-        Remembered transitions at most; default 100000.
-        """
-    @max_cases.setter
-    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def reach(self) -> float:
-        """
-        No prediction beyond this from experience; default 0.1.
-        """
-    @reach.setter
-    def reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rho(self) -> float:
-        """
-        Refine instead of store within this; default 0.01.
-        """
-    @rho.setter
-    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def sigma(self) -> float:
-        """
-        Kernel width in the unit box of (x, u); default 0.05.
-        """
-    @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class LearnedTransitionModel(TransitionModel):
-    """
-    A model learned from experience in the case memory.
-    """
-    def __getstate__(self) -> tuple[BoxSpace, BoxSpace, LearnedModelParams, bytes]:
-        ...
-    def __init__(self, states: BoxSpace, actions: BoxSpace, params: LearnedModelParams = ...) -> None:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def from_bytes(self, data: bytes) -> None:
-        """
-        Restore to_bytes() of a model with the same boxes and parameters; RuntimeError (model unchanged) otherwise.
-        """
-    def load(self, path: str) -> None:
-        """
-        from_bytes() of a file.
-        """
-    def save(self, path: str) -> None:
-        """
-        Write to_bytes() atomically to a file.
-        """
-    def to_bytes(self) -> bytes:
-        """
-        The remembered transitions as a lara binary container (kind 'learned-transition-model').
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
         """
     @property
-    def actions(self) -> BoxSpace:
+    def action_weight(self) -> float:
+        """
+        w_u (default 1; >= 0)
+        """
+    @action_weight.setter
+    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def params(self) -> LearnedModelParams:
+    def exit_reward(self) -> float:
+        """
+        reward of the transition that leaves the box (ends the trial) (default -50)
+        """
+    @exit_reward.setter
+    def exit_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def states(self) -> BoxSpace:
-        ...
-class LookaheadParams:
-    """
-    Parameters of the lookahead agent.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
+    def position_weight(self) -> float:
         """
-        Default parameters, with any of the fields given by keyword: LookaheadParams(field=value, ...).
+        w_p in r = -(w_p p^2 + w_u u^2) Delta (default 1; >= 0)
         """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def alpha(self) -> float:
-        """
-        Backup step in (0, 1]; default 0.5.
-        """
-    @alpha.setter
-    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @position_weight.setter
+    def position_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def gamma(self) -> float:
+    def random_start(self) -> bool:
         """
-        Discount in [0, 1]; default 1.
+        start uniformly in the box instead (from the trial's stream) (default false)
         """
-    @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @random_start.setter
+    def random_start(self, arg0: bool) -> None:
         ...
     @property
-    def horizon(self) -> int:
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
         """
-        Decisions each candidate is held for in the lookahead, in [1, 1000]; default 1.
+        start state (p, v); must lie in the box (default [1, 0]; 2 entries; m, m/s)
         """
-    @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    @start.setter
+    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def search(self) -> ActionSearchParams:
+    def time_limit(self) -> int:
         """
-        Candidate actions (ActionSearchParams).
+        decisions per trial (truncation) (default 200; [1, 100000000])
         """
-    @search.setter
-    def search(self, arg0: ActionSearchParams) -> None:
-        ...
-class LookaheadAgent(Agent):
-    """
-    Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
-    """
-    def __getstate__(self) -> tuple[typing.Any, typing.Any, BoxSpace, BoxSpace, LookaheadParams, bytes]:
-        ...
-    def __init__(self, v: Approximator, model: TransitionModel, observations: BoxSpace, actions: BoxSpace, params: LookaheadParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
-        """
-        v must be built over `observations`.
-        """
-    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def from_bytes(self, data: bytes) -> None:
-        """
-        Restore to_bytes() of an agent of the same shape (boxes, parameters, V, and a model of the same class: a known model's marker needs this agent to have a KnownTransitionModel). RuntimeError naming the problem (agent unchanged) otherwise.
-        """
-    def load(self, path: str) -> None:
-        """
-        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
-        """
-    def save(self, path: str) -> None:
-        """
-        Write to_bytes() atomically to a file.
-        """
-    def to_bytes(self) -> bytes:
-        """
-        The agent between trials as a lara binary container (kind 'lookahead-agent'): its boxes and parameters, the generator's exact state, V's bytes and the learned model's bytes (a known model: only a marker). ValueError during a trial.
-        """
-    @property
-    def in_trial(self) -> bool:
-        """
-        True between start() and end() (to_bytes and pickling refuse then).
-        """
-    @property
-    def model_size(self) -> int:
-        """
-        Transitions its model remembers.
-        """
-    @property
-    def params(self) -> LookaheadParams:
-        ...
-    @property
-    def value_function(self) -> Approximator:
-        """
-        The agent's own V approximator.
-        """
-class LqrProblem:
-    """
-    x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: LqrProblem(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        ...
-    @A.setter
-    def A(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
-        ...
-    @property
-    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        ...
-    @B.setter
-    def B(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
-        ...
-    @property
-    def Q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        ...
-    @Q.setter
-    def Q(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
-        ...
-    @property
-    def Qf(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        Terminal weight; empty means zero.
-        """
-    @Qf.setter
-    def Qf(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
-        ...
-    @property
-    def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        ...
-    @R.setter
-    def R(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
-        ...
-    @property
-    def horizon(self) -> int:
-        """
-        N >= 1.
-        """
-    @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class FiniteHorizonLqr:
-    """
-    The finite-horizon LQR by the backward Riccati recursion (SPEC section 2).
-    """
-    def __init__(self, problem: LqrProblem) -> None:
-        """
-        Solves the problem; ValueError for inconsistent dimensions.
-        """
-    def action(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The optimal action -K_t x.
-        """
-    def cost(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
-        """
-        The optimal cost x' P_t x.
-        """
-    def cost_to_go(self, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        P_t, t in [0, N].
-        """
-    def gain(self, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        """
-        K_t, t in [0, N).
-        """
-    @property
-    def action_dim(self) -> int:
-        ...
-    @property
-    def horizon(self) -> int:
-        ...
-    @property
-    def problem(self) -> LqrProblem:
-        ...
-    @property
-    def state_dim(self) -> int:
-        ...
-class LqrAgent(Agent):
-    """
-    Applies the time-varying LQR gains, counting decisions from start(). Pickles (the problem and the counter), during a trial too.
-    """
-    def __getstate__(self) -> tuple[LqrProblem, bytes]:
-        ...
-    def __init__(self, lqr: FiniteHorizonLqr) -> None:
-        ...
-    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
-        ...
-    def __setstate__(self, arg0: tuple) -> None:
-        ...
-    def from_bytes(self, data: bytes) -> None:
-        """
-        Replace the problem and the decision counter by those of to_bytes() of an LqrAgent with the same dimensions; RuntimeError (agent unchanged) otherwise.
-        """
-    def load(self, path: str) -> None:
-        """
-        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
-        """
-    def save(self, path: str) -> None:
-        """
-        Write to_bytes() atomically to a file.
-        """
-    def to_bytes(self) -> bytes:
-        """
-        The agent as a lara binary container (kind 'lqr-agent'): the problem and the decision counter.
-        """
-    @property
-    def decisions(self) -> int:
-        """
-        Decisions taken since the last start().
-        """
-    @property
-    def lqr(self) -> FiniteHorizonLqr:
-        ...
-class RegularGrid:
-    """
-    Evenly spaced nodes over a box (bounds included), multilinear interpolation; flat index runs fastest along dimension 0 (SPEC section 2).
-    """
-    @typing.overload
-    def __init__(self, box: BoxSpace, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
-        ...
-    @typing.overload
-    def __init__(self, box: BoxSpace, nodes_per_dim: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    def __len__(self) -> int:
-        ...
-    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
-        ...
-    def interpolate(self, values: typing.Any, x: typing.Any) -> typing.Any:
-        """
-        Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).
-        """
-    def multi_index(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
-        ...
-    def node(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        """
-        The coordinates of node `flat`.
-        """
-    def nodes(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        Every node's coordinates, an (size, dim) array in flat order.
-        """
-    def spacing(self, i: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
-    @property
-    def box(self) -> BoxSpace:
-        ...
-    @property
-    def dim(self) -> int:
-        ...
-    @property
-    def node_counts(self) -> list[int]:
-        ...
-    @property
-    def size(self) -> int:
-        """
-        Number of nodes.
-        """
-class KnownModel:
-    """
-    A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The simulator is its scratch space: use an instance that is not running a trial.
-    """
-    def __init__(self, simulator: Environment, task: Task) -> None:
-        ...
-    def transition(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, bool]:
-        """
-        (x_next, reward, terminal) of one transition.
-        """
-class TransitionTable:
-    """
-    Every (state node, candidate action) transition of a known model, precomputed (S A model steps; the GIL is released while it is built).
-    """
-    def __init__(self, model: KnownModel, states: RegularGrid, actions: RegularGrid) -> None:
-        ...
-    def reward(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
-    def terminal(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> bool:
-        ...
-    @property
-    def action_count(self) -> int:
-        ...
-    @property
-    def actions(self) -> RegularGrid:
-        ...
-    @property
-    def clamped_count(self) -> int:
-        """
-        Successors clamped into the grid's box (a sign the grid is too small).
-        """
-    @property
-    def memory_bytes(self) -> int:
-        ...
-    @property
-    def state_count(self) -> int:
-        ...
-    @property
-    def states(self) -> RegularGrid:
-        ...
-class FiniteHorizonParams:
-    """
-    Finite-horizon value iteration.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: FiniteHorizonParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def gamma(self) -> float:
-        """
-        In (0, 1]; default 1.
-        """
-    @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def horizon(self) -> int:
-        """
-        N >= 1; default 200.
-        """
-    @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class ValueIterationParams:
-    """
-    Discounted value iteration.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: ValueIterationParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def gamma(self) -> float:
-        """
-        In [0, 1); default 0.95.
-        """
-    @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_iterations(self) -> int:
-        """
-        >= 1; default 100000.
-        """
-    @max_iterations.setter
-    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def tolerance(self) -> float:
-        """
-        > 0; default 1e-6.
-        """
-    @tolerance.setter
-    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class PolicyIterationParams:
-    """
-    Discounted policy iteration.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: PolicyIterationParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def evaluation_tolerance(self) -> float:
-        ...
-    @evaluation_tolerance.setter
-    def evaluation_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def gamma(self) -> float:
-        ...
-    @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def improvement_threshold(self) -> float:
-        ...
-    @improvement_threshold.setter
-    def improvement_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_evaluation_sweeps(self) -> int:
-        ...
-    @max_evaluation_sweeps.setter
-    def max_evaluation_sweeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_improvements(self) -> int:
-        ...
-    @max_improvements.setter
-    def max_improvements(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    @time_limit.setter
+    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class DpConvergence:
     """
@@ -2621,226 +1070,6 @@ class DpSolution:
     @property
     def state_grid(self) -> RegularGrid:
         ...
-class ValueGreedyParams:
-    """
-    Local search of the DP-greedy agent's action.
-    """
-    __hash__: typing.ClassVar[None] = None
-    def __eq__(self, arg0: typing.Any) -> bool:
-        ...
-    def __getstate__(self) -> dict:
-        ...
-    def __init__(self, **kwargs) -> None:
-        """
-        Default parameters, with any of the fields given by keyword: ValueGreedyParams(field=value, ...).
-        """
-    def __repr__(self) -> str:
-        ...
-    def __setstate__(self, arg0: dict) -> None:
-        ...
-    def _fields(self) -> dict:
-        """
-        The fields as a dict.
-        """
-    @property
-    def refine_iterations(self) -> int:
-        ...
-    @refine_iterations.setter
-    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def refine_passes(self) -> int:
-        ...
-    @refine_passes.setter
-    def refine_passes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def refine_radius(self) -> float:
-        ...
-    @refine_radius.setter
-    def refine_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class ValueGreedyAgent(Agent):
-    """
-    Acts greedily on a DP solution by one-step lookahead through a KnownModel.
-    """
-    def __init__(self, model: KnownModel, solution: DpSolution, params: ValueGreedyParams = ...) -> None:
-        ...
-class Disc:
-    """
-    A disc (obstacle or base station), metres.
-    """
-    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @center.setter
-    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def radius(self) -> float:
-        ...
-    @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class TargetSite:
-    """
-    A target site with its prior weight of holding the rock.
-    """
-    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex = 0.5, prior: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
-        ...
-    @property
-    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @center.setter
-    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def prior(self) -> float:
-        ...
-    @prior.setter
-    def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def radius(self) -> float:
-        ...
-    @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class WorldLayout:
-    """
-    Bounds, obstacles, sites, base, start and goal.
-    """
-    __hash__: typing.ClassVar[None] = None
-    base: Disc
-    def __eq__(self, arg0: WorldLayout) -> bool:
-        ...
-    def __init__(self) -> None:
-        ...
-    def validate(self, free_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
-        ...
-    @property
-    def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @goal.setter
-    def goal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @lower.setter
-    def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def obstacle_density(self) -> float:
-        ...
-    @property
-    def obstacles(self) -> list[Disc]:
-        ...
-    @obstacles.setter
-    def obstacles(self, arg0: collections.abc.Sequence[Disc]) -> None:
-        ...
-    @property
-    def sites(self) -> list[TargetSite]:
-        ...
-    @sites.setter
-    def sites(self, arg0: collections.abc.Sequence[TargetSite]) -> None:
-        ...
-    @property
-    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @start.setter
-    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @upper.setter
-    def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-class WorldGeneratorParams:
-    """
-    The seeded generator's parameters.
-    """
-    def __init__(self) -> None:
-        ...
-    def validate(self) -> None:
-        ...
-    @property
-    def base_radius(self) -> float:
-        ...
-    @base_radius.setter
-    def base_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def clutter(self) -> float:
-        ...
-    @clutter.setter
-    def clutter(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def free_radius(self) -> float:
-        ...
-    @free_radius.setter
-    def free_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_attempts(self) -> int:
-        ...
-    @max_attempts.setter
-    def max_attempts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_obstacle_radius(self) -> float:
-        ...
-    @max_obstacle_radius.setter
-    def max_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def min_obstacle_radius(self) -> float:
-        ...
-    @min_obstacle_radius.setter
-    def min_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def obstacle_gap(self) -> float:
-        ...
-    @obstacle_gap.setter
-    def obstacle_gap(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def site_radius(self) -> float:
-        ...
-    @site_radius.setter
-    def site_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def sites(self) -> int:
-        ...
-    @sites.setter
-    def sites(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @size.setter
-    def size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
-        ...
-    @property
-    def start_goal_separation(self) -> float:
-        ...
-    @start_goal_separation.setter
-    def start_goal_separation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class AnalyticRayCaster:
-    """
-    Box2D-identical ray casting against circles and walls.
-    """
-    def __init__(self, layout: WorldLayout) -> None:
-        ...
-    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
 class DriveKind:
     """
     Members:
@@ -2849,9 +1078,9 @@ class DriveKind:
     
       DIFFERENTIAL_DRIVE
     """
-    DIFFERENTIAL_DRIVE: typing.ClassVar[DriveKind]
-    HOLONOMIC: typing.ClassVar[DriveKind]
-    __members__: typing.ClassVar[dict[str, DriveKind]]
+    DIFFERENTIAL_DRIVE: typing.ClassVar[DriveKind]  # value = <DriveKind.DIFFERENTIAL_DRIVE: 1>
+    HOLONOMIC: typing.ClassVar[DriveKind]  # value = <DriveKind.HOLONOMIC: 0>
+    __members__: typing.ClassVar[dict[str, DriveKind]]  # value = {'HOLONOMIC': <DriveKind.HOLONOMIC: 0>, 'DIFFERENTIAL_DRIVE': <DriveKind.DIFFERENTIAL_DRIVE: 1>}
     @typing.overload
     def __eq__(self, other: DriveKind) -> bool:
         ...
@@ -2874,6 +1103,8 @@ class DriveKind:
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
         ...
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -2886,6 +1117,1600 @@ class DriveKind:
     @property
     def value(self) -> int:
         ...
+class Environment:
+    """
+    An environment (SPEC section 1): state x, actions in a box, dynamics x' = F(x, u), sensation z = H(x). Base of the simulators and of PythonEnvironment.
+    """
+    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The sensation z of the current state.
+        """
+    def reset(self, x: typing.Any, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        Set the state to x (validated); `seed` seeds any noise.
+        """
+    def step(self, u: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        One decision under action u (clamped); returns a copy of the new state.
+        """
+    def step_into(self, u: typing.Any, out: typing.Any) -> None:
+        """
+        One decision under u, writing the new state into the caller's array `out` (no allocation: the fast path for Python agents). out must be a writeable C-contiguous float64 array of the state dimension (TypeError otherwise; ValueError for a wrong length or a read-only array); u is an action of the action dimension (a float64 array is read in place).
+        """
+    @property
+    def action_space(self) -> BoxSpace:
+        """
+        The action box (step clamps into it).
+        """
+    @property
+    def decision_interval(self) -> float:
+        """
+        Seconds per decision.
+        """
+    @property
+    def observation_space(self) -> BoxSpace:
+        """
+        The range of z.
+        """
+    @property
+    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        A copy of the current state x.
+        """
+    @property
+    def state_space(self) -> BoxSpace:
+        """
+        The nominal region of x.
+        """
+class EpisodeResult:
+    """
+    The summary of one trial.
+    """
+    @property
+    def cost(self) -> float:
+        ...
+    @property
+    def criterion_value(self) -> float:
+        ...
+    @property
+    def outcome(self) -> Outcome:
+        ...
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def total_reward(self) -> float:
+        ...
+class ExplorationKind:
+    """
+    How a candidate is chosen from its score.
+    
+    Members:
+    
+      GREEDY : the best score (random tie-breaking)
+    
+      EPSILON_GREEDY : random with probability epsilon, else greedy
+    
+      BOLTZMANN : probability proportional to exp(score / temperature)
+    """
+    BOLTZMANN: typing.ClassVar[ExplorationKind]  # value = <ExplorationKind.BOLTZMANN: 2>
+    EPSILON_GREEDY: typing.ClassVar[ExplorationKind]  # value = <ExplorationKind.EPSILON_GREEDY: 1>
+    GREEDY: typing.ClassVar[ExplorationKind]  # value = <ExplorationKind.GREEDY: 0>
+    __members__: typing.ClassVar[dict[str, ExplorationKind]]  # value = {'GREEDY': <ExplorationKind.GREEDY: 0>, 'EPSILON_GREEDY': <ExplorationKind.EPSILON_GREEDY: 1>, 'BOLTZMANN': <ExplorationKind.BOLTZMANN: 2>}
+    @typing.overload
+    def __eq__(self, other: ExplorationKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: ExplorationKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class FiniteHorizonLqr:
+    """
+    The finite-horizon LQR by the backward Riccati recursion (SPEC section 2).
+    """
+    def __init__(self, problem: LqrProblem) -> None:
+        """
+        Solves the problem; ValueError for inconsistent dimensions.
+        """
+    def action(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The optimal action -K_t x.
+        """
+    def cost(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
+        """
+        The optimal cost x' P_t x.
+        """
+    def cost_to_go(self, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        P_t, t in [0, N].
+        """
+    def gain(self, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        K_t, t in [0, N).
+        """
+    @property
+    def action_dim(self) -> int:
+        ...
+    @property
+    def horizon(self) -> int:
+        ...
+    @property
+    def problem(self) -> LqrProblem:
+        ...
+    @property
+    def state_dim(self) -> int:
+        ...
+class FiniteHorizonParams:
+    """
+    Finite-horizon value iteration.
+    
+    Fields (keyword arguments of the constructor):
+        horizon: N, decisions (200: the double-integrator task's limit) (default 200; [1, 100000000])
+        gamma: discount per decision (1: the plain sum) (default 1; (0, 1])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: FiniteHorizonParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def gamma(self) -> float:
+        """
+        discount per decision (1: the plain sum) (default 1; (0, 1])
+        """
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        """
+        N, decisions (200: the double-integrator task's limit) (default 200; [1, 100000000])
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class InstanceBased(Approximator):
+    """
+    A growing memory of instances (q_i, v_i) in a k-d tree; f is the normalised-kernel average of the k nearest (thesis ch. 4.3).
+    """
+    def __copy__(self) -> InstanceBased:
+        ...
+    def __deepcopy__(self, memo: dict) -> InstanceBased:
+        ...
+    def __getstate__(self) -> tuple[BoxSpace, InstanceBasedParams, list, bytes]:
+        ...
+    def __init__(self, bounds: BoxSpace, params: InstanceBasedParams = ..., skewing: Skewing = ...) -> None:
+        """
+        An empty memory over `bounds`; ValueError names the field of `params` out of range.
+        """
+    def __reduce__(self):
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def position(self, slot: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The instance's position in input units.
+        """
+    def unit_position(self, slot: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The position in the skewed unit box.
+        """
+    def usage_order(self) -> list[int]:
+        """
+        Slots from most to least recently used.
+        """
+    def value(self, slot: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        The instance's value.
+        """
+    @property
+    def params(self) -> InstanceBasedParams:
+        """
+        The configuration.
+        """
+class InstanceBasedParams:
+    """
+    Configuration of an InstanceBased approximator.
+    
+    Fields (keyword arguments of the constructor):
+        k: neighbours in the kernel average (default 8; [1, 64])
+        sigma: kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
+        rho: density radius: a visit stores a new instance when the nearest is farther than rho (default 0.05; >= 0; skewed unit box)
+        max_cases: most instances kept; beyond it the least recently used one is evicted (default 100000; [1, 2147483647])
+        initial_value: the prediction of an empty memory (default 0)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: InstanceBasedParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def initial_value(self) -> float:
+        """
+        the prediction of an empty memory (default 0)
+        """
+    @initial_value.setter
+    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k(self) -> int:
+        """
+        neighbours in the kernel average (default 8; [1, 64])
+        """
+    @k.setter
+    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_cases(self) -> int:
+        """
+        most instances kept; beyond it the least recently used one is evicted (default 100000; [1, 2147483647])
+        """
+    @max_cases.setter
+    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rho(self) -> float:
+        """
+        density radius: a visit stores a new instance when the nearest is farther than rho (default 0.05; >= 0; skewed unit box)
+        """
+    @rho.setter
+    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma(self) -> float:
+        """
+        kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
+        """
+    @sigma.setter
+    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Integrator:
+    """
+    Members:
+    
+      RK4
+    
+      EULER
+    
+      SEMI_IMPLICIT_EULER
+    """
+    EULER: typing.ClassVar[Integrator]  # value = <Integrator.EULER: 1>
+    RK4: typing.ClassVar[Integrator]  # value = <Integrator.RK4: 0>
+    SEMI_IMPLICIT_EULER: typing.ClassVar[Integrator]  # value = <Integrator.SEMI_IMPLICIT_EULER: 2>
+    __members__: typing.ClassVar[dict[str, Integrator]]  # value = {'RK4': <Integrator.RK4: 0>, 'EULER': <Integrator.EULER: 1>, 'SEMI_IMPLICIT_EULER': <Integrator.SEMI_IMPLICIT_EULER: 2>}
+    @typing.overload
+    def __eq__(self, other: Integrator) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Integrator) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class KnownModel:
+    """
+    A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The simulator is its scratch space: use an instance that is not running a trial.
+    """
+    def __init__(self, simulator: Environment, task: Task) -> None:
+        ...
+    def transition(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, bool]:
+        """
+        (x_next, reward, terminal) of one transition.
+        """
+class KnownTransitionModel(TransitionModel):
+    """
+    The exact model of a deterministic simulator and task.
+    """
+    def __init__(self, simulator: Environment, task: Task) -> None:
+        """
+        Steps `simulator` (a scratch instance, not the environment of the running trial) to predict.
+        """
+class LearnedModelParams:
+    """
+    Parameters of the learned transition model.
+    
+    Fields (keyword arguments of the constructor):
+        k: neighbours averaged (default 4; [1, 64])
+        sigma: kernel width (default 0.05; > 0; unit box of (x, u))
+        rho: a transition this close to a remembered one refines it (running mean) instead of being stored (default 0.01; >= 0; unit box of (x, u))
+        max_cases: remembered transitions at most; further ones only refine (default 100000; [1, 2147483647])
+        reach: no prediction when the nearest remembered transition is farther than this (default 0.1; > 0; unit box of (x, u))
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: LearnedModelParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def k(self) -> int:
+        """
+        neighbours averaged (default 4; [1, 64])
+        """
+    @k.setter
+    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_cases(self) -> int:
+        """
+        remembered transitions at most; further ones only refine (default 100000; [1, 2147483647])
+        """
+    @max_cases.setter
+    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reach(self) -> float:
+        """
+        no prediction when the nearest remembered transition is farther than this (default 0.1; > 0; unit box of (x, u))
+        """
+    @reach.setter
+    def reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rho(self) -> float:
+        """
+        a transition this close to a remembered one refines it (running mean) instead of being stored (default 0.01; >= 0; unit box of (x, u))
+        """
+    @rho.setter
+    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sigma(self) -> float:
+        """
+        kernel width (default 0.05; > 0; unit box of (x, u))
+        """
+    @sigma.setter
+    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class LearnedTransitionModel(TransitionModel):
+    """
+    A model learned from experience in the case memory.
+    """
+    def __getstate__(self) -> tuple[BoxSpace, BoxSpace, LearnedModelParams, bytes]:
+        ...
+    def __init__(self, states: BoxSpace, actions: BoxSpace, params: LearnedModelParams = ...) -> None:
+        ...
+    def __reduce__(self):
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of a model with the same boxes and parameters; RuntimeError (model unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The remembered transitions as a lara binary container (kind 'learned-transition-model').
+        """
+    @property
+    def actions(self) -> BoxSpace:
+        ...
+    @property
+    def params(self) -> LearnedModelParams:
+        ...
+    @property
+    def states(self) -> BoxSpace:
+        ...
+class LookaheadAgent(Agent):
+    """
+    Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
+    """
+    def __getstate__(self) -> tuple[typing.Any, typing.Any, BoxSpace, BoxSpace, LookaheadParams, bytes]:
+        ...
+    def __init__(self, v: Approximator, model: TransitionModel, observations: BoxSpace, actions: BoxSpace, params: LookaheadParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        v must be built over `observations`.
+        """
+    def __reduce__(self):
+        ...
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of an agent of the same shape (boxes, parameters, V, and a model of the same class: a known model's marker needs this agent to have a KnownTransitionModel). RuntimeError naming the problem (agent unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent between trials as a lara binary container (kind 'lookahead-agent'): its boxes and parameters, the generator's exact state, V's bytes and the learned model's bytes (a known model: only a marker). ValueError during a trial.
+        """
+    @property
+    def in_trial(self) -> bool:
+        """
+        True between start() and end() (to_bytes and pickling refuse then).
+        """
+    @property
+    def model_size(self) -> int:
+        """
+        Transitions its model remembers.
+        """
+    @property
+    def params(self) -> LookaheadParams:
+        ...
+    @property
+    def value_function(self) -> Approximator:
+        """
+        The agent's own V approximator.
+        """
+class LookaheadParams:
+    """
+    Parameters of the lookahead agent.
+    
+    Fields (keyword arguments of the constructor):
+        alpha: step of the backup V(s) += alpha * step_size_scale * (target - V(s)) (default 0.5; (0, 1])
+        gamma: discount (default 1; [0, 1])
+        horizon: decisions each candidate is held for in the lookahead (default 1; [1, 1000])
+        search: candidate actions (exploration applies too) (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: LookaheadParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        step of the backup V(s) += alpha * step_size_scale * (target - V(s)) (default 0.5; (0, 1])
+        """
+    @alpha.setter
+    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        """
+        discount (default 1; [0, 1])
+        """
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        """
+        decisions each candidate is held for in the lookahead (default 1; [1, 1000])
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def search(self) -> ActionSearchParams:
+        """
+        candidate actions (exploration applies too) (a nested parameter object)
+        """
+    @search.setter
+    def search(self, arg0: ActionSearchParams) -> None:
+        ...
+class LookupTable(Approximator):
+    """
+    A regular grid over the skewed unit box, one value per cell (thesis ch. 4.2).
+    """
+    def __copy__(self) -> LookupTable:
+        ...
+    def __deepcopy__(self, memo: dict) -> LookupTable:
+        ...
+    def __getstate__(self) -> tuple[BoxSpace, LookupTableParams, list, bytes]:
+        ...
+    def __init__(self, bounds: BoxSpace, params: LookupTableParams = ..., skewing: Skewing = ...) -> None:
+        """
+        A table over `bounds`; ValueError names the field of `params` out of range.
+        """
+    def __reduce__(self):
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def cell(self, q: typing.Any) -> int:
+        """
+        The flat index of the cell holding q.
+        """
+    @property
+    def params(self) -> LookupTableParams:
+        """
+        The configuration (resolution expanded).
+        """
+    @property
+    def values(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        A copy of every cell value, by flat index (dimension 0 fastest).
+        """
+class LookupTableParams:
+    """
+    Configuration of a LookupTable.
+    
+    Fields (keyword arguments of the constructor):
+        resolution: cells per input dimension: one per dimension, or one for all; at most 2^28 cells in all (default [10]; 1 to 64 entries, each >= 1)
+        initial_value: the value of every cell before learning (default 0)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: LookupTableParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def initial_value(self) -> float:
+        """
+        the value of every cell before learning (default 0)
+        """
+    @initial_value.setter
+    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def resolution(self) -> list[int]:
+        """
+        cells per input dimension: one per dimension, or one for all; at most 2^28 cells in all (default [10]; 1 to 64 entries, each >= 1)
+        """
+    @resolution.setter
+    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+class LqrAgent(Agent):
+    """
+    Applies the time-varying LQR gains, counting decisions from start(). Pickles (the problem and the counter), during a trial too.
+    """
+    def __getstate__(self) -> tuple[LqrProblem, bytes]:
+        ...
+    def __init__(self, lqr: FiniteHorizonLqr) -> None:
+        ...
+    def __reduce__(self):
+        ...
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Replace the problem and the decision counter by those of to_bytes() of an LqrAgent with the same dimensions; RuntimeError (agent unchanged) otherwise.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent as a lara binary container (kind 'lqr-agent'): the problem and the decision counter.
+        """
+    @property
+    def decisions(self) -> int:
+        """
+        Decisions taken since the last start().
+        """
+    @property
+    def lqr(self) -> FiniteHorizonLqr:
+        ...
+class LqrProblem:
+    """
+    x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.
+    
+    Fields (keyword arguments of the constructor):
+        A: n x n state transition (default [])
+        B: n x m input (default [])
+        Q: n x n state cost, symmetric positive semi-definite (default [])
+        R: m x m action cost, symmetric positive definite (default [])
+        Qf: n x n terminal weight; empty means zero (default [])
+        horizon: N, decisions (default 1; [1, 100000000])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: LqrProblem(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        n x n state transition (default [])
+        """
+    @A.setter
+    def A(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        n x m input (default [])
+        """
+    @B.setter
+    def B(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def Q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        n x n state cost, symmetric positive semi-definite (default [])
+        """
+    @Q.setter
+    def Q(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def Qf(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        n x n terminal weight; empty means zero (default [])
+        """
+    @Qf.setter
+    def Qf(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        m x m action cost, symmetric positive definite (default [])
+        """
+    @R.setter
+    def R(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def horizon(self) -> int:
+        """
+        N, decisions (default 1; [1, 100000000])
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class ModelOutcome:
+    """
+    Reward and terminal flag of one model transition.
+    """
+    @property
+    def reward(self) -> float:
+        ...
+    @property
+    def terminal(self) -> bool:
+        ...
+class MotorSchemaParams:
+    """
+    The motor-schema parameters (the output vector that SINS adapts).
+    
+    Fields (keyword arguments of the constructor):
+        goal_gain: move-to-goal magnitude (default 1; >= 0; max speed)
+        obstacle_gain: avoid-static-obstacle magnitude per ray (default 0.5; >= 0; max speed)
+        sphere_of_influence: clearance within which obstacles repel (default 1; > 0; m)
+        noise_gain: noise magnitude (default 0.3; >= 0; max speed)
+        noise_persistence: decisions a noise direction is held (default 20; [1, 1000000])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: MotorSchemaParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def goal_gain(self) -> float:
+        """
+        move-to-goal magnitude (default 1; >= 0; max speed)
+        """
+    @goal_gain.setter
+    def goal_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_gain(self) -> float:
+        """
+        noise magnitude (default 0.3; >= 0; max speed)
+        """
+    @noise_gain.setter
+    def noise_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_persistence(self) -> int:
+        """
+        decisions a noise direction is held (default 20; [1, 1000000])
+        """
+    @noise_persistence.setter
+    def noise_persistence(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle_gain(self) -> float:
+        """
+        avoid-static-obstacle magnitude per ray (default 0.5; >= 0; max speed)
+        """
+    @obstacle_gain.setter
+    def obstacle_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sphere_of_influence(self) -> float:
+        """
+        clearance within which obstacles repel (default 1; > 0; m)
+        """
+    @sphere_of_influence.setter
+    def sphere_of_influence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class NavigationTask(Task):
+    def __init__(self, world: RoverWorld, params: NavigationTaskParams = ...) -> None:
+        ...
+    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+        ...
+    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+        ...
+    @property
+    def time_limit(self) -> int:
+        ...
+class NavigationTaskParams:
+    """
+    Navigation from start to goal (SPEC section 7).
+    
+    Fields (keyword arguments of the constructor):
+        goal_radius: the trial ends when |p - goal| <= goal_radius (default 0.5; > 0; m)
+        progress_weight: reward per metre of progress towards the goal (default 1; >= 0; 1/m)
+        time_penalty: reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        collision_penalty: reward -collision_penalty per collision (default 1; >= 0)
+        goal_reward: added on reaching the goal (default 10)
+        time_limit: decisions per trial (truncation) (default 600; [1, 100000000])
+        start_heading: heading at the start (default 0; rad)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: NavigationTaskParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def collision_penalty(self) -> float:
+        """
+        reward -collision_penalty per collision (default 1; >= 0)
+        """
+    @collision_penalty.setter
+    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def goal_radius(self) -> float:
+        """
+        the trial ends when |p - goal| <= goal_radius (default 0.5; > 0; m)
+        """
+    @goal_radius.setter
+    def goal_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def goal_reward(self) -> float:
+        """
+        added on reaching the goal (default 10)
+        """
+    @goal_reward.setter
+    def goal_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def progress_weight(self) -> float:
+        """
+        reward per metre of progress towards the goal (default 1; >= 0; 1/m)
+        """
+    @progress_weight.setter
+    def progress_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_heading(self) -> float:
+        """
+        heading at the start (default 0; rad)
+        """
+    @start_heading.setter
+    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_limit(self) -> int:
+        """
+        decisions per trial (truncation) (default 600; [1, 100000000])
+        """
+    @time_limit.setter
+    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_penalty(self) -> float:
+        """
+        reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        """
+    @time_penalty.setter
+    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class OdometryParams:
+    """
+    The odometry: the noisy position estimate.
+    
+    Fields (keyword arguments of the constructor):
+        scale_stddev: relative error of each measured displacement (default 0.02; >= 0)
+        heading_drift_stddev: heading random-walk step (default 0.001; >= 0; rad per decision)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: OdometryParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def heading_drift_stddev(self) -> float:
+        """
+        heading random-walk step (default 0.001; >= 0; rad per decision)
+        """
+    @heading_drift_stddev.setter
+    def heading_drift_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def scale_stddev(self) -> float:
+        """
+        relative error of each measured displacement (default 0.02; >= 0)
+        """
+    @scale_stddev.setter
+    def scale_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Outcome:
+    """
+    Members:
+    
+      TERMINATED
+    
+      TRUNCATED
+    """
+    TERMINATED: typing.ClassVar[Outcome]  # value = <Outcome.TERMINATED: 0>
+    TRUNCATED: typing.ClassVar[Outcome]  # value = <Outcome.TRUNCATED: 1>
+    __members__: typing.ClassVar[dict[str, Outcome]]  # value = {'TERMINATED': <Outcome.TERMINATED: 0>, 'TRUNCATED': <Outcome.TRUNCATED: 1>}
+    @typing.overload
+    def __eq__(self, other: Outcome) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: Outcome) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Pendulum(Environment):
+    """
+    Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].
+    """
+    def __init__(self, params: PendulumParams = ...) -> None:
+        ...
+    def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The observation of the current state.
+        """
+    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        Set the state (validated).
+        """
+    def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        One decision under torque u (clipped); returns the new state.
+        """
+    @property
+    def action_space(self) -> BoxSpace:
+        ...
+    @property
+    def observation_space(self) -> BoxSpace:
+        ...
+    @property
+    def params(self) -> PendulumParams:
+        ...
+    @property
+    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def state_space(self) -> BoxSpace:
+        ...
+class PendulumParams:
+    """
+    Pendulum parameters; PendulumParams.preset(name) gives a preset.
+    
+    Fields (keyword arguments of the constructor):
+        mass: m (default 1; > 0; kg)
+        length: l (default 1; > 0; m)
+        inertia: I about the pivot (point mass: m l^2; rod: m l^2 / 3) (default 1; > 0; kg m^2)
+        com_distance: l_c, pivot to centre of mass (point mass: l; rod: l / 2) (default 1; > 0; m)
+        gravity: g (default 9.81; >= 0; m/s^2)
+        friction: mu (default 0.01; >= 0; N m s)
+        max_torque: |tau| <= max_torque (default 3; > 0; N m)
+        max_speed: |theta_dot| is clipped to this (default 12.566370614359172; > 0; rad/s)
+        decision_interval: Delta, time per decision (default 0.05; (0, 3600]; s)
+        substeps: integrator sub-steps per decision (default 2; [1, 1000])
+        integrator: integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
+        reward: quadratic-cost: -(theta^2 + action_weight tau^2) Delta; gymnasium: -(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2) on the pre-step state; cosine: cos(theta') (default "quadratic-cost"; quadratic-cost | gymnasium | cosine)
+        action_weight: tau^2 weight of the quadratic cost (default 0.01; >= 0)
+        time_limit: decisions per trial (truncation) (default 400; [1, 100000000])
+        random_start: start uniform in theta in (-pi, pi], theta_dot in [-1, 1]; else hanging at rest (default false)
+        trig_observation: observe [cos theta, sin theta, theta_dot] (Gymnasium's) instead of (theta, theta_dot) (default false)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    @staticmethod
+    def preset(name: str) -> PendulumParams:
+        """
+        'swingup' (default), 'gymnasium-v1' or 'doya'.
+        """
+    @staticmethod
+    def preset_names() -> list[str]:
+        ...
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: PendulumParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def action_weight(self) -> float:
+        """
+        tau^2 weight of the quadratic cost (default 0.01; >= 0)
+        """
+    @action_weight.setter
+    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def com_distance(self) -> float:
+        """
+        l_c, pivot to centre of mass (point mass: l; rod: l / 2) (default 1; > 0; m)
+        """
+    @com_distance.setter
+    def com_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def decision_interval(self) -> float:
+        """
+        Delta, time per decision (default 0.05; (0, 3600]; s)
+        """
+    @decision_interval.setter
+    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        """
+        mu (default 0.01; >= 0; N m s)
+        """
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gravity(self) -> float:
+        """
+        g (default 9.81; >= 0; m/s^2)
+        """
+    @gravity.setter
+    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inertia(self) -> float:
+        """
+        I about the pivot (point mass: m l^2; rod: m l^2 / 3) (default 1; > 0; kg m^2)
+        """
+    @inertia.setter
+    def inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def integrator(self) -> Integrator:
+        """
+        integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
+        """
+    @integrator.setter
+    def integrator(self, arg0: Integrator) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        """
+        l (default 1; > 0; m)
+        """
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        m (default 1; > 0; kg)
+        """
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_speed(self) -> float:
+        """
+        |theta_dot| is clipped to this (default 12.566370614359172; > 0; rad/s)
+        """
+    @max_speed.setter
+    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_torque(self) -> float:
+        """
+        |tau| <= max_torque (default 3; > 0; N m)
+        """
+    @max_torque.setter
+    def max_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def random_start(self) -> bool:
+        """
+        start uniform in theta in (-pi, pi], theta_dot in [-1, 1]; else hanging at rest (default false)
+        """
+    @random_start.setter
+    def random_start(self, arg0: bool) -> None:
+        ...
+    @property
+    def reward(self) -> PendulumReward:
+        """
+        quadratic-cost: -(theta^2 + action_weight tau^2) Delta; gymnasium: -(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2) on the pre-step state; cosine: cos(theta') (default "quadratic-cost"; quadratic-cost | gymnasium | cosine)
+        """
+    @reward.setter
+    def reward(self, arg0: PendulumReward) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        integrator sub-steps per decision (default 2; [1, 1000])
+        """
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_limit(self) -> int:
+        """
+        decisions per trial (truncation) (default 400; [1, 100000000])
+        """
+    @time_limit.setter
+    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trig_observation(self) -> bool:
+        """
+        observe [cos theta, sin theta, theta_dot] (Gymnasium's) instead of (theta, theta_dot) (default false)
+        """
+    @trig_observation.setter
+    def trig_observation(self, arg0: bool) -> None:
+        ...
+class PendulumReward:
+    """
+    The reward of a pendulum preset.
+    
+    Members:
+    
+      QUADRATIC_COST : -(theta^2 + action_weight tau^2) Delta (swingup)
+    
+      GYMNASIUM : -(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2), pre-step (gymnasium-v1)
+    
+      COSINE : cos(theta') per decision (doya)
+    """
+    COSINE: typing.ClassVar[PendulumReward]  # value = <PendulumReward.COSINE: 2>
+    GYMNASIUM: typing.ClassVar[PendulumReward]  # value = <PendulumReward.GYMNASIUM: 1>
+    QUADRATIC_COST: typing.ClassVar[PendulumReward]  # value = <PendulumReward.QUADRATIC_COST: 0>
+    __members__: typing.ClassVar[dict[str, PendulumReward]]  # value = {'QUADRATIC_COST': <PendulumReward.QUADRATIC_COST: 0>, 'GYMNASIUM': <PendulumReward.GYMNASIUM: 1>, 'COSINE': <PendulumReward.COSINE: 2>}
+    @typing.overload
+    def __eq__(self, other: PendulumReward) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PendulumReward) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class PendulumTask(Task):
+    """
+    The swing-up task of a preset: start, reward, time limit.
+    """
+    def __init__(self, params: PendulumParams = ...) -> None:
+        ...
+    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+        ...
+    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+        ...
+    @property
+    def time_limit(self) -> int:
+        ...
+class PhysicsParams:
+    """
+    The fixed physics step of the rover world.
+    
+    Fields (keyword arguments of the constructor):
+        decision_interval: time per decision (default 0.1; (0, 3600]; s)
+        substeps: Box2D steps per decision (default 4; [1, 1000])
+        velocity_iterations: Box2D velocity-constraint iterations per step (default 8; [1, 1000])
+        position_iterations: Box2D position-constraint iterations per step (default 3; [1, 1000])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: PhysicsParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def decision_interval(self) -> float:
+        """
+        time per decision (default 0.1; (0, 3600]; s)
+        """
+    @decision_interval.setter
+    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_iterations(self) -> int:
+        """
+        Box2D position-constraint iterations per step (default 3; [1, 1000])
+        """
+    @position_iterations.setter
+    def position_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        Box2D steps per decision (default 4; [1, 1000])
+        """
+    @substeps.setter
+    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_iterations(self) -> int:
+        """
+        Box2D velocity-constraint iterations per step (default 8; [1, 1000])
+        """
+    @velocity_iterations.setter
+    def velocity_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class PolicyIterationParams:
+    """
+    Discounted policy iteration.
+    
+    Fields (keyword arguments of the constructor):
+        gamma: discount per decision (default 0.95; [0, 1))
+        evaluation_tolerance: evaluation stops when a sweep changes V by less (default 1e-08; > 0)
+        max_evaluation_sweeps: sweeps per evaluation (default 100000; >= 1)
+        max_improvements: improvement steps before giving up (default 1000; >= 1)
+        improvement_threshold: a node switches action only when the best candidate beats its current one by more (default 1e-06; >= 0)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: PolicyIterationParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def evaluation_tolerance(self) -> float:
+        """
+        evaluation stops when a sweep changes V by less (default 1e-08; > 0)
+        """
+    @evaluation_tolerance.setter
+    def evaluation_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        """
+        discount per decision (default 0.95; [0, 1))
+        """
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def improvement_threshold(self) -> float:
+        """
+        a node switches action only when the best candidate beats its current one by more (default 1e-06; >= 0)
+        """
+    @improvement_threshold.setter
+    def improvement_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_evaluation_sweeps(self) -> int:
+        """
+        sweeps per evaluation (default 100000; >= 1)
+        """
+    @max_evaluation_sweeps.setter
+    def max_evaluation_sweeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_improvements(self) -> int:
+        """
+        improvement steps before giving up (default 1000; >= 1)
+        """
+    @max_improvements.setter
+    def max_improvements(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class PythonEnvironment(Environment):
+    """
+    An Environment written in Python, usable wherever lara takes one (run_episode, KnownModel, TransitionTable, KnownTransitionModel). The wrapped object provides
+    
+    * state_space, action_space (lara.BoxSpace, or objects with low/high arrays), read once;
+    * optionally observation_space (default: state_space) and decision_interval (default 1.0);
+    * reset(x): start at state x (a float64 array);
+    * step(u): advance one decision under the clamped action u and return the new state;
+    * optionally observe() -> z (default: z = the state).
+    
+    Results are validated (shape, finiteness) and errors raised in Python propagate unchanged.
+    """
+    def __init__(self, env: typing.Any) -> None:
+        ...
+    @property
+    def object(self) -> typing.Any:
+        """
+        The wrapped Python object.
+        """
+class PythonTask(Task):
+    """
+    A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).
+    """
+    def __init__(self, task: typing.Any) -> None:
+        ...
+    @property
+    def object(self) -> typing.Any:
+        """
+        The wrapped Python object.
+        """
 class RayBackend:
     """
     Members:
@@ -2894,9 +2719,9 @@ class RayBackend:
     
       ANALYTIC
     """
-    ANALYTIC: typing.ClassVar[RayBackend]
-    BOX2D: typing.ClassVar[RayBackend]
-    __members__: typing.ClassVar[dict[str, RayBackend]]
+    ANALYTIC: typing.ClassVar[RayBackend]  # value = <RayBackend.ANALYTIC: 1>
+    BOX2D: typing.ClassVar[RayBackend]  # value = <RayBackend.BOX2D: 0>
+    __members__: typing.ClassVar[dict[str, RayBackend]]  # value = {'BOX2D': <RayBackend.BOX2D: 0>, 'ANALYTIC': <RayBackend.ANALYTIC: 1>}
     @typing.overload
     def __eq__(self, other: RayBackend) -> bool:
         ...
@@ -2919,6 +2744,8 @@ class RayBackend:
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
         ...
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -2931,6 +2758,190 @@ class RayBackend:
     @property
     def value(self) -> int:
         ...
+class RaySegment:
+    hit: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def end(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @end.setter
+    def end(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @start.setter
+    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+class RaySensorParams:
+    """
+    The range sensor (a fan of rays).
+    
+    Fields (keyword arguments of the constructor):
+        count: number of range rays (default 16; [1, 4096])
+        field_of_view: spanned by the rays (2 pi: evenly around) (default 6.283185307179586; (0, 6.283185307179586]; rad)
+        max_range: readings are capped here (default 5; > 0; m)
+        noise_stddev: Gaussian noise on each reading (default 0.02; >= 0; m)
+        backend: who casts the rays (the same readings either way) (default "box2d"; box2d | analytic)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: RaySensorParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def backend(self) -> RayBackend:
+        """
+        who casts the rays (the same readings either way) (default "box2d"; box2d | analytic)
+        """
+    @backend.setter
+    def backend(self, arg0: RayBackend) -> None:
+        ...
+    @property
+    def count(self) -> int:
+        """
+        number of range rays (default 16; [1, 4096])
+        """
+    @count.setter
+    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def field_of_view(self) -> float:
+        """
+        spanned by the rays (2 pi: evenly around) (default 6.283185307179586; (0, 6.283185307179586]; rad)
+        """
+    @field_of_view.setter
+    def field_of_view(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_range(self) -> float:
+        """
+        readings are capped here (default 5; > 0; m)
+        """
+    @max_range.setter
+    def max_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_stddev(self) -> float:
+        """
+        Gaussian noise on each reading (default 0.02; >= 0; m)
+        """
+    @noise_stddev.setter
+    def noise_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class RegularGrid:
+    """
+    Evenly spaced nodes over a box (bounds included), multilinear interpolation; flat index runs fastest along dimension 0 (SPEC section 2).
+    """
+    @typing.overload
+    def __init__(self, box: BoxSpace, nodes: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    @typing.overload
+    def __init__(self, box: BoxSpace, nodes_per_dim: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
+        ...
+    def interpolate(self, values: typing.Any, x: typing.Any) -> typing.Any:
+        """
+        Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).
+        """
+    def multi_index(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
+        ...
+    def node(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The coordinates of node `flat`.
+        """
+    def nodes(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        Every node's coordinates, an (size, dim) array in flat order.
+        """
+    def spacing(self, i: typing.SupportsInt | typing.SupportsIndex) -> float:
+        ...
+    @property
+    def box(self) -> BoxSpace:
+        ...
+    @property
+    def dim(self) -> int:
+        ...
+    @property
+    def node_counts(self) -> list[int]:
+        ...
+    @property
+    def size(self) -> int:
+        """
+        Number of nodes.
+        """
+class Rng:
+    """
+    Seeded xoshiro256** generator with independent named streams.
+    """
+    __hash__: typing.ClassVar[None] = None
+    def __eq__(self, arg0: Rng) -> bool:
+        ...
+    def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def below(self, n: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Uniform integer in [0, n).
+        """
+    def next_u64(self) -> int:
+        """
+        The next 64 random bits.
+        """
+    def normal(self) -> float:
+        """
+        Standard normal deviate.
+        """
+    @typing.overload
+    def split(self, stream: typing.SupportsInt | typing.SupportsIndex) -> Rng:
+        """
+        An independent generator for a numbered sub-stream (does not advance this one).
+        """
+    @typing.overload
+    def split(self, name: str) -> Rng:
+        """
+        An independent generator for a named sub-stream.
+        """
+    @typing.overload
+    def uniform(self) -> float:
+        """
+        Uniform in [0, 1).
+        """
+    @typing.overload
+    def uniform(self, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @property
+    def stream(self) -> int:
+        ...
 class RockState:
     """
     Members:
@@ -2941,10 +2952,10 @@ class RockState:
     
       DELIVERED
     """
-    CARRIED: typing.ClassVar[RockState]
-    DELIVERED: typing.ClassVar[RockState]
-    ON_SITE: typing.ClassVar[RockState]
-    __members__: typing.ClassVar[dict[str, RockState]]
+    CARRIED: typing.ClassVar[RockState]  # value = <RockState.CARRIED: 1>
+    DELIVERED: typing.ClassVar[RockState]  # value = <RockState.DELIVERED: 2>
+    ON_SITE: typing.ClassVar[RockState]  # value = <RockState.ON_SITE: 0>
+    __members__: typing.ClassVar[dict[str, RockState]]  # value = {'ON_SITE': <RockState.ON_SITE: 0>, 'CARRIED': <RockState.CARRIED: 1>, 'DELIVERED': <RockState.DELIVERED: 2>}
     @typing.overload
     def __eq__(self, other: RockState) -> bool:
         ...
@@ -2967,6 +2978,8 @@ class RockState:
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
         ...
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
         ...
     def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -2979,152 +2992,124 @@ class RockState:
     @property
     def value(self) -> int:
         ...
-class RoverParams:
-    drive: DriveKind
-    def __init__(self) -> None:
+class RoverMissionTask(Task):
+    def __init__(self, world: RoverWorld, params: RoverMissionTaskParams = ...) -> None:
+        ...
+    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+        ...
+    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
         ...
     @property
-    def friction(self) -> float:
-        ...
-    @friction.setter
-    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def site_priors(self) -> list[float]:
         ...
     @property
-    def mass(self) -> float:
+    def time_limit(self) -> int:
         ...
-    @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+class RoverMissionTaskParams:
+    """
+    The Mars-rover mission: find the rock, bring it to the base (SPEC section 9).
+    
+    Fields (keyword arguments of the constructor):
+        rock_site: the site that holds the rock; -1 draws it at each trial start from the sites' priors (default -1; >= -1)
+        time_penalty: reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        energy_weight: reward -energy_weight per metre driven (default 0.1; >= 0; 1/m)
+        collision_penalty: reward -collision_penalty per collision (default 1; >= 0)
+        pickup_reward: added when the rock is picked up (default 5)
+        delivery_reward: added when it is unloaded at the base (default 20)
+        time_limit: decisions per trial (truncation) (default 3000; [1, 100000000])
+        start_heading: heading at the start (default 0; rad)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
         ...
-    @property
-    def max_acceleration(self) -> float:
+    def __getstate__(self) -> dict:
         ...
-    @max_acceleration.setter
-    def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: RoverMissionTaskParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
         ...
-    @property
-    def max_angular_acceleration(self) -> float:
+    def __repr__(self) -> str:
         ...
-    @max_angular_acceleration.setter
-    def max_angular_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
-    @property
-    def max_speed(self) -> float:
-        ...
-    @max_speed.setter
-    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_turn_rate(self) -> float:
-        ...
-    @max_turn_rate.setter
-    def max_turn_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def radius(self) -> float:
-        ...
-    @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class PhysicsParams:
-    def __init__(self) -> None:
-        ...
-    @property
-    def decision_interval(self) -> float:
-        ...
-    @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def position_iterations(self) -> int:
-        ...
-    @position_iterations.setter
-    def position_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def substeps(self) -> int:
-        ...
-    @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def velocity_iterations(self) -> int:
-        ...
-    @velocity_iterations.setter
-    def velocity_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class RaySensorParams:
-    backend: RayBackend
-    def __init__(self) -> None:
-        ...
-    @property
-    def count(self) -> int:
-        ...
-    @count.setter
-    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def field_of_view(self) -> float:
-        ...
-    @field_of_view.setter
-    def field_of_view(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_range(self) -> float:
-        ...
-    @max_range.setter
-    def max_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def noise_stddev(self) -> float:
-        ...
-    @noise_stddev.setter
-    def noise_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class TargetDetectorParams:
-    def __init__(self) -> None:
-        ...
-    @property
-    def false_positive(self) -> float:
-        ...
-    @false_positive.setter
-    def false_positive(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def horizon(self) -> float:
-        ...
-    @horizon.setter
-    def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def p0(self) -> float:
-        ...
-    @p0.setter
-    def p0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class OdometryParams:
-    def __init__(self) -> None:
-        ...
-    @property
-    def heading_drift_stddev(self) -> float:
-        ...
-    @heading_drift_stddev.setter
-    def heading_drift_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def scale_stddev(self) -> float:
-        ...
-    @scale_stddev.setter
-    def scale_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class RoverWorldParams:
-    detector: TargetDetectorParams
-    odometry: OdometryParams
-    physics: PhysicsParams
-    rays: RaySensorParams
-    rover: RoverParams
-    def __init__(self) -> None:
-        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
     def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def collision_penalty(self) -> float:
+        """
+        reward -collision_penalty per collision (default 1; >= 0)
+        """
+    @collision_penalty.setter
+    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def delivery_reward(self) -> float:
+        """
+        added when it is unloaded at the base (default 20)
+        """
+    @delivery_reward.setter
+    def delivery_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def energy_weight(self) -> float:
+        """
+        reward -energy_weight per metre driven (default 0.1; >= 0; 1/m)
+        """
+    @energy_weight.setter
+    def energy_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pickup_reward(self) -> float:
+        """
+        added when the rock is picked up (default 5)
+        """
+    @pickup_reward.setter
+    def pickup_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rock_site(self) -> int:
+        """
+        the site that holds the rock; -1 draws it at each trial start from the sites' priors (default -1; >= -1)
+        """
+    @rock_site.setter
+    def rock_site(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def start_heading(self) -> float:
+        """
+        heading at the start (default 0; rad)
+        """
+    @start_heading.setter
+    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_limit(self) -> int:
+        """
+        decisions per trial (truncation) (default 3000; [1, 100000000])
+        """
+    @time_limit.setter
+    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_penalty(self) -> float:
+        """
+        reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        """
+    @time_penalty.setter
+    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverObservationLayout:
     @property
@@ -3163,34 +3148,111 @@ class RoverObservationLayout:
     @property
     def velocity(self) -> int:
         ...
-class CollisionEvent:
+class RoverParams:
+    """
+    The rover's body and drive.
+    
+    Fields (keyword arguments of the constructor):
+        radius: the rover is a disc of this radius (default 0.25; > 0; m)
+        mass: mass (default 20; > 0; kg)
+        max_speed: bound on |v| (default 1; > 0; m/s)
+        max_acceleration: bound on |dv/dt| from the drive (default 2; > 0; m/s^2)
+        max_turn_rate: differential drive: bound on |omega| (default 2; > 0; rad/s)
+        max_angular_acceleration: differential drive (default 8; > 0; rad/s^2)
+        friction: Coulomb friction against obstacles and walls (default 0.2; >= 0)
+        drive: holonomic: u = (v_x, v_y); differential-drive: u = (forward speed, turn rate) (default "holonomic"; holonomic | differential-drive)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: RoverParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
     @property
-    def impact_speed(self) -> float:
+    def drive(self) -> DriveKind:
+        """
+        holonomic: u = (v_x, v_y); differential-drive: u = (forward speed, turn rate) (default "holonomic"; holonomic | differential-drive)
+        """
+    @drive.setter
+    def drive(self, arg0: DriveKind) -> None:
         ...
     @property
-    def obstacle(self) -> int:
+    def friction(self) -> float:
+        """
+        Coulomb friction against obstacles and walls (default 0.2; >= 0)
+        """
+    @friction.setter
+    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def mass(self) -> float:
+        """
+        mass (default 20; > 0; kg)
+        """
+    @mass.setter
+    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def time(self) -> float:
-        ...
-class RaySegment:
-    hit: bool
-    def __init__(self) -> None:
-        ...
-    @property
-    def end(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
-    @end.setter
-    def end(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    def max_acceleration(self) -> float:
+        """
+        bound on |dv/dt| from the drive (default 2; > 0; m/s^2)
+        """
+    @max_acceleration.setter
+    def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def max_angular_acceleration(self) -> float:
+        """
+        differential drive (default 8; > 0; rad/s^2)
+        """
+    @max_angular_acceleration.setter
+    def max_angular_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    @start.setter
-    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    @property
+    def max_speed(self) -> float:
+        """
+        bound on |v| (default 1; > 0; m/s)
+        """
+    @max_speed.setter
+    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_turn_rate(self) -> float:
+        """
+        differential drive: bound on |omega| (default 2; > 0; rad/s)
+        """
+    @max_turn_rate.setter
+    def max_turn_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        """
+        the rover is a disc of this radius (default 0.25; > 0; m)
+        """
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverWorld(Environment):
     """
@@ -3253,159 +3315,1290 @@ class RoverWorld(Environment):
     @property
     def time(self) -> float:
         ...
-class NavigationTaskParams:
-    def __init__(self) -> None:
+class RoverWorldParams:
+    """
+    Everything about the rover world except its layout.
+    
+    Fields (keyword arguments of the constructor):
+        rover: body and drive (a nested parameter object)
+        physics: fixed step and sub-steps (a nested parameter object)
+        rays: range sensor (a nested parameter object)
+        detector: rock detector (a nested parameter object)
+        odometry: position estimate (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
         ...
-    @property
-    def collision_penalty(self) -> float:
+    def __getstate__(self) -> dict:
         ...
-    @collision_penalty.setter
-    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: RoverWorldParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
         ...
-    @property
-    def goal_radius(self) -> float:
+    def __repr__(self) -> str:
         ...
-    @goal_radius.setter
-    def goal_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
-    @property
-    def goal_reward(self) -> float:
-        ...
-    @goal_reward.setter
-    def goal_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def progress_weight(self) -> float:
-        ...
-    @progress_weight.setter
-    def progress_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def start_heading(self) -> float:
-        ...
-    @start_heading.setter
-    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-    @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def time_penalty(self) -> float:
-        ...
-    @time_penalty.setter
-    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class NavigationTask(Task):
-    def __init__(self, world: RoverWorld, params: NavigationTaskParams = ...) -> None:
-        ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-class RoverMissionTaskParams:
-    def __init__(self) -> None:
-        ...
-    @property
-    def collision_penalty(self) -> float:
-        ...
-    @collision_penalty.setter
-    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def delivery_reward(self) -> float:
-        ...
-    @delivery_reward.setter
-    def delivery_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def energy_weight(self) -> float:
-        ...
-    @energy_weight.setter
-    def energy_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pickup_reward(self) -> float:
-        ...
-    @pickup_reward.setter
-    def pickup_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rock_site(self) -> int:
-        ...
-    @rock_site.setter
-    def rock_site(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def start_heading(self) -> float:
-        ...
-    @start_heading.setter
-    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-    @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def time_penalty(self) -> float:
-        ...
-    @time_penalty.setter
-    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class RoverMissionTask(Task):
-    def __init__(self, world: RoverWorld, params: RoverMissionTaskParams = ...) -> None:
-        ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
-    @property
-    def site_priors(self) -> list[float]:
-        ...
-    @property
-    def time_limit(self) -> int:
-        ...
-class MotorSchemaParams:
-    def __init__(self) -> None:
-        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
     def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def detector(self) -> TargetDetectorParams:
+        """
+        rock detector (a nested parameter object)
+        """
+    @detector.setter
+    def detector(self, arg0: TargetDetectorParams) -> None:
         ...
     @property
-    def goal_gain(self) -> float:
-        ...
-    @goal_gain.setter
-    def goal_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def noise_gain(self) -> float:
-        ...
-    @noise_gain.setter
-    def noise_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def odometry(self) -> OdometryParams:
+        """
+        position estimate (a nested parameter object)
+        """
+    @odometry.setter
+    def odometry(self, arg0: OdometryParams) -> None:
         ...
     @property
-    def noise_persistence(self) -> int:
-        ...
-    @noise_persistence.setter
-    def noise_persistence(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def obstacle_gain(self) -> float:
-        ...
-    @obstacle_gain.setter
-    def obstacle_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def physics(self) -> PhysicsParams:
+        """
+        fixed step and sub-steps (a nested parameter object)
+        """
+    @physics.setter
+    def physics(self, arg0: PhysicsParams) -> None:
         ...
     @property
-    def sphere_of_influence(self) -> float:
+    def rays(self) -> RaySensorParams:
+        """
+        range sensor (a nested parameter object)
+        """
+    @rays.setter
+    def rays(self, arg0: RaySensorParams) -> None:
         ...
-    @sphere_of_influence.setter
-    def sphere_of_influence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @property
+    def rover(self) -> RoverParams:
+        """
+        body and drive (a nested parameter object)
+        """
+    @rover.setter
+    def rover(self, arg0: RoverParams) -> None:
+        ...
+class SarsaAgent(Agent):
+    """
+    Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections 3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it back through agent.q). Pickles, with to_bytes/from_bytes/save/load, between trials.
+    """
+    def __getstate__(self) -> tuple[typing.Any, BoxSpace, BoxSpace, SarsaParams, bytes]:
+        ...
+    def __init__(self, q: Approximator, observations: BoxSpace, actions: BoxSpace, params: SarsaParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        q must be built over product(observations, actions); ValueError for a bad parameter or dimension.
+        """
+    def __reduce__(self):
+        ...
+    def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore to_bytes() of an agent of the same shape (boxes, parameters bit for bit, q of the same kind and shape): it then continues exactly as the saved agent would. RuntimeError naming the problem (agent unchanged) for truncated, corrupt, foreign or other-shape bytes.
+        """
+    def greedy_action(self, z: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
+        """
+        (u, Q(z, u)) of the greedy action at z (no exploration).
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent between trials as a lara binary container (kind 'sarsa-agent'): its boxes and parameters, the learning flag, the exploration generator's exact state and q.to_bytes(). ValueError during a trial (its traces are not saved).
+        """
+    def value(self, z: typing.Any, u: typing.Any) -> float:
+        """
+        Q(z, u) of the current estimate.
+        """
+    @property
+    def in_trial(self) -> bool:
+        """
+        True between start() and end() (to_bytes and pickling refuse then).
+        """
+    @property
+    def learning(self) -> bool:
+        """
+        Learning and exploration on (default) or off (greedy on a frozen Q).
+        """
+    @learning.setter
+    def learning(self, arg1: bool) -> None:
+        ...
+    @property
+    def params(self) -> SarsaParams:
+        ...
+    @property
+    def q(self) -> Approximator:
+        """
+        The agent's own Q approximator.
+        """
+    @property
+    def trace_count(self) -> int:
+        """
+        Live eligibility traces.
+        """
+class SarsaParams:
+    """
+    SARSA(lambda) parameters (SPEC section 5).
+    
+    Fields (keyword arguments of the constructor):
+        alpha: step size: the fraction of the TD error corrected at a visited input (default 0.5; (0, 1])
+        gamma: discount; 1 for the finite-horizon trials of the thesis (default 1; [0, 1])
+        lambda_: trace decay (default 0.9; [0, 1])
+        traces: eligibility traces (default "replacing"; replacing | accumulating)
+        trace_cutoff: traces below this are dropped (default 0.001; [0, 1))
+        search: candidate actions and exploration (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: SarsaParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        step size: the fraction of the TD error corrected at a visited input (default 0.5; (0, 1])
+        """
+    @alpha.setter
+    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        """
+        discount; 1 for the finite-horizon trials of the thesis (default 1; [0, 1])
+        """
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lambda_(self) -> float:
+        """
+        trace decay (default 0.9; [0, 1])
+        """
+    @lambda_.setter
+    def lambda_(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def search(self) -> ActionSearchParams:
+        """
+        candidate actions and exploration (a nested parameter object)
+        """
+    @search.setter
+    def search(self, arg0: ActionSearchParams) -> None:
+        ...
+    @property
+    def trace_cutoff(self) -> float:
+        """
+        traces below this are dropped (default 0.001; [0, 1))
+        """
+    @trace_cutoff.setter
+    def trace_cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def traces(self) -> TraceKind:
+        """
+        eligibility traces (default "replacing"; replacing | accumulating)
+        """
+    @traces.setter
+    def traces(self, arg0: TraceKind) -> None:
+        ...
+class Scenario:
+    """
+    One problem instance (lara.make_problem): the environment, the task posed in it, and what the problem offers agents. Keeps its environment and task alive.
+    """
+    def __repr__(self) -> str:
+        ...
+    def remake(self) -> Scenario:
+        """
+        A fresh instance of the same problem and seed.
+        """
+    @property
+    def environment(self) -> Environment:
+        """
+        The environment agents act in.
+        """
+    @property
+    def observation_high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def observation_low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Bounds no observation leaves (may be infinite).
+        """
+    @property
+    def perfect_perception(self) -> bool:
+        """
+        True when agents sense the state exactly.
+        """
+    @property
+    def problem(self) -> str:
+        """
+        The registry name.
+        """
+    @property
+    def reference(self) -> str:
+        """
+        The agent whose cost is the optimum ('' for none).
+        """
+    @property
+    def seed(self) -> int:
+        """
+        The seed it was built with.
+        """
+    @property
+    def seeded(self) -> bool:
+        """
+        True when the instance depends on the seed (a generated world).
+        """
+    @property
+    def task(self) -> Task:
+        """
+        The task.
+        """
+class SkewKind:
+    """
+    The family of a skewing map (thesis ch. 4.3).
+    
+    Members:
+    
+      IDENTITY : y = x
+    
+      POWER : power law around the centre, exponent 1/strength
+    
+      SIGMOID : asinh-shaped map around the centre
+    """
+    IDENTITY: typing.ClassVar[SkewKind]  # value = <SkewKind.IDENTITY: 0>
+    POWER: typing.ClassVar[SkewKind]  # value = <SkewKind.POWER: 1>
+    SIGMOID: typing.ClassVar[SkewKind]  # value = <SkewKind.SIGMOID: 2>
+    __members__: typing.ClassVar[dict[str, SkewKind]]  # value = {'IDENTITY': <SkewKind.IDENTITY: 0>, 'POWER': <SkewKind.POWER: 1>, 'SIGMOID': <SkewKind.SIGMOID: 2>}
+    @typing.overload
+    def __eq__(self, other: SkewKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SkewKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SkewMap:
+    """
+    A monotone, invertible map of [0, 1] onto itself fixing 0, c and 1 (thesis ch. 4.3).
+    """
+    @staticmethod
+    def identity() -> SkewMap:
+        """
+        The identity map.
+        """
+    @staticmethod
+    def power(centre: typing.SupportsFloat | typing.SupportsIndex, exponent: typing.SupportsFloat | typing.SupportsIndex) -> SkewMap:
+        """
+        Power law around `centre` with exponent >= 1.
+        """
+    @staticmethod
+    def sigmoid(centre: typing.SupportsFloat | typing.SupportsIndex, strength: typing.SupportsFloat | typing.SupportsIndex) -> SkewMap:
+        """
+        asinh map around `centre` with gain > 0.
+        """
+    def __eq__(self, arg0: SkewMap) -> bool:
+        ...
+    def __getstate__(self) -> tuple[int, float, float]:
+        ...
+    def __hash__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self) -> None:
+        """
+        The identity map.
+        """
+    @typing.overload
+    def __init__(self, params: SkewParams) -> None:
+        """
+        A map from its parameters; ValueError names SkewParams.centre or .strength when out of range.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def apply(self, x: typing.Any) -> typing.Any:
+        """
+        y = s(x) for a float or an array (entries clamped into [0, 1]; NaN raises ValueError).
+        """
+    def derivative(self, x: typing.Any) -> typing.Any:
+        """
+        ds/dx for a float or an array (+inf at the centre of a power law).
+        """
+    def inverse(self, y: typing.Any) -> typing.Any:
+        """
+        x = s^-1(y) for a float or an array.
+        """
+    @property
+    def centre(self) -> float:
+        """
+        The centre c in [0, 1].
+        """
+    @property
+    def kind(self) -> SkewKind:
+        """
+        The family.
+        """
+    @property
+    def strength(self) -> float:
+        """
+        power: exponent; sigmoid: gain.
+        """
+class SkewParams:
+    """
+    Parameters of one skewing map: kind, centre in [0, 1] (unit box), strength.
+    
+    Fields (keyword arguments of the constructor):
+        kind: the family of the map (default "identity"; identity | power | sigmoid)
+        centre: the fixed point where resolution is finest, in the unit interval (default 0.5; [0, 1])
+        strength: power: the exponent, in [1, 8] (1 is the identity); sigmoid: the gain, in (0, 1000]; identity: ignored (default 2)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: SkewParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def centre(self) -> float:
+        """
+        the fixed point where resolution is finest, in the unit interval (default 0.5; [0, 1])
+        """
+    @centre.setter
+    def centre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kind(self) -> SkewKind:
+        """
+        the family of the map (default "identity"; identity | power | sigmoid)
+        """
+    @kind.setter
+    def kind(self, arg0: SkewKind) -> None:
+        ...
+    @property
+    def strength(self) -> float:
+        """
+        power: the exponent, in [1, 8] (1 is the identity); sigmoid: the gain, in (0, 1000]; identity: ignored (default 2)
+        """
+    @strength.setter
+    def strength(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Skewing:
+    """
+    One SkewMap per input dimension; Skewing() is the identity of any dimension (thesis ch. 4.3).
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def identity(n: typing.SupportsInt | typing.SupportsIndex) -> Skewing:
+        """
+        The identity in each of n dimensions.
+        """
+    @staticmethod
+    def uniform(n: typing.SupportsInt | typing.SupportsIndex, map: SkewMap) -> Skewing:
+        """
+        The same map in each of n dimensions.
+        """
+    def __eq__(self, arg0: Skewing) -> bool:
+        ...
+    def __getstate__(self) -> list:
+        ...
+    @typing.overload
+    def __init__(self) -> None:
+        """
+        The identity, of any dimension.
+        """
+    @typing.overload
+    def __init__(self, maps: collections.abc.Sequence[SkewMap]) -> None:
+        """
+        One map per dimension.
+        """
+    def __len__(self) -> int:
+        ...
+    def __reduce__(self):
+        ...
+    def __setstate__(self, arg0: list) -> None:
+        ...
+    def apply(self, u: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The maps applied to a point (dim,) or points (n, dim) of the unit box.
+        """
+    def inverse(self, y: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The inverse maps applied to a point or points.
+        """
+    def is_identity(self) -> bool:
+        """
+        True when every map is the identity.
+        """
+    @property
+    def dim(self) -> int:
+        """
+        Number of maps (0: the identity of any dimension).
+        """
+    @property
+    def maps(self) -> list[SkewMap]:
+        """
+        The maps, one per dimension.
+        """
+class SvgOptions:
+    """
+    Drawing options of world_svg.
+    
+    Fields (keyword arguments of the constructor):
+        pixels_per_metre: scale (default 30; (0, 1e+06])
+        margin: space around the bounds (default 10; [0, 1e+06]; px)
+        title: optional <title> (escaped) (default "")
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: SvgOptions(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def margin(self) -> float:
+        """
+        space around the bounds (default 10; [0, 1e+06]; px)
+        """
+    @margin.setter
+    def margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pixels_per_metre(self) -> float:
+        """
+        scale (default 30; (0, 1e+06])
+        """
+    @pixels_per_metre.setter
+    def pixels_per_metre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def title(self) -> str:
+        """
+        optional <title> (escaped) (default "")
+        """
+    @title.setter
+    def title(self, arg0: str) -> None:
+        ...
+class TargetDetectorParams:
+    """
+    The rock detector: a horizon and a detection probability falling with distance.
+    
+    Fields (keyword arguments of the constructor):
+        horizon: perception horizon: nothing is detected beyond it (default 3; > 0; m)
+        p0: detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2)) (default 0.9; [0, 1])
+        false_positive: false report per site within the horizon and decision (default 0; [0, 1])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: TargetDetectorParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def false_positive(self) -> float:
+        """
+        false report per site within the horizon and decision (default 0; [0, 1])
+        """
+    @false_positive.setter
+    def false_positive(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def horizon(self) -> float:
+        """
+        perception horizon: nothing is detected beyond it (default 3; > 0; m)
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def p0(self) -> float:
+        """
+        detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2)) (default 0.9; [0, 1])
+        """
+    @p0.setter
+    def p0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class TargetSite:
+    """
+    A target site with its prior weight of holding the rock.
+    """
+    def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex = 0.5, prior: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    @property
+    def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @center.setter
+    def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def prior(self) -> float:
+        ...
+    @prior.setter
+    def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius(self) -> float:
+        ...
+    @radius.setter
+    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Task:
+    """
+    A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.
+    """
+    def initial_state(self, rng: Rng, dim: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The start state (of `dim` entries) drawn from a copy of `rng`.
+        """
+    def is_terminal(self, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+        """
+        Whether the trial ends in x_next.
+        """
+    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+        """
+        The reward of a transition.
+        """
+    @property
+    def time_limit(self) -> int:
+        """
+        Decisions per trial.
+        """
+class TileCoderParams:
+    """
+    Configuration of a Cmac (tile coder).
+    
+    Fields (keyword arguments of the constructor):
+        tilings: number of tilings T (default 8; [1, 1024])
+        resolution: tiles across the unit interval per tiling: one per input dimension, or one for all (default [10]; 1 to 64 entries, each [1, 16777216])
+        offsets: displacement of the tilings: uniform t/T, or asymmetric ((t (2d + 1)) mod T)/T (default "asymmetric"; uniform | asymmetric)
+        storage: dense (one parameter per tile) or hashed into hash_size slots (default "dense"; dense | hashed)
+        hash_size: slots of the hashed table (hashed storage only) (default 65536; >= 1)
+        initial_value: the prediction before learning (each parameter starts at it / T) (default 0)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: TileCoderParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def hash_size(self) -> int:
+        """
+        slots of the hashed table (hashed storage only) (default 65536; >= 1)
+        """
+    @hash_size.setter
+    def hash_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial_value(self) -> float:
+        """
+        the prediction before learning (each parameter starts at it / T) (default 0)
+        """
+    @initial_value.setter
+    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def offsets(self) -> TileOffsets:
+        """
+        displacement of the tilings: uniform t/T, or asymmetric ((t (2d + 1)) mod T)/T (default "asymmetric"; uniform | asymmetric)
+        """
+    @offsets.setter
+    def offsets(self, arg0: TileOffsets) -> None:
+        ...
+    @property
+    def resolution(self) -> list[int]:
+        """
+        tiles across the unit interval per tiling: one per input dimension, or one for all (default [10]; 1 to 64 entries, each [1, 16777216])
+        """
+    @resolution.setter
+    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def storage(self) -> TileStorage:
+        """
+        dense (one parameter per tile) or hashed into hash_size slots (default "dense"; dense | hashed)
+        """
+    @storage.setter
+    def storage(self, arg0: TileStorage) -> None:
+        ...
+    @property
+    def tilings(self) -> int:
+        """
+        number of tilings T (default 8; [1, 1024])
+        """
+    @tilings.setter
+    def tilings(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class TileOffsets:
+    """
+    How the tilings are displaced.
+    
+    Members:
+    
+      UNIFORM : o_{t,d} = t / T
+    
+      ASYMMETRIC : o_{t,d} = ((t (2d + 1)) mod T) / T
+    """
+    ASYMMETRIC: typing.ClassVar[TileOffsets]  # value = <TileOffsets.ASYMMETRIC: 1>
+    UNIFORM: typing.ClassVar[TileOffsets]  # value = <TileOffsets.UNIFORM: 0>
+    __members__: typing.ClassVar[dict[str, TileOffsets]]  # value = {'UNIFORM': <TileOffsets.UNIFORM: 0>, 'ASYMMETRIC': <TileOffsets.ASYMMETRIC: 1>}
+    @typing.overload
+    def __eq__(self, other: TileOffsets) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TileOffsets) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TileStorage:
+    """
+    How tile parameters are stored.
+    
+    Members:
+    
+      DENSE : one parameter per tile
+    
+      HASHED : a fixed table of hash_size slots
+    """
+    DENSE: typing.ClassVar[TileStorage]  # value = <TileStorage.DENSE: 0>
+    HASHED: typing.ClassVar[TileStorage]  # value = <TileStorage.HASHED: 1>
+    __members__: typing.ClassVar[dict[str, TileStorage]]  # value = {'DENSE': <TileStorage.DENSE: 0>, 'HASHED': <TileStorage.HASHED: 1>}
+    @typing.overload
+    def __eq__(self, other: TileStorage) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TileStorage) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TraceKind:
+    """
+    Eligibility traces: replacing (e = w) or accumulating (e += w).
+    
+    Members:
+    
+      REPLACING
+    
+      ACCUMULATING
+    """
+    ACCUMULATING: typing.ClassVar[TraceKind]  # value = <TraceKind.ACCUMULATING: 1>
+    REPLACING: typing.ClassVar[TraceKind]  # value = <TraceKind.REPLACING: 0>
+    __members__: typing.ClassVar[dict[str, TraceKind]]  # value = {'REPLACING': <TraceKind.REPLACING: 0>, 'ACCUMULATING': <TraceKind.ACCUMULATING: 1>}
+    @typing.overload
+    def __eq__(self, other: TraceKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: TraceKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class TransitionModel:
+    """
+    What the lookahead agent plans with.
+    """
+    def observe(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], reward: typing.SupportsFloat | typing.SupportsIndex, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], terminal: bool) -> None:
+        """
+        Learn from one transition (a known model ignores it).
+        """
+    def predict(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Any:
+        """
+        (x_next, reward, terminal), or None when the model cannot predict yet.
+        """
+    @property
+    def size(self) -> int:
+        """
+        Transitions remembered.
+        """
+class TransitionTable:
+    """
+    Every (state node, candidate action) transition of a known model, precomputed (S A model steps; the GIL is released while it is built).
+    """
+    def __init__(self, model: KnownModel, states: RegularGrid, actions: RegularGrid) -> None:
+        ...
+    def reward(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> float:
+        ...
+    def terminal(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> bool:
+        ...
+    @property
+    def action_count(self) -> int:
+        ...
+    @property
+    def actions(self) -> RegularGrid:
+        ...
+    @property
+    def clamped_count(self) -> int:
+        """
+        Successors clamped into the grid's box (a sign the grid is too small).
+        """
+    @property
+    def memory_bytes(self) -> int:
+        ...
+    @property
+    def state_count(self) -> int:
+        ...
+    @property
+    def states(self) -> RegularGrid:
+        ...
+class ValueGreedyAgent(Agent):
+    """
+    Acts greedily on a DP solution by one-step lookahead through a KnownModel.
+    """
+    def __init__(self, model: KnownModel, solution: DpSolution, params: ValueGreedyParams = ...) -> None:
+        ...
+class ValueGreedyParams:
+    """
+    Local search of the DP-greedy agent's action.
+    
+    Fields (keyword arguments of the constructor):
+        refine_iterations: golden-section iterations per action dimension and pass; 0 keeps the grid action (default 30; [0, 200])
+        refine_passes: passes of the coordinate search over the action dimensions (default 1; [1, 100])
+        refine_radius: half-width of the search bracket (default 1; > 0; action-grid spacings)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: ValueGreedyParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def refine_iterations(self) -> int:
+        """
+        golden-section iterations per action dimension and pass; 0 keeps the grid action (default 30; [0, 200])
+        """
+    @refine_iterations.setter
+    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def refine_passes(self) -> int:
+        """
+        passes of the coordinate search over the action dimensions (default 1; [1, 100])
+        """
+    @refine_passes.setter
+    def refine_passes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def refine_radius(self) -> float:
+        """
+        half-width of the search bracket (default 1; > 0; action-grid spacings)
+        """
+    @refine_radius.setter
+    def refine_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class ValueIterationParams:
+    """
+    Discounted value iteration.
+    
+    Fields (keyword arguments of the constructor):
+        gamma: discount per decision (default 0.95; [0, 1))
+        tolerance: stop when the largest change of a sweep is below this (default 1e-06; > 0)
+        max_iterations: sweeps before giving up (converged = false) (default 100000; >= 1)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: ValueIterationParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def gamma(self) -> float:
+        """
+        discount per decision (default 0.95; [0, 1))
+        """
+    @gamma.setter
+    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        """
+        sweeps before giving up (converged = false) (default 100000; >= 1)
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        stop when the largest change of a sweep is below this (default 1e-06; > 0)
+        """
+    @tolerance.setter
+    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WorldGeneratorParams:
+    """
+    The seeded generator's parameters.
+    
+    Fields (keyword arguments of the constructor):
+        size: terrain size (lower corner at the origin) (default [20, 20]; 2 entries, each > 0; m)
+        clutter: obstacle area density to reach (total obstacle area / terrain area) (default 0.1; [0, 0.5])
+        min_obstacle_radius: obstacle radii are uniform in [min, max] (default 0.5; > 0; m)
+        max_obstacle_radius: >= min_obstacle_radius (default 1.5; > 0; m)
+        obstacle_gap: smallest gap between two obstacles (0: they may touch) (default 0; >= 0; m)
+        sites: number of target sites (default 3; [0, 1000])
+        site_radius: radius of a target site (default 0.5; > 0; m)
+        base_radius: radius of the base station, centred on the start (default 1; > 0; m)
+        start_goal_separation: smallest distance between start and goal (default 14; >= 0; m)
+        free_radius: no obstacle and no wall within this of start, goal and every site centre (rover radius + margin) (default 0.75; > 0; m)
+        max_attempts: rejection-sampling budget per placed object (default 2000; [1, 100000000])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: WorldGeneratorParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def base_radius(self) -> float:
+        """
+        radius of the base station, centred on the start (default 1; > 0; m)
+        """
+    @base_radius.setter
+    def base_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def clutter(self) -> float:
+        """
+        obstacle area density to reach (total obstacle area / terrain area) (default 0.1; [0, 0.5])
+        """
+    @clutter.setter
+    def clutter(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def free_radius(self) -> float:
+        """
+        no obstacle and no wall within this of start, goal and every site centre (rover radius + margin) (default 0.75; > 0; m)
+        """
+    @free_radius.setter
+    def free_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_attempts(self) -> int:
+        """
+        rejection-sampling budget per placed object (default 2000; [1, 100000000])
+        """
+    @max_attempts.setter
+    def max_attempts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_obstacle_radius(self) -> float:
+        """
+        >= min_obstacle_radius (default 1.5; > 0; m)
+        """
+    @max_obstacle_radius.setter
+    def max_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def min_obstacle_radius(self) -> float:
+        """
+        obstacle radii are uniform in [min, max] (default 0.5; > 0; m)
+        """
+    @min_obstacle_radius.setter
+    def min_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle_gap(self) -> float:
+        """
+        smallest gap between two obstacles (0: they may touch) (default 0; >= 0; m)
+        """
+    @obstacle_gap.setter
+    def obstacle_gap(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def site_radius(self) -> float:
+        """
+        radius of a target site (default 0.5; > 0; m)
+        """
+    @site_radius.setter
+    def site_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sites(self) -> int:
+        """
+        number of target sites (default 3; [0, 1000])
+        """
+    @sites.setter
+    def sites(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        terrain size (lower corner at the origin) (default [20, 20]; 2 entries, each > 0; m)
+        """
+    @size.setter
+    def size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def start_goal_separation(self) -> float:
+        """
+        smallest distance between start and goal (default 14; >= 0; m)
+        """
+    @start_goal_separation.setter
+    def start_goal_separation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class WorldLayout:
+    """
+    Bounds, obstacles, sites, base, start and goal.
+    """
+    __hash__: typing.ClassVar[None] = None
+    base: Disc
+    def __eq__(self, arg0: WorldLayout) -> bool:
+        ...
+    def __init__(self) -> None:
+        ...
+    def validate(self, free_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    @property
+    def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @goal.setter
+    def goal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @lower.setter
+    def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def obstacle_density(self) -> float:
+        ...
+    @property
+    def obstacles(self) -> list[Disc]:
+        ...
+    @obstacles.setter
+    def obstacles(self, arg0: collections.abc.Sequence[Disc]) -> None:
+        ...
+    @property
+    def sites(self) -> list[TargetSite]:
+        ...
+    @sites.setter
+    def sites(self, arg0: collections.abc.Sequence[TargetSite]) -> None:
+        ...
+    @property
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @start.setter
+    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        ...
+    @upper.setter
+    def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
 class WorldScene:
     def __init__(self) -> None:
@@ -3452,22 +4645,14 @@ class WorldScene:
     @trajectory.setter
     def trajectory(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
-class SvgOptions:
-    title: str
-    def __init__(self) -> None:
-        ...
-    @property
-    def margin(self) -> float:
-        ...
-    @margin.setter
-    def margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pixels_per_metre(self) -> float:
-        ...
-    @pixels_per_metre.setter
-    def pixels_per_metre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
+def _make_agent(name: str, scenario: Scenario, params: str, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Any:
+    """
+    Build a registered agent for a scenario from its parameters as TOML text (see lara.make_agent).
+    """
+def _make_problem(name: str, params: str, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> Scenario:
+    """
+    Build a registered problem from its parameters as TOML text (see lara.make_problem).
+    """
 def _noop() -> None:
     """
     Does nothing (benchmark baseline).
@@ -3480,9 +4665,15 @@ def _run_experiment(text: str, source: str, default_name: str, trials: typing.Su
     """
     Validate and run an experiment given as TOML text (see lara.run_experiment).
     """
+@typing.overload
 def agent_names(problem: str) -> list[str]:
     """
-    The agents available for a problem.
+    The agents that can act in a problem's default instance.
+    """
+@typing.overload
+def agent_names(scenario: Scenario) -> list[str]:
+    """
+    The agents that can act in a scenario.
     """
 def current_scene(world: RoverWorld) -> WorldScene:
     ...
@@ -3528,9 +4719,19 @@ def product(a: BoxSpace, b: BoxSpace) -> BoxSpace:
     """
 def read_world_file(path: str) -> WorldLayout:
     ...
+@typing.overload
 def reference_cost(problem: str) -> float | None:
     """
-    The exact optimal cost of a problem's trial, or None.
+    The exact optimal cost of a trial of a problem's default instance, or None.
+    """
+@typing.overload
+def reference_cost(scenario: Scenario) -> float | None:
+    """
+    The exact optimal cost of a trial of the scenario, or None.
+    """
+def registry() -> dict:
+    """
+    Every registered problem, agent, approximator and perception function, with their parameters (key, type, default, range, unit, doc), as plain dicts and lists.
     """
 def run_episode(env: typing.Any, task: typing.Any, agent: typing.Any, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0, max_steps: typing.SupportsInt | typing.SupportsIndex = 0) -> EpisodeResult:
     """

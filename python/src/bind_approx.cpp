@@ -13,7 +13,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
-#include "fields.hpp"
+#include "params.hpp"
 #include "lara/approx/approximator.hpp"
 #include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
@@ -111,13 +111,8 @@ void bind_approx(py::module_& m) {
       .value("POWER", SkewKind::power, "power law around the centre, exponent 1/strength")
       .value("SIGMOID", SkewKind::sigmoid, "asinh-shaped map around the centre");
 
-  py::class_<SkewParams> skew_params(m, "SkewParams",
-                                     "Parameters of one skewing map: kind, centre in [0, 1] (unit box), strength.");
-  skew_params.def_readwrite("kind", &SkewParams::kind, "The family; default IDENTITY.")
-      .def_readwrite("centre", &SkewParams::centre, "Where resolution is finest, in [0, 1]; default 0.5.")
-      .def_readwrite("strength", &SkewParams::strength,
-                     "power: exponent p in [1, 8]; sigmoid: gain k in (0, 1000]; default 2.");
-  def_fields(skew_params, {"kind", "centre", "strength"});
+  py::class_<SkewParams> skew_params(m, "SkewParams");
+  def_params(skew_params, "Parameters of one skewing map: kind, centre in [0, 1] (unit box), strength.");
 
   py::class_<SkewMap>(m, "SkewMap", "A monotone, invertible map of [0, 1] onto itself fixing 0, c and 1 (thesis ch. 4.3).")
       .def(py::init<>(), "The identity map.")
@@ -248,11 +243,8 @@ void bind_approx(py::module_& m) {
       .def("__repr__", [](const Approximator& a) { return "<lara." + a.name() + ">"; });
 
   // ---- lookup table ---------------------------------------------------------------------------
-  py::class_<LookupTableParams> lt_params(m, "LookupTableParams", "Configuration of a LookupTable.");
-  lt_params.def_readwrite("resolution", &LookupTableParams::resolution,
-                          "Cells per dimension (one entry per dimension, or one for all); default [10].")
-      .def_readwrite("initial_value", &LookupTableParams::initial_value, "Every cell's value before learning; default 0.");
-  def_fields(lt_params, {"resolution", "initial_value"});
+  py::class_<LookupTableParams> lt_params(m, "LookupTableParams");
+  def_params(lt_params, "Configuration of a LookupTable.");
 
   py::class_<LookupTable, Approximator> lt(m, "LookupTable",
                                            "A regular grid over the skewed unit box, one value per cell (thesis ch. 4.2).");
@@ -277,14 +269,8 @@ void bind_approx(py::module_& m) {
       .value("DENSE", TileStorage::dense, "one parameter per tile")
       .value("HASHED", TileStorage::hashed, "a fixed table of hash_size slots");
 
-  py::class_<TileCoderParams> tc_params(m, "TileCoderParams", "Configuration of a Cmac (tile coder).");
-  tc_params.def_readwrite("tilings", &TileCoderParams::tilings, "Number of tilings T in [1, 1024]; default 8.")
-      .def_readwrite("resolution", &TileCoderParams::resolution, "Tiles per dimension per tiling; default [10].")
-      .def_readwrite("offsets", &TileCoderParams::offsets, "Displacement of the tilings; default ASYMMETRIC.")
-      .def_readwrite("storage", &TileCoderParams::storage, "DENSE (default) or HASHED.")
-      .def_readwrite("hash_size", &TileCoderParams::hash_size, "Slots of the hashed table; default 65536.")
-      .def_readwrite("initial_value", &TileCoderParams::initial_value, "The prediction before learning; default 0.");
-  def_fields(tc_params, {"tilings", "resolution", "offsets", "storage", "hash_size", "initial_value"});
+  py::class_<TileCoderParams> tc_params(m, "TileCoderParams");
+  def_params(tc_params, "Configuration of a Cmac (tile coder).");
 
   py::class_<Cmac, Approximator> cmac(m, "Cmac",
                                       "A CMAC (tile coding, the TileCoder of the C++ library): T displaced tilings "
@@ -304,13 +290,8 @@ void bind_approx(py::module_& m) {
   def_approx_pickle<Cmac>(cmac);
 
   // ---- instance-based -------------------------------------------------------------------------
-  py::class_<InstanceBasedParams> ib_params(m, "InstanceBasedParams", "Configuration of an InstanceBased approximator.");
-  ib_params.def_readwrite("k", &InstanceBasedParams::k, "Neighbours in the kernel average, in [1, 64]; default 8.")
-      .def_readwrite("sigma", &InstanceBasedParams::sigma, "Kernel width (skewed unit box), > 0; default 0.1.")
-      .def_readwrite("rho", &InstanceBasedParams::rho, "Density radius for storing a new instance, >= 0; default 0.05.")
-      .def_readwrite("max_cases", &InstanceBasedParams::max_cases, "Most instances kept (LRU eviction); default 100000.")
-      .def_readwrite("initial_value", &InstanceBasedParams::initial_value, "Prediction of an empty memory; default 0.");
-  def_fields(ib_params, {"k", "sigma", "rho", "max_cases", "initial_value"});
+  py::class_<InstanceBasedParams> ib_params(m, "InstanceBasedParams");
+  def_params(ib_params, "Configuration of an InstanceBased approximator.");
 
   py::class_<InstanceBased, Approximator> ib(m, "InstanceBased",
                                              "A growing memory of instances (q_i, v_i) in a k-d tree; f is the "
@@ -330,16 +311,8 @@ void bind_approx(py::module_& m) {
       .value("RANDOM", CasePlacement::random, "uniform positions drawn from the seed")
       .value("GRID", CasePlacement::grid, "the centres of a regular m^n grid");
 
-  py::class_<CaseBasedParams> cb_params(m, "CaseBasedParams", "Configuration of a CaseBased approximator.");
-  cb_params.def_readwrite("cases", &CaseBasedParams::cases, "The budget N of cases, in [1, 2^26]; default 1000.")
-      .def_readwrite("k", &CaseBasedParams::k, "Neighbours in the kernel average, in [1, 64], <= cases; default 8.")
-      .def_readwrite("sigma", &CaseBasedParams::sigma, "Kernel width (skewed unit box), > 0; default 0.1.")
-      .def_readwrite("eta", &CaseBasedParams::eta, "Self-organisation rate in [0, 1]; default 0.05.")
-      .def_readwrite("learn_gradient", &CaseBasedParams::learn_gradient, "Learn local gradients; default True.")
-      .def_readwrite("placement", &CaseBasedParams::placement, "RANDOM (default) or GRID.")
-      .def_readwrite("seed", &CaseBasedParams::seed, "Seed of the random placement; default 1.")
-      .def_readwrite("initial_value", &CaseBasedParams::initial_value, "Every case's value before learning; default 0.");
-  def_fields(cb_params, {"cases", "k", "sigma", "eta", "learn_gradient", "placement", "seed", "initial_value"});
+  py::class_<CaseBasedParams> cb_params(m, "CaseBasedParams");
+  def_params(cb_params, "Configuration of a CaseBased approximator.");
 
   py::class_<CaseBased, Approximator> cb(m, "CaseBased",
                                          "A fixed budget of self-organising cases, each a local linear model "

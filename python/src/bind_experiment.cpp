@@ -7,30 +7,125 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "contracts.hpp"
+#include "lara/approx/registry.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
+#include "lara/sim/integrator.hpp"
 
 namespace py = pybind11;
 
 namespace lara::python {
+namespace {
+
+py::list rows_of(const std::vector<ParamDoc>& rows) {
+  py::list out;
+  for (const auto& r : rows) {
+    py::dict d;
+    d["key"] = r.key;
+    d["type"] = r.type;
+    d["default"] = r.default_value;
+    d["range"] = r.range;
+    d["unit"] = r.unit;
+    d["doc"] = r.doc;
+    out.append(d);
+  }
+  return out;
+}
+
+template <class Entry>
+py::dict entry_dict(const Entry& e) {
+  py::dict d;
+  d["name"] = e.name;
+  d["description"] = e.description;
+  d["params"] = rows_of(e.params.rows());
+  return d;
+}
+
+// Parameters given as TOML text (lara.make_problem turns keywords into it) without a source
+// name, so messages name the key alone.
+Config params_of(const std::string& toml) { return Config::parse_string(toml, ""); }
+
+}  // namespace
 
 void bind_experiment(py::module_& m) {
+  py::class_<Scenario>(m, "Scenario",
+                       "One problem instance (lara.make_problem): the environment, the task posed in it, and "
+                       "what the problem offers agents. Keeps its environment and task alive.")
+      .def_readonly("problem", &Scenario::problem, "The registry name.")
+      .def_readonly("seed", &Scenario::seed, "The seed it was built with.")
+      .def_readonly("reference", &Scenario::reference, "The agent whose cost is the optimum ('' for none).")
+      .def_readonly("seeded", &Scenario::seeded, "True when the instance depends on the seed (a generated world).")
+      .def_property_readonly("environment", [](const Scenario& s) -> Environment& { return *s.environment; },
+                             py::return_value_policy::reference_internal, "The environment agents act in.")
+      .def_property_readonly("task", [](const Scenario& s) -> Task& { return *s.task; },
+                             py::return_value_policy::reference_internal, "The task.")
+      .def_property_readonly("observation_low", [](const Scenario& s) { return s.observation_low; },
+                             "Bounds no observation leaves (may be infinite).")
+      .def_property_readonly("observation_high", [](const Scenario& s) { return s.observation_high; })
+      .def_property_readonly("perfect_perception", &Scenario::perfect_perception,
+                             "True when agents sense the state exactly.")
+      .def("remake", &Scenario::remake, "A fresh instance of the same problem and seed.")
+      .def("__repr__", [](const Scenario& s) {
+        return "<lara.Scenario " + s.problem + " seed=" + std::to_string(s.seed) + ">";
+      });
+
   m.def("problem_names", &problem_names, "The registered problem names.");
-  m.def("agent_names", [](const std::string& problem) { return agent_names(problem); },
-        py::arg("problem"), "The agents available for a problem.");
-  m.def("reference_cost", [](const std::string& problem) {
-    return reference_cost(make_problem(problem));
-  }, py::arg("problem"), "The exact optimal cost of a problem's trial, or None.");
+  m.def("agent_names", [](const std::string& problem) { return agent_names(problem); }, py::arg("problem"),
+        "The agents that can act in a problem's default instance.");
+  m.def("agent_names", [](const Scenario& s) { return agent_names(s); }, py::arg("scenario"),
+        "The agents that can act in a scenario.");
+  m.def("reference_cost", [](const std::string& problem) { return reference_cost(make_problem(problem)); },
+        py::arg("problem"), "The exact optimal cost of a trial of a problem's default instance, or None.");
+  m.def("reference_cost", [](const Scenario& s) { return reference_cost(s); }, py::arg("scenario"),
+        "The exact optimal cost of a trial of the scenario, or None.");
+  m.def("registry", [] {
+    py::dict out;
+    py::list problem_list, agent_list, approximator_list, perception_list;
+    for (const ProblemEntry* p : problems().entries()) {
+      py::dict d = entry_dict(*p);
+      d["presets"] = p->params.presets;
+      d["metrics"] = p->metric_names;
+      problem_list.append(d);
+    }
+    for (const AgentEntry* a : agents().entries()) agent_list.append(entry_dict(*a));
+    for (const ApproximatorEntry* a : approximators().entries()) approximator_list.append(entry_dict(*a));
+    for (const PerceptionEntry* p : perceptions().entries()) perception_list.append(entry_dict(*p));
+    out["problems"] = problem_list;
+    out["agents"] = agent_list;
+    out["approximators"] = approximator_list;
+    out["perceptions"] = perception_list;
+    out["sensor"] = rows_of(describe_params(SensorParams{}, "sensor"));
+    out["skewing"] = rows_of(describe_params(SkewingSpec{}));
+    return out;
+  }, "Every registered problem, agent, approximator and perception function, with their parameters "
+     "(key, type, default, range, unit, doc), as plain dicts and lists.");
+
+  m.def("_make_problem",
+        [](const std::string& name, const std::string& toml, std::uint64_t seed) {
+          return make_problem(name, params_of(toml), seed);
+        },
+        py::arg("name"), py::arg("params"), py::arg("seed") = 0,
+        "Build a registered problem from its parameters as TOML text (see lara.make_problem).");
+  m.def("_make_agent",
+        [](const std::string& name, const Scenario& scenario, const std::string& toml, std::uint64_t seed) {
+          auto agent = make_agent(name, scenario, params_of(toml), seed);
+          // Behind a perception function too, the agent senses the scenario's sensation.
+          return wrap_agent(std::move(agent), scenario.environment->observation_space(),
+                            scenario.environment->action_space());
+        },
+        py::arg("name"), py::arg("scenario"), py::arg("params"), py::arg("seed") = 0,
+        "Build a registered agent for a scenario from its parameters as TOML text (see lara.make_agent).");
 
   m.def(
       "run_trial",
       [](const std::string& problem, const std::string& agent, std::uint64_t seed,
          std::optional<std::string> integrator, std::optional<int> substeps, bool record) {
-        ProblemOptions options;
-        if (integrator) options.integrator = parse_integrator(*integrator);
-        options.substeps = substeps;
-        Scenario scenario = make_problem(problem, options);
+        std::string toml;
+        if (integrator) toml += "integrator = \"" + std::string(to_string(parse_integrator(*integrator))) + "\"\n";
+        if (substeps) toml += "substeps = " + std::to_string(*substeps) + "\n";
+        Scenario scenario = make_problem(problem, params_of(toml));
         auto a = make_agent(agent, scenario);
         TrajectoryRecorder recorder;
         EpisodeOptions episode;

@@ -14,8 +14,9 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
-#include "fields.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "params.hpp"
+#include "lara/sim/double_integrator.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"
 #include "lara/learn/lookahead.hpp"
@@ -105,7 +106,24 @@ void def_agent_io(Cls& cls, const char* to_bytes_doc, const char* from_bytes_doc
   }, py::arg("protocol"));
 }
 
+template <class Box>
+py::object boxed(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
+  auto box = std::make_unique<Box>();
+  box->agent = std::move(agent);
+  box->observations = std::move(observations);
+  box->actions = std::move(actions);
+  return py::cast(std::move(box));
+}
+
 }  // namespace
+
+py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
+  // The Python class follows the C++ type, so the agent's own methods (save, q, ...) are there.
+  if (dynamic_cast<SarsaAgent*>(agent.get())) return boxed<SarsaBox>(std::move(agent), observations, actions);
+  if (dynamic_cast<LookaheadAgent*>(agent.get())) return boxed<LookaheadBox>(std::move(agent), observations, actions);
+  if (dynamic_cast<LqrAgent*>(agent.get())) return boxed<LqrBox>(std::move(agent), observations, actions);
+  return boxed<AgentBox>(std::move(agent), observations, actions);
+}
 
 void bind_learn(py::module_& m) {
   // ---- one-step search and SARSA ----------------------------------------------------------------
@@ -120,25 +138,11 @@ void bind_learn(py::module_& m) {
       .value("REPLACING", TraceKind::Replacing)
       .value("ACCUMULATING", TraceKind::Accumulating);
 
-  py::class_<ActionSearchParams> search(m, "ActionSearchParams", "One-step search over continuous actions (SPEC section 5).");
-  search.def_readwrite("candidates", &ActionSearchParams::candidates, "GRID (default) or RANDOM.")
-      .def_readwrite("count", &ActionSearchParams::count, "K: values per dimension (grid, >= 2) or samples (>= 1); default 9.")
-      .def_readwrite("refine_iterations", &ActionSearchParams::refine_iterations,
-                     "Passes of local pattern search around a greedy choice; default 0.")
-      .def_readwrite("exploration", &ActionSearchParams::exploration, "GREEDY, EPSILON_GREEDY (default) or BOLTZMANN.")
-      .def_readwrite("epsilon", &ActionSearchParams::epsilon, "In [0, 1]; default 0.")
-      .def_readwrite("temperature", &ActionSearchParams::temperature, "Boltzmann temperature > 0; default 1.");
-  def_fields(search, {"candidates", "count", "refine_iterations", "exploration", "epsilon", "temperature"});
+  py::class_<ActionSearchParams> search(m, "ActionSearchParams");
+  def_params(search, "One-step search over continuous actions (SPEC section 5).");
 
-  py::class_<SarsaParams> sarsa_params(m, "SarsaParams", "SARSA(lambda) parameters (SPEC section 5).");
-  sarsa_params.def_readwrite("alpha", &SarsaParams::alpha, "Step size in (0, 1]; default 0.5.")
-      .def_readwrite("gamma", &SarsaParams::gamma, "Discount in [0, 1]; default 1.")
-      .def_readwrite("lambda_", &SarsaParams::lambda, "Trace decay in [0, 1]; default 0.9 ('lambda' is a keyword).")
-      .def_readwrite("traces", &SarsaParams::traces, "REPLACING (default) or ACCUMULATING.")
-      .def_readwrite("trace_cutoff", &SarsaParams::trace_cutoff, "Traces below this are dropped; in [0, 1); default 1e-3.")
-      .def_readwrite("search", &SarsaParams::search, "The one-step search (ActionSearchParams).")
-      .def("validate", &SarsaParams::validate, "Raise ValueError naming the first bad field.");
-  def_fields(sarsa_params, {"alpha", "gamma", "lambda_", "traces", "trace_cutoff", "search"});
+  py::class_<SarsaParams> sarsa_params(m, "SarsaParams");
+  def_params(sarsa_params, "SARSA(lambda) parameters (SPEC section 5).");
 
   py::class_<SarsaBox, AgentBox> sarsa_cls(m, "SarsaAgent",
                                  "Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections "
@@ -212,13 +216,8 @@ void bind_learn(py::module_& m) {
            py::keep_alive<1, 3>(),
            "Steps `simulator` (a scratch instance, not the environment of the running trial) to predict.");
 
-  py::class_<LearnedModelParams> lm_params(m, "LearnedModelParams", "Parameters of the learned transition model.");
-  lm_params.def_readwrite("k", &LearnedModelParams::k, "Neighbours averaged, in [1, 64]; default 4.")
-      .def_readwrite("sigma", &LearnedModelParams::sigma, "Kernel width in the unit box of (x, u); default 0.05.")
-      .def_readwrite("rho", &LearnedModelParams::rho, "Refine instead of store within this; default 0.01.")
-      .def_readwrite("max_cases", &LearnedModelParams::max_cases, "Remembered transitions at most; default 100000.")
-      .def_readwrite("reach", &LearnedModelParams::reach, "No prediction beyond this from experience; default 0.1.");
-  def_fields(lm_params, {"k", "sigma", "rho", "max_cases", "reach"});
+  py::class_<LearnedModelParams> lm_params(m, "LearnedModelParams");
+  def_params(lm_params, "Parameters of the learned transition model.");
 
   py::class_<LearnedTransitionModel, TransitionModel>(m, "LearnedTransitionModel",
                                                       "A model learned from experience in the case memory.")
@@ -247,13 +246,8 @@ void bind_learn(py::module_& m) {
             return model;
           }));
 
-  py::class_<LookaheadParams> la_params(m, "LookaheadParams", "Parameters of the lookahead agent.");
-  la_params.def_readwrite("alpha", &LookaheadParams::alpha, "Backup step in (0, 1]; default 0.5.")
-      .def_readwrite("gamma", &LookaheadParams::gamma, "Discount in [0, 1]; default 1.")
-      .def_readwrite("horizon", &LookaheadParams::horizon,
-                     "Decisions each candidate is held for in the lookahead, in [1, 1000]; default 1.")
-      .def_readwrite("search", &LookaheadParams::search, "Candidate actions (ActionSearchParams).");
-  def_fields(la_params, {"alpha", "gamma", "horizon", "search"});
+  py::class_<LookaheadParams> la_params(m, "LookaheadParams");
+  def_params(la_params, "Parameters of the lookahead agent.");
 
   py::class_<LookaheadBox, AgentBox> lookahead_cls(
       m, "LookaheadAgent",
@@ -300,15 +294,8 @@ void bind_learn(py::module_& m) {
       "unchanged) otherwise.");
 
   // ---- LQR ------------------------------------------------------------------------------------
-  py::class_<LqrProblem> lqr_problem(m, "LqrProblem",
-                                     "x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.");
-  lqr_problem.def_readwrite("A", &LqrProblem::A)
-      .def_readwrite("B", &LqrProblem::B)
-      .def_readwrite("Q", &LqrProblem::Q)
-      .def_readwrite("R", &LqrProblem::R)
-      .def_readwrite("Qf", &LqrProblem::Qf, "Terminal weight; empty means zero.")
-      .def_readwrite("horizon", &LqrProblem::horizon, "N >= 1.");
-  def_fields(lqr_problem, {"A", "B", "Q", "R", "Qf", "horizon"});
+  py::class_<LqrProblem> lqr_problem(m, "LqrProblem");
+  def_params(lqr_problem, "x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.");
 
   py::class_<FiniteHorizonLqr>(m, "FiniteHorizonLqr", "The finite-horizon LQR by the backward Riccati recursion (SPEC section 2).")
       .def(py::init<LqrProblem>(), py::arg("problem"), "Solves the problem; ValueError for inconsistent dimensions.")
@@ -323,7 +310,11 @@ void bind_learn(py::module_& m) {
            py::arg("x"), py::arg("t"), "The optimal action -K_t x.")
       .def_property_readonly("problem", &FiniteHorizonLqr::problem);
 
-  m.def("double_integrator_lqr", &double_integrator_lqr, py::arg("env"), py::arg("task"),
+  m.def("double_integrator_lqr",
+        [](const DoubleIntegrator& env, const DoubleIntegratorTask& task) {
+          return FiniteHorizonLqr(lara::lqr_problem(linear_quadratic(env, task)));
+        },
+        py::arg("env"), py::arg("task"),
         "The finite-horizon LQR of the double-integrator task: the reference optimum.");
 
   py::class_<LqrBox, AgentBox> lqr_cls(m, "LqrAgent",
@@ -420,22 +411,12 @@ void bind_learn(py::module_& m) {
         return t.terminal(s, a);
       }, py::arg("s"), py::arg("a"));
 
-  py::class_<FiniteHorizonParams> fh(m, "FiniteHorizonParams", "Finite-horizon value iteration.");
-  fh.def_readwrite("horizon", &FiniteHorizonParams::horizon, "N >= 1; default 200.")
-      .def_readwrite("gamma", &FiniteHorizonParams::gamma, "In (0, 1]; default 1.");
-  def_fields(fh, {"horizon", "gamma"});
-  py::class_<ValueIterationParams> vi(m, "ValueIterationParams", "Discounted value iteration.");
-  vi.def_readwrite("gamma", &ValueIterationParams::gamma, "In [0, 1); default 0.95.")
-      .def_readwrite("tolerance", &ValueIterationParams::tolerance, "> 0; default 1e-6.")
-      .def_readwrite("max_iterations", &ValueIterationParams::max_iterations, ">= 1; default 100000.");
-  def_fields(vi, {"gamma", "tolerance", "max_iterations"});
-  py::class_<PolicyIterationParams> pi(m, "PolicyIterationParams", "Discounted policy iteration.");
-  pi.def_readwrite("gamma", &PolicyIterationParams::gamma)
-      .def_readwrite("evaluation_tolerance", &PolicyIterationParams::evaluation_tolerance)
-      .def_readwrite("max_evaluation_sweeps", &PolicyIterationParams::max_evaluation_sweeps)
-      .def_readwrite("max_improvements", &PolicyIterationParams::max_improvements)
-      .def_readwrite("improvement_threshold", &PolicyIterationParams::improvement_threshold);
-  def_fields(pi, {"gamma", "evaluation_tolerance", "max_evaluation_sweeps", "max_improvements", "improvement_threshold"});
+  py::class_<FiniteHorizonParams> fh(m, "FiniteHorizonParams");
+  def_params(fh, "Finite-horizon value iteration.");
+  py::class_<ValueIterationParams> vi(m, "ValueIterationParams");
+  def_params(vi, "Discounted value iteration.");
+  py::class_<PolicyIterationParams> pi(m, "PolicyIterationParams");
+  def_params(pi, "Discounted policy iteration.");
 
   py::class_<DpConvergence>(m, "DpConvergence", "How a solve ended.")
       .def_readonly("iterations", &DpConvergence::iterations)
@@ -473,11 +454,8 @@ void bind_learn(py::module_& m) {
     return policy_iteration(t, p);
   }, py::arg("table"), py::arg("params") = PolicyIterationParams{}, "Discounted policy iteration (GIL released).");
 
-  py::class_<ValueGreedyParams> vg(m, "ValueGreedyParams", "Local search of the DP-greedy agent's action.");
-  vg.def_readwrite("refine_iterations", &ValueGreedyParams::refine_iterations)
-      .def_readwrite("refine_passes", &ValueGreedyParams::refine_passes)
-      .def_readwrite("refine_radius", &ValueGreedyParams::refine_radius);
-  def_fields(vg, {"refine_iterations", "refine_passes", "refine_radius"});
+  py::class_<ValueGreedyParams> vg(m, "ValueGreedyParams");
+  def_params(vg, "Local search of the DP-greedy agent's action.");
 
   py::class_<ValueGreedyBox, AgentBox>(m, "ValueGreedyAgent",
                                        "Acts greedily on a DP solution by one-step lookahead through a KnownModel.")

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "params.hpp"
 #include "lara/core/check.hpp"
 #include "lara/sim/double_integrator.hpp"
 #include "lara/sim/pendulum.hpp"
@@ -17,18 +18,13 @@ void bind_sim(py::module_& m) {
       .value("RK4", IntegratorKind::RK4)
       .value("EULER", IntegratorKind::Euler)
       .value("SEMI_IMPLICIT_EULER", IntegratorKind::SemiImplicitEuler);
+  py::enum_<PendulumReward>(m, "PendulumReward", "The reward of a pendulum preset.")
+      .value("QUADRATIC_COST", PendulumReward::QuadraticCost, "-(theta^2 + action_weight tau^2) Delta (swingup)")
+      .value("GYMNASIUM", PendulumReward::Gymnasium, "-(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2), pre-step (gymnasium-v1)")
+      .value("COSINE", PendulumReward::Cosine, "cos(theta') per decision (doya)");
 
-  py::class_<DoubleIntegratorParams>(m, "DoubleIntegratorParams",
-                                     "Physical parameters of the double integrator (SPEC section 6).")
-      .def(py::init<>())
-      .def_readwrite("mass", &DoubleIntegratorParams::mass)
-      .def_readwrite("position_bound", &DoubleIntegratorParams::position_bound)
-      .def_readwrite("velocity_bound", &DoubleIntegratorParams::velocity_bound)
-      .def_readwrite("force_bound", &DoubleIntegratorParams::force_bound)
-      .def_readwrite("decision_interval", &DoubleIntegratorParams::decision_interval)
-      .def_readwrite("substeps", &DoubleIntegratorParams::substeps)
-      .def_readwrite("integrator", &DoubleIntegratorParams::integrator)
-      .def("validate", &DoubleIntegratorParams::validate);
+  py::class_<DoubleIntegratorParams> p_double_integrator_params(m, "DoubleIntegratorParams");
+  def_params(p_double_integrator_params, "Physical parameters of the double integrator (SPEC section 6).");
 
   py::class_<DoubleIntegrator, Environment>(m, "DoubleIntegrator",
                                "A car on a frictionless line: p' = v, v' = u / m, perfect perception.")
@@ -63,13 +59,8 @@ void bind_sim(py::module_& m) {
     return pendulum_upright(x);
   }, py::arg("x"), "|theta| < 0.2 and |theta_dot| < 1.");
 
-  py::class_<DoubleIntegratorTaskParams>(m, "DoubleIntegratorTaskParams", "The regulation task (SPEC section 6).")
-      .def(py::init<>())
-      .def_readwrite("start", &DoubleIntegratorTaskParams::start)
-      .def_readwrite("exit_reward", &DoubleIntegratorTaskParams::exit_reward)
-      .def_readwrite("time_limit", &DoubleIntegratorTaskParams::time_limit)
-      .def_readwrite("position_weight", &DoubleIntegratorTaskParams::position_weight)
-      .def_readwrite("action_weight", &DoubleIntegratorTaskParams::action_weight);
+  py::class_<DoubleIntegratorTaskParams> p_double_integrator_task_params(m, "DoubleIntegratorTaskParams");
+  def_params(p_double_integrator_task_params, "The regulation task (SPEC section 6).");
 
   py::class_<DoubleIntegratorTask, Task>(m, "DoubleIntegratorTask", "Reward -(p^2 + u^2) dt; leaving the box ends the trial.")
       .def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
@@ -88,26 +79,11 @@ void bind_sim(py::module_& m) {
       .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit)
       .def_property_readonly("params", &DoubleIntegratorTask::params);
 
-  py::class_<PendulumParams>(m, "PendulumParams", "Pendulum parameters; PendulumParams.preset(name) gives a preset.")
-      .def(py::init<>())
-      .def_static("preset", [](const std::string& name) { return PendulumParams::preset(name); }, py::arg("name"),
+  py::class_<PendulumParams> p_pendulum_params(m, "PendulumParams");
+  def_params(p_pendulum_params, "Pendulum parameters; PendulumParams.preset(name) gives a preset.");
+  p_pendulum_params.def_static("preset", [](const std::string& name) { return PendulumParams::preset(name); }, py::arg("name"),
                   "'swingup' (default), 'gymnasium-v1' or 'doya'.")
-      .def_static("preset_names", &PendulumParams::preset_names)
-      .def_readwrite("mass", &PendulumParams::mass)
-      .def_readwrite("length", &PendulumParams::length)
-      .def_readwrite("inertia", &PendulumParams::inertia)
-      .def_readwrite("com_distance", &PendulumParams::com_distance)
-      .def_readwrite("gravity", &PendulumParams::gravity)
-      .def_readwrite("friction", &PendulumParams::friction)
-      .def_readwrite("max_torque", &PendulumParams::max_torque)
-      .def_readwrite("max_speed", &PendulumParams::max_speed)
-      .def_readwrite("decision_interval", &PendulumParams::decision_interval)
-      .def_readwrite("substeps", &PendulumParams::substeps)
-      .def_readwrite("integrator", &PendulumParams::integrator)
-      .def_readwrite("action_weight", &PendulumParams::action_weight)
-      .def_readwrite("time_limit", &PendulumParams::time_limit)
-      .def_readwrite("random_start", &PendulumParams::random_start)
-      .def_readwrite("trig_observation", &PendulumParams::trig_observation);
+      .def_static("preset_names", &PendulumParams::preset_names);
 
   py::class_<Pendulum, Environment>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})

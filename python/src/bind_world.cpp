@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "params.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/nav/motor_schemas.hpp"
@@ -59,20 +60,8 @@ void bind_world(py::module_& m) {
       .def("validate", &WorldLayout::validate, py::arg("free_radius") = 0.0)
       .def_property_readonly("obstacle_density", &WorldLayout::obstacle_density)
       .def("__eq__", [](const WorldLayout& a, const WorldLayout& b) { return a == b; });
-  py::class_<WorldGeneratorParams>(m, "WorldGeneratorParams", "The seeded generator's parameters.")
-      .def(py::init<>())
-      .def_readwrite("size", &WorldGeneratorParams::size)
-      .def_readwrite("clutter", &WorldGeneratorParams::clutter)
-      .def_readwrite("min_obstacle_radius", &WorldGeneratorParams::min_obstacle_radius)
-      .def_readwrite("max_obstacle_radius", &WorldGeneratorParams::max_obstacle_radius)
-      .def_readwrite("obstacle_gap", &WorldGeneratorParams::obstacle_gap)
-      .def_readwrite("sites", &WorldGeneratorParams::sites)
-      .def_readwrite("site_radius", &WorldGeneratorParams::site_radius)
-      .def_readwrite("base_radius", &WorldGeneratorParams::base_radius)
-      .def_readwrite("start_goal_separation", &WorldGeneratorParams::start_goal_separation)
-      .def_readwrite("free_radius", &WorldGeneratorParams::free_radius)
-      .def_readwrite("max_attempts", &WorldGeneratorParams::max_attempts)
-      .def("validate", &WorldGeneratorParams::validate);
+  py::class_<WorldGeneratorParams> p_world_generator_params(m, "WorldGeneratorParams");
+  def_params(p_world_generator_params, "The seeded generator's parameters.");
   m.def("generate_world", &generate_world, py::arg("params"), py::arg("seed"),
         "A world from the seeded generator (same seed, same world, bit for bit).");
   m.def("world_to_json", &world_to_json, py::arg("layout"));
@@ -98,46 +87,18 @@ void bind_world(py::module_& m) {
       .value("CARRIED", RockState::Carried)
       .value("DELIVERED", RockState::Delivered);
 
-  py::class_<RoverParams>(m, "RoverParams")
-      .def(py::init<>())
-      .def_readwrite("radius", &RoverParams::radius)
-      .def_readwrite("mass", &RoverParams::mass)
-      .def_readwrite("max_speed", &RoverParams::max_speed)
-      .def_readwrite("max_acceleration", &RoverParams::max_acceleration)
-      .def_readwrite("max_turn_rate", &RoverParams::max_turn_rate)
-      .def_readwrite("max_angular_acceleration", &RoverParams::max_angular_acceleration)
-      .def_readwrite("friction", &RoverParams::friction)
-      .def_readwrite("drive", &RoverParams::drive);
-  py::class_<PhysicsParams>(m, "PhysicsParams")
-      .def(py::init<>())
-      .def_readwrite("decision_interval", &PhysicsParams::decision_interval)
-      .def_readwrite("substeps", &PhysicsParams::substeps)
-      .def_readwrite("velocity_iterations", &PhysicsParams::velocity_iterations)
-      .def_readwrite("position_iterations", &PhysicsParams::position_iterations);
-  py::class_<RaySensorParams>(m, "RaySensorParams")
-      .def(py::init<>())
-      .def_readwrite("count", &RaySensorParams::count)
-      .def_readwrite("field_of_view", &RaySensorParams::field_of_view)
-      .def_readwrite("max_range", &RaySensorParams::max_range)
-      .def_readwrite("noise_stddev", &RaySensorParams::noise_stddev)
-      .def_readwrite("backend", &RaySensorParams::backend);
-  py::class_<TargetDetectorParams>(m, "TargetDetectorParams")
-      .def(py::init<>())
-      .def_readwrite("horizon", &TargetDetectorParams::horizon)
-      .def_readwrite("p0", &TargetDetectorParams::p0)
-      .def_readwrite("false_positive", &TargetDetectorParams::false_positive);
-  py::class_<OdometryParams>(m, "OdometryParams")
-      .def(py::init<>())
-      .def_readwrite("scale_stddev", &OdometryParams::scale_stddev)
-      .def_readwrite("heading_drift_stddev", &OdometryParams::heading_drift_stddev);
-  py::class_<RoverWorldParams>(m, "RoverWorldParams")
-      .def(py::init<>())
-      .def_readwrite("rover", &RoverWorldParams::rover)
-      .def_readwrite("physics", &RoverWorldParams::physics)
-      .def_readwrite("rays", &RoverWorldParams::rays)
-      .def_readwrite("detector", &RoverWorldParams::detector)
-      .def_readwrite("odometry", &RoverWorldParams::odometry)
-      .def("validate", &RoverWorldParams::validate);
+  py::class_<RoverParams> p_rover_params(m, "RoverParams");
+  def_params(p_rover_params, "The rover's body and drive.");
+  py::class_<PhysicsParams> p_physics_params(m, "PhysicsParams");
+  def_params(p_physics_params, "The fixed physics step of the rover world.");
+  py::class_<RaySensorParams> p_ray_sensor_params(m, "RaySensorParams");
+  def_params(p_ray_sensor_params, "The range sensor (a fan of rays).");
+  py::class_<TargetDetectorParams> p_target_detector_params(m, "TargetDetectorParams");
+  def_params(p_target_detector_params, "The rock detector: a horizon and a detection probability falling with distance.");
+  py::class_<OdometryParams> p_odometry_params(m, "OdometryParams");
+  def_params(p_odometry_params, "The odometry: the noisy position estimate.");
+  py::class_<RoverWorldParams> p_rover_world_params(m, "RoverWorldParams");
+  def_params(p_rover_world_params, "Everything about the rover world except its layout.");
 
   py::class_<RoverObservationLayout>(m, "RoverObservationLayout")
       .def_readonly("position", &RoverObservationLayout::position)
@@ -203,15 +164,8 @@ void bind_world(py::module_& m) {
       .def("detection_probability", &RoverWorld::detection_probability, py::arg("distance"));
 
   // --- Tasks --------------------------------------------------------------------------------
-  py::class_<NavigationTaskParams>(m, "NavigationTaskParams")
-      .def(py::init<>())
-      .def_readwrite("goal_radius", &NavigationTaskParams::goal_radius)
-      .def_readwrite("progress_weight", &NavigationTaskParams::progress_weight)
-      .def_readwrite("time_penalty", &NavigationTaskParams::time_penalty)
-      .def_readwrite("collision_penalty", &NavigationTaskParams::collision_penalty)
-      .def_readwrite("goal_reward", &NavigationTaskParams::goal_reward)
-      .def_readwrite("time_limit", &NavigationTaskParams::time_limit)
-      .def_readwrite("start_heading", &NavigationTaskParams::start_heading);
+  py::class_<NavigationTaskParams> p_navigation_task_params(m, "NavigationTaskParams");
+  def_params(p_navigation_task_params, "Navigation from start to goal (SPEC section 7).");
   py::class_<NavigationTask, Task>(m, "NavigationTask")
       .def(py::init<const RoverWorld&, const NavigationTaskParams&>(), py::arg("world"),
            py::arg("params") = NavigationTaskParams{}, py::keep_alive<1, 2>())
@@ -225,16 +179,8 @@ void bind_world(py::module_& m) {
         return t.is_terminal(x);
       }, py::arg("x"))
       .def_property_readonly("time_limit", &NavigationTask::time_limit);
-  py::class_<RoverMissionTaskParams>(m, "RoverMissionTaskParams")
-      .def(py::init<>())
-      .def_readwrite("rock_site", &RoverMissionTaskParams::rock_site)
-      .def_readwrite("time_penalty", &RoverMissionTaskParams::time_penalty)
-      .def_readwrite("energy_weight", &RoverMissionTaskParams::energy_weight)
-      .def_readwrite("collision_penalty", &RoverMissionTaskParams::collision_penalty)
-      .def_readwrite("pickup_reward", &RoverMissionTaskParams::pickup_reward)
-      .def_readwrite("delivery_reward", &RoverMissionTaskParams::delivery_reward)
-      .def_readwrite("time_limit", &RoverMissionTaskParams::time_limit)
-      .def_readwrite("start_heading", &RoverMissionTaskParams::start_heading);
+  py::class_<RoverMissionTaskParams> p_rover_mission_task_params(m, "RoverMissionTaskParams");
+  def_params(p_rover_mission_task_params, "The Mars-rover mission: find the rock, bring it to the base (SPEC section 9).");
   py::class_<RoverMissionTask, Task>(m, "RoverMissionTask")
       .def(py::init<const RoverWorld&, const RoverMissionTaskParams&>(), py::arg("world"),
            py::arg("params") = RoverMissionTaskParams{}, py::keep_alive<1, 2>())
@@ -251,14 +197,8 @@ void bind_world(py::module_& m) {
       .def_property_readonly("time_limit", &RoverMissionTask::time_limit);
 
   // --- Motor schemas ----------------------------------------------------------------------------
-  py::class_<MotorSchemaParams>(m, "MotorSchemaParams")
-      .def(py::init<>())
-      .def_readwrite("goal_gain", &MotorSchemaParams::goal_gain)
-      .def_readwrite("obstacle_gain", &MotorSchemaParams::obstacle_gain)
-      .def_readwrite("sphere_of_influence", &MotorSchemaParams::sphere_of_influence)
-      .def_readwrite("noise_gain", &MotorSchemaParams::noise_gain)
-      .def_readwrite("noise_persistence", &MotorSchemaParams::noise_persistence)
-      .def("validate", &MotorSchemaParams::validate);
+  py::class_<MotorSchemaParams> p_motor_schema_params(m, "MotorSchemaParams");
+  def_params(p_motor_schema_params, "The motor-schema parameters (the output vector that SINS adapts).");
 
   m.def(
       "run_navigation_trial",
@@ -299,11 +239,8 @@ void bind_world(py::module_& m) {
       .def_readwrite("rover", &WorldScene::rover)
       .def_readwrite("rover_radius", &WorldScene::rover_radius)
       .def_readwrite("rock_site", &WorldScene::rock_site);
-  py::class_<SvgOptions>(m, "SvgOptions")
-      .def(py::init<>())
-      .def_readwrite("pixels_per_metre", &SvgOptions::pixels_per_metre)
-      .def_readwrite("margin", &SvgOptions::margin)
-      .def_readwrite("title", &SvgOptions::title);
+  py::class_<SvgOptions> p_svg_options(m, "SvgOptions");
+  def_params(p_svg_options, "Drawing options of world_svg.");
   m.def("world_svg", &world_svg, py::arg("layout"), py::arg("scene") = WorldScene{},
         py::arg("options") = SvgOptions{});
   m.def("write_world_svg", &write_world_svg, py::arg("path"), py::arg("layout"),

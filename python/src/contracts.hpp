@@ -37,6 +37,11 @@ struct TypedAgentBox : AgentBox {
   const A& get() const { return static_cast<const A&>(*agent); }
 };
 
+/// The Python object of a C++ agent: a SarsaAgent, LookaheadAgent or LqrAgent when it is one
+/// (with their methods), else a plain lara.Agent; `observations` and `actions` are its boxes.
+/// Defined in bind_learn.cpp.
+py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
+
 /// `space` as a BoxSpace: a lara.BoxSpace, or any object with `low` and `high` arrays (such
 /// as a gymnasium.spaces.Box). TypeError naming `what` otherwise.
 BoxSpace box_from(py::handle space, const std::string& what);

@@ -46,7 +46,7 @@ def test_simulator_steps_and_rejects_bad_input():
         env.reset(np.zeros(3))
     params = lara.DoubleIntegratorParams()
     params.mass = -1.0
-    with pytest.raises(ValueError, match="double_integrator.mass must be positive"):
+    with pytest.raises(ValueError, match="double_integrator.mass must be > 0"):
         lara.DoubleIntegrator(params)
 
 

@@ -52,8 +52,8 @@ def test_seeded_resets_repeat_and_options_set_the_state():
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"velocity": 1.0})
     with pytest.raises(ValueError, match="render_mode must be one of"):
-        lara.envs.PendulumEnv(render_mode="human")
-    frame = lara.envs.PendulumEnv(render_mode="rgb_array")
+        lara.envs.LaraEnv("pendulum", render_mode="human")
+    frame = lara.envs.LaraEnv("pendulum", render_mode="rgb_array")
     frame.reset(seed=0)
     img = frame.render()
     assert img.shape == (128, 128, 3) and img.dtype == np.uint8 and img.min() < 255
@@ -69,12 +69,12 @@ def test_leaving_the_box_terminates_with_the_exit_reward():
 def test_rover_navigation_worlds_follow_the_seed_and_frames_are_pictures(tmp_path):
     env = gymnasium.make("lara/RoverNavigation-v0", render_mode="rgb_array", clutter=0.15)
     a, _ = env.reset(seed=4)
-    layout_a = lara.world.world_to_json(env.unwrapped.layout)
+    layout_a = lara.world.world_to_json(env.unwrapped.environment.layout)
     b, _ = env.reset(seed=4)
     np.testing.assert_array_equal(a, b)
-    assert lara.world.world_to_json(env.unwrapped.layout) == layout_a
+    assert lara.world.world_to_json(env.unwrapped.environment.layout) == layout_a
     env.reset(seed=5)
-    assert lara.world.world_to_json(env.unwrapped.layout) != layout_a
+    assert lara.world.world_to_json(env.unwrapped.environment.layout) != layout_a
     # Drive toward the goal for a while; the frames are RGB pictures with the world in them.
     env.reset(seed=4)
     frame = env.render()

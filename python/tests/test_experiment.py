@@ -42,7 +42,7 @@ def test_bad_experiments_name_the_key():
     with pytest.raises(ValueError, match="unknown key 'experiment.trails'"):
         lara.run_experiment(bad)
     bad = {**SMALL, "agent": {**SMALL["agent"], "alpha": 2.0}}
-    with pytest.raises(ValueError, match=r"agent.alpha must be in \[0, 1\], got 2"):
+    with pytest.raises(ValueError, match=r"agent.alpha must be in \(0, 1\], got 2"):
         lara.run_experiment(bad)
     with pytest.raises(ValueError, match="cannot open the experiment file"):
         lara.run_experiment("no-such.toml")

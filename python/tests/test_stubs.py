@@ -1,42 +1,40 @@
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: lara contributors
-"""The .pyi stubs of lara._core are installed and name every public class, function and method."""
+"""The .pyi stubs of lara._core are installed, and they are what pybind11-stubgen makes of the
+built module today: regenerated here and compared, so no signature can go stale."""
 
-import ast
-import inspect
 import pathlib
+import subprocess
+import sys
+
+import pytest
 
 import lara
-from lara import _core
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+STUBS = ROOT / "python" / "lara" / "_core.pyi"
 
 
-def stub_names(path):
-    tree = ast.parse(path.read_text())
-    top, members = set(), {}
-    for node in tree.body:
-        if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
-            top.add(node.name)
-        if isinstance(node, ast.ClassDef):
-            members[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)} | {
-                t.id for n in node.body if isinstance(n, (ast.Assign, ast.AnnAssign))
-                for t in (n.targets if isinstance(n, ast.Assign) else [n.target]) if isinstance(t, ast.Name)}
-    return top, members
+def committed_body():
+    """The committed stubs without their hand-kept header (the leading comment lines)."""
+    lines = STUBS.read_text().splitlines(keepends=True)
+    start = next(i for i, line in enumerate(lines) if not line.startswith("#"))
+    return "".join(lines[start:])
 
 
 def test_stubs_are_installed_with_the_package():
     installed = pathlib.Path(lara.__file__).parent / "_core.pyi"
     assert installed.exists()
-    assert installed.read_text() == (ROOT / "python" / "lara" / "_core.pyi").read_text()
+    assert installed.read_text() == STUBS.read_text()
 
 
-def test_stubs_name_every_public_binding():
-    top, members = stub_names(ROOT / "python" / "lara" / "_core.pyi")
-    public = {n for n in dir(_core) if not n.startswith("_") and (inspect.isclass(getattr(_core, n)) or callable(getattr(_core, n)))}
-    assert public - top == set(), "regenerate python/lara/_core.pyi (see its header)"
-    for name in public:
-        cls = getattr(_core, name)
-        if inspect.isclass(cls):
-            own = {m for m in vars(cls) if not m.startswith("_")}
-            assert own - members.get(name, set()) == set(), f"{name}: regenerate python/lara/_core.pyi"
+def test_stubs_are_what_stubgen_makes_of_the_module(tmp_path):
+    pytest.importorskip("pybind11_stubgen")  # setup.sh installs it (pinned), so CI always runs this
+    subprocess.run([sys.executable, "-m", "pybind11_stubgen", "lara._core", "-o", str(tmp_path),
+                    "--numpy-array-use-type-var", "--ignore-invalid-expressions", ".*"],
+                   check=True, capture_output=True, text=True)
+    generated = (tmp_path / "lara" / "_core.pyi").read_text()
+    if generated != committed_body():
+        (tmp_path / "regenerated.pyi").write_text(generated)
+        pytest.fail("python/lara/_core.pyi is stale: regenerate it as its header says "
+                    f"(the current stubs are in {tmp_path / 'lara' / '_core.pyi'})")

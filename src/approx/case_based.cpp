@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "lara/approx/registry.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/rng.hpp"
@@ -24,37 +25,25 @@ std::size_t grid_side(std::size_t cases, Eigen::Index n) {
   return 0;
 }
 
-std::string params_problem(const CaseBasedParams& p, Eigen::Index n) {
-  if (p.cases < 1 || p.cases > CaseBased::kMaxCases) {
-    return detail::concat("CaseBasedParams.cases must lie in [1, ", CaseBased::kMaxCases, "], got ", p.cases);
-  }
-  if (p.k < 1 || p.k > detail::kMaxKernelNeighbors || p.k > p.cases) {
-    return detail::concat("CaseBasedParams.k must lie in [1, ", detail::kMaxKernelNeighbors,
-                          "] and not exceed cases = ", p.cases, ", got ", p.k);
-  }
-  if (!(std::isfinite(p.sigma) && p.sigma > 0.0)) {
-    return detail::concat("CaseBasedParams.sigma must be finite and > 0, got ", p.sigma);
-  }
-  if (!(p.eta >= 0.0 && p.eta <= 1.0)) return detail::concat("CaseBasedParams.eta must lie in [0, 1], got ", p.eta);
-  if (p.placement != CasePlacement::random && p.placement != CasePlacement::grid) {
-    return detail::concat("CaseBasedParams.placement must be random or grid, got ", static_cast<int>(p.placement));
-  }
-  if (p.placement == CasePlacement::grid && grid_side(p.cases, n) == 0) {
-    return detail::concat("CaseBasedParams.cases must be m^", n, " for grid placement, got ", p.cases);
-  }
-  if (!std::isfinite(p.initial_value)) {
-    return detail::concat("CaseBasedParams.initial_value must be finite, got ", p.initial_value);
-  }
-  return {};
+// The limits of the description, then what depends on the input dimension n.
+void validate(const CaseBasedParams& p, Eigen::Index n) {
+  validate_params(p);
+  LARA_CHECK(p.placement != CasePlacement::grid || grid_side(p.cases, n) != 0, "case_based.cases must be m^", n,
+             " for grid placement, got ", p.cases);
 }
 
 }  // namespace
 
+void ParamTraits<CaseBasedParams>::check(const CaseBasedParams& p) {
+  LARA_CHECK(p.k <= p.cases, "case_based.k must not exceed cases = ", p.cases, ", got ", p.k);
+  LARA_CHECK(std::string(enum_name(p.placement)) != "?", "case_based.placement must be random or grid, got ",
+             static_cast<int>(p.placement));
+}
+
 CaseBased::CaseBased(BoxSpace bounds, CaseBasedParams params, const Skewing& skewing)
     : Approximator(std::move(bounds), skewing), params_(params) {
   const Eigen::Index n = input_dim();
-  const std::string problem = params_problem(params_, n);
-  LARA_CHECK(problem.empty(), problem);
+  validate(params_, n);
   const auto d = static_cast<std::size_t>(n);
   stride_ = params_.learn_gradient ? 1 + d : 1;
   inv_sigma_ = 1.0 / params_.sigma;
@@ -228,3 +217,11 @@ std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*
 }
 
 }  // namespace lara
+
+LARA_REGISTRATION(approximator_case_based) {
+  register_approximator(ApproximatorEntry::of<CaseBasedParams>(
+      "case-based", "a fixed budget of self-organising cases with local linear models (thesis ch. 4.3)",
+      [](const CaseBasedParams& p, const BoxSpace& bounds, const Skewing& skewing) {
+        return std::make_unique<CaseBased>(bounds, p, skewing);
+      }));
+}

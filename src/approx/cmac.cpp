@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "lara/approx/registry.hpp"
 #include "lara/core/binary_io.hpp"
 
 namespace lara {
@@ -56,3 +57,11 @@ std::function<void()> Cmac::read_payload(BinaryReader& in, std::uint32_t /*versi
 }
 
 }  // namespace lara
+
+LARA_REGISTRATION(approximator_cmac) {
+  register_approximator(ApproximatorEntry::of<TileCoderParams>(
+      "cmac", "tile coding (CMAC): T offset tilings, one weight per tile, step size scaled by 1/T (thesis ch. 4.2)",
+      [](const TileCoderParams& p, const BoxSpace& bounds, const Skewing& skewing) {
+        return std::make_unique<Cmac>(bounds, p, skewing);
+      }));
+}

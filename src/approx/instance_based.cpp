@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 
+#include "lara/approx/registry.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 // The library instantiates CaseMemory<2, 3, 6, Dynamic>; the other fixed dimensions the facade
@@ -73,34 +74,9 @@ std::vector<Neighbor>& thread_neighbor_scratch() noexcept {
 
 }  // namespace detail
 
-namespace {
-
-std::string params_problem(const InstanceBasedParams& p) {
-  if (p.k < 1 || p.k > detail::kMaxKernelNeighbors) {
-    return detail::concat("InstanceBasedParams.k must lie in [1, ", detail::kMaxKernelNeighbors, "], got ", p.k);
-  }
-  if (!(std::isfinite(p.sigma) && p.sigma > 0.0)) {
-    return detail::concat("InstanceBasedParams.sigma must be finite and > 0, got ", p.sigma);
-  }
-  if (!(std::isfinite(p.rho) && p.rho >= 0.0)) {
-    return detail::concat("InstanceBasedParams.rho must be finite and >= 0, got ", p.rho);
-  }
-  if (p.max_cases < 1 || p.max_cases > InstanceBased::kMaxCases) {
-    return detail::concat("InstanceBasedParams.max_cases must lie in [1, ", InstanceBased::kMaxCases, "], got ",
-                          p.max_cases);
-  }
-  if (!std::isfinite(p.initial_value)) {
-    return detail::concat("InstanceBasedParams.initial_value must be finite, got ", p.initial_value);
-  }
-  return {};
-}
-
-}  // namespace
-
 InstanceBased::InstanceBased(BoxSpace bounds, InstanceBasedParams params, const Skewing& skewing)
     : Approximator(std::move(bounds), skewing), params_(params) {
-  const std::string problem = params_problem(params_);
-  LARA_CHECK(problem.empty(), problem);
+  validate_params(params_);
   inv_sigma2_ = 1.0 / (params_.sigma * params_.sigma);
   rho2_ = params_.rho * params_.rho;
   memory_ = detail::UnitCaseMemoryHandle(detail::make_unit_case_memory(input_dim()));
@@ -300,3 +276,11 @@ std::function<void()> InstanceBased::read_payload(BinaryReader& in, std::uint32_
 }
 
 }  // namespace lara
+
+LARA_REGISTRATION(approximator_instance_based) {
+  register_approximator(ApproximatorEntry::of<InstanceBasedParams>(
+      "instance-based", "a growing memory of instances in the k-d tree case memory, kernel-weighted k-nearest average",
+      [](const InstanceBasedParams& p, const BoxSpace& bounds, const Skewing& skewing) {
+        return std::make_unique<InstanceBased>(bounds, p, skewing);
+      }));
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <memory>
 
+#include "lara/approx/registry.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 
@@ -13,16 +14,14 @@ namespace lara {
 LookupTable::LookupTable(BoxSpace bounds, LookupTableParams params, const Skewing& skewing)
     : Approximator(std::move(bounds), skewing), params_(std::move(params)) {
   const auto dim = static_cast<std::size_t>(input_dim());
+  validate_params(params_);
   LARA_CHECK(params_.resolution.size() == 1 || params_.resolution.size() == dim,
-             "LookupTableParams.resolution must have 1 or ", dim, " entries, got ",
-             params_.resolution.size());
+             "lookup_table.resolution must have 1 or ", dim, " entries, got ", params_.resolution.size());
   if (params_.resolution.size() == 1) params_.resolution.assign(dim, params_.resolution.front());
-  check_finite(params_.initial_value, "LookupTableParams.initial_value");
   std::size_t cells = 1;
   for (std::size_t d = 0; d < dim; ++d) {
     const int n = params_.resolution[d];
-    LARA_CHECK(n >= 1, "LookupTableParams.resolution[", d, "] must be at least 1, got ", n);
-    LARA_CHECK(static_cast<std::size_t>(n) <= kMaxCells / cells, "LookupTableParams.resolution ",
+    LARA_CHECK(static_cast<std::size_t>(n) <= kMaxCells / cells, "lookup_table.resolution ",
                "needs more than ", kMaxCells, " cells (at dimension ", d, ")");
     stride_.push_back(static_cast<std::uint32_t>(cells));
     cells *= static_cast<std::size_t>(n);
@@ -79,3 +78,11 @@ std::function<void()> LookupTable::read_payload(BinaryReader& in, std::uint32_t 
 }
 
 }  // namespace lara
+
+LARA_REGISTRATION(approximator_lookup_table) {
+  register_approximator(ApproximatorEntry::of<LookupTableParams>(
+      "lookup-table", "a regular grid with one value per cell",
+      [](const LookupTableParams& p, const BoxSpace& bounds, const Skewing& skewing) {
+        return std::make_unique<LookupTable>(bounds, p, skewing);
+      }));
+}

@@ -7,37 +7,25 @@
 
 namespace lara {
 
-const char* to_string(SkewKind kind) noexcept {
-  switch (kind) {
-    case SkewKind::identity: return "identity";
-    case SkewKind::power: return "power";
-    case SkewKind::sigmoid: return "sigmoid";
+const char* to_string(SkewKind kind) noexcept { return enum_name(kind); }
+
+void ParamTraits<SkewParams>::check(const SkewParams& p) {
+  LARA_CHECK(std::string(enum_name(p.kind)) != "?", "skew.kind must be identity, power or sigmoid, got ",
+             static_cast<int>(p.kind));
+  if (p.kind == SkewKind::power) {
+    LARA_CHECK(p.strength >= 1.0 && p.strength <= SkewMap::kMaxPowerStrength,
+               "skew.strength of a power skewing (the exponent) must be in [1, ", SkewMap::kMaxPowerStrength,
+               "], got ", p.strength);
+  } else if (p.kind == SkewKind::sigmoid) {
+    LARA_CHECK(p.strength > 0.0 && p.strength <= SkewMap::kMaxSigmoidStrength,
+               "skew.strength of a sigmoid skewing (the gain) must be in (0, ", SkewMap::kMaxSigmoidStrength,
+               "], got ", p.strength);
   }
-  return "unknown";
 }
 
 SkewMap::SkewMap(const SkewParams& params)
     : kind_(params.kind), centre_(params.centre), strength_(params.strength) {
-  LARA_CHECK(kind_ == SkewKind::identity || kind_ == SkewKind::power || kind_ == SkewKind::sigmoid,
-             "SkewParams.kind must be identity, power or sigmoid, got ",
-             static_cast<int>(kind_));
-  LARA_CHECK(centre_ >= 0.0 && centre_ <= 1.0, "SkewParams.centre must lie in [0, 1], got ",
-             centre_);
-  check_finite(strength_, "SkewParams.strength");
-  switch (kind_) {
-    case SkewKind::identity:
-      break;
-    case SkewKind::power:
-      LARA_CHECK(strength_ >= 1.0 && strength_ <= kMaxPowerStrength,
-                 "SkewParams.strength of a power skewing (the exponent) must lie in [1, ",
-                 kMaxPowerStrength, "], got ", strength_);
-      break;
-    case SkewKind::sigmoid:
-      LARA_CHECK(strength_ > 0.0 && strength_ <= kMaxSigmoidStrength,
-                 "SkewParams.strength of a sigmoid skewing (the gain) must lie in (0, ",
-                 kMaxSigmoidStrength, "], got ", strength_);
-      break;
-  }
+  validate_params(params);
   left_ = centre_;
   right_ = 1.0 - centre_;
   inv_power_ = kind_ == SkewKind::power ? 1.0 / strength_ : 1.0;

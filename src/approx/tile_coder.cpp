@@ -12,45 +12,26 @@
 namespace lara {
 namespace {
 
-constexpr int kMaxResolution = 1 << 24;  // keeps u * n + o exact enough that floor stays in [0, n]
 
 }  // namespace
 
-const char* to_string(TileOffsets offsets) noexcept {
-  switch (offsets) {
-    case TileOffsets::uniform: return "uniform";
-    case TileOffsets::asymmetric: return "asymmetric";
-  }
-  return "unknown";
-}
+const char* to_string(TileOffsets offsets) noexcept { return enum_name(offsets); }
 
-const char* to_string(TileStorage storage) noexcept {
-  switch (storage) {
-    case TileStorage::dense: return "dense";
-    case TileStorage::hashed: return "hashed";
-  }
-  return "unknown";
-}
+const char* to_string(TileStorage storage) noexcept { return enum_name(storage); }
 
 TileCoderBase::TileCoderBase(BoxSpace bounds, TileCoderParams params, const Skewing& skewing)
     : map_(std::move(bounds), skewing), params_(std::move(params)) {
   const auto dims = static_cast<std::size_t>(map_.dim());
-  LARA_CHECK(params_.tilings >= 1 && params_.tilings <= kMaxTilings,
-             "TileCoderParams.tilings must lie in [1, ", kMaxTilings, "], got ", params_.tilings);
+  validate_params(params_);
   LARA_CHECK(params_.resolution.size() == 1 || params_.resolution.size() == dims,
-             "TileCoderParams.resolution must have 1 or ", dims, " entries, got ", params_.resolution.size());
+             "tile_coder.resolution must have 1 or ", dims, " entries, got ", params_.resolution.size());
   if (params_.resolution.size() == 1) params_.resolution.assign(dims, params_.resolution.front());
-  LARA_CHECK(params_.offsets == TileOffsets::uniform || params_.offsets == TileOffsets::asymmetric,
-             "TileCoderParams.offsets must be uniform or asymmetric, got ", static_cast<int>(params_.offsets));
-  LARA_CHECK(params_.storage == TileStorage::dense || params_.storage == TileStorage::hashed,
-             "TileCoderParams.storage must be dense or hashed, got ", static_cast<int>(params_.storage));
-  check_finite(params_.initial_value, "TileCoderParams.initial_value");
+  LARA_CHECK(std::string(enum_name(params_.offsets)) != "?", "tile_coder.offsets must be uniform or asymmetric, got ",
+             static_cast<int>(params_.offsets));
+  LARA_CHECK(std::string(enum_name(params_.storage)) != "?", "tile_coder.storage must be dense or hashed, got ",
+             static_cast<int>(params_.storage));
   tilings_ = params_.tilings;
   hashed_ = params_.storage == TileStorage::hashed;
-  if (hashed_) {
-    LARA_CHECK(params_.hash_size >= 1, "TileCoderParams.hash_size must be at least 1 with hashed storage, got ",
-               params_.hash_size);
-  }
 
   // N = prod (n_d + 1); every key must stay below kEmptySlot, so T * N <= 2^64 - 1.
   const auto T = static_cast<std::uint64_t>(tilings_);
@@ -58,10 +39,8 @@ TileCoderBase::TileCoderBase(BoxSpace bounds, TileCoderParams params, const Skew
   std::uint64_t n_tiles = 1;
   for (std::size_t d = 0; d < dims; ++d) {
     const int n = params_.resolution[d];
-    LARA_CHECK(n >= 1 && n <= kMaxResolution, "TileCoderParams.resolution[", d, "] must lie in [1, ",
-               kMaxResolution, "], got ", n);
     const auto width = static_cast<std::uint64_t>(n) + 1;
-    LARA_CHECK(n_tiles <= max_tiles / width, "TileCoderParams.resolution: ", tilings_,
+    LARA_CHECK(n_tiles <= max_tiles / width, "tile_coder.resolution: ", tilings_,
                " tilings of prod(n_d + 1) tiles overflow 64-bit tile keys (at dimension ", d, ")");
     stride_[d] = n_tiles;
     scale_[d] = static_cast<double>(n);
@@ -69,7 +48,7 @@ TileCoderBase::TileCoderBase(BoxSpace bounds, TileCoderParams params, const Skew
   }
   tiles_per_tiling_ = n_tiles;
   if (!hashed_) {
-    LARA_CHECK(n_tiles <= kMaxDenseParameters / T, "TileCoderParams: dense storage needs ", tilings_,
+    LARA_CHECK(n_tiles <= kMaxDenseParameters / T, "tile_coder: dense storage needs ", tilings_,
                " x ", n_tiles, " parameters, more than kMaxDenseParameters = ", kMaxDenseParameters,
                "; lower the resolution or use storage = hashed");
   }

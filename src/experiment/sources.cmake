@@ -1,8 +1,7 @@
-set(LARA_AREA_SOURCES scenarios.cpp config.cpp runner.cpp)
-# The configuration and result formats are private details of the compiled core, used
-# header-only so that consumers of the static library need neither package.
-find_package(tomlplusplus 3 REQUIRED)
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+# Experiments: loading and validating experiment files, the run loop, statistics and the
+# results folder.
+set(LARA_AREA_SOURCES experiment.cpp runner.cpp statistics.cpp results.cpp)
 find_package(nlohmann_json 3 REQUIRED)
-target_include_directories(lara SYSTEM PRIVATE
-  $<BUILD_INTERFACE:$<TARGET_PROPERTY:tomlplusplus::tomlplusplus,INTERFACE_INCLUDE_DIRECTORIES>>)
 target_link_libraries(lara PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

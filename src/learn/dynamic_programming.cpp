@@ -2,12 +2,16 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/learn/dynamic_programming.hpp"
 
+#include <map>
+#include <mutex>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
 #include "lara/core/check.hpp"
+#include "lara/learn/registry.hpp"
 
 namespace lara {
 namespace {
@@ -127,42 +131,13 @@ std::size_t TransitionTable::memory_bytes() const noexcept {
 
 // --- Parameters --------------------------------------------------------------------------------
 
-void FiniteHorizonParams::validate() const {
-  LARA_CHECK(horizon >= 1, "finite_horizon.horizon must be at least 1, got ", horizon);
-  LARA_CHECK(std::isfinite(gamma) && gamma > 0.0 && gamma <= 1.0,
-             "finite_horizon.gamma must be in (0, 1], got ", gamma);
-}
+void FiniteHorizonParams::validate() const { validate_params(*this); }
 
-void ValueIterationParams::validate() const {
-  check_gamma(gamma, false, "value_iteration.gamma");
-  LARA_CHECK(std::isfinite(tolerance) && tolerance > 0.0,
-             "value_iteration.tolerance must be positive, got ", tolerance);
-  LARA_CHECK(max_iterations >= 1, "value_iteration.max_iterations must be at least 1, got ",
-             max_iterations);
-}
+void ValueIterationParams::validate() const { validate_params(*this); }
 
-void PolicyIterationParams::validate() const {
-  check_gamma(gamma, false, "policy_iteration.gamma");
-  LARA_CHECK(std::isfinite(evaluation_tolerance) && evaluation_tolerance > 0.0,
-             "policy_iteration.evaluation_tolerance must be positive, got ", evaluation_tolerance);
-  LARA_CHECK(max_evaluation_sweeps >= 1,
-             "policy_iteration.max_evaluation_sweeps must be at least 1, got ",
-             max_evaluation_sweeps);
-  LARA_CHECK(max_improvements >= 1, "policy_iteration.max_improvements must be at least 1, got ",
-             max_improvements);
-  LARA_CHECK(std::isfinite(improvement_threshold) && improvement_threshold >= 0.0,
-             "policy_iteration.improvement_threshold must be non-negative, got ",
-             improvement_threshold);
-}
+void PolicyIterationParams::validate() const { validate_params(*this); }
 
-void ValueGreedyParams::validate() const {
-  LARA_CHECK(refine_iterations >= 0, "value_greedy.refine_iterations must be non-negative, got ",
-             refine_iterations);
-  LARA_CHECK(refine_passes >= 1, "value_greedy.refine_passes must be at least 1, got ",
-             refine_passes);
-  LARA_CHECK(std::isfinite(refine_radius) && refine_radius > 0.0,
-             "value_greedy.refine_radius must be positive, got ", refine_radius);
-}
+void ValueGreedyParams::validate() const { validate_params(*this); }
 
 // --- DpSolution --------------------------------------------------------------------------------
 
@@ -432,4 +407,91 @@ EpisodeResult evaluate_greedy_policy(Environment& env, const Task& task, KnownMo
   return run_episode(env, task, agent, rng);
 }
 
+namespace {
+
+// One entry per dimension: a single value is repeated.
+std::vector<int> per_dimension(const std::vector<int>& v, Eigen::Index n, const char* field) {
+  if (v.size() == 1) return std::vector<int>(static_cast<std::size_t>(n), v.front());
+  LARA_CHECK(static_cast<Eigen::Index>(v.size()) == n, field, " must have 1 or ", n, " entries, got ", v.size());
+  return v;
+}
+
+}  // namespace
+
+std::shared_ptr<const DpSolution> solve_finite_horizon(const Scenario& scenario, const std::vector<int>& nodes,
+                                                        const std::vector<int>& actions) {
+  LARA_CHECK(scenario.config, "value iteration: the scenario has no configuration");
+  const Eigen::Index n = scenario.environment->state_space().dim();
+  const std::vector<int> state_nodes = per_dimension(nodes, n, "value_iteration_agent.nodes");
+  const std::vector<int> action_nodes =
+      per_dimension(actions, scenario.environment->action_space().dim(), "value_iteration_agent.actions");
+  double size = 1;
+  for (int k : state_nodes) size *= k;
+  LARA_CHECK(size <= 1e7, "value_iteration_agent.nodes: a grid of ", size, " nodes is too large (at most 1e7)");
+  std::string key = scenario.config->canonical + " seed=" + std::to_string(scenario.seeded ? scenario.seed : 0);
+  for (int k : state_nodes) key += " " + std::to_string(k);
+  key += " /";
+  for (int k : action_nodes) key += " " + std::to_string(k);
+
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const DpSolution>> cache;
+  // One solve at a time: concurrent callers of the same grid wait for it instead of repeating it.
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  Scenario scratch = scenario.remake();
+  KnownModel model(*scratch.environment, *scratch.task);
+  const TransitionTable table(model, RegularGrid(model.state_space(), state_nodes),
+                              RegularGrid(model.action_space(), action_nodes));
+  FiniteHorizonParams fh;
+  fh.horizon = scratch.task->time_limit();
+  fh.gamma = 1.0;
+  auto solution = std::make_shared<const DpSolution>(finite_horizon_value_iteration(table, fh));
+  cache.emplace(key, solution);
+  return solution;
+}
+
+namespace {
+
+// The greedy agent on a shared solution, with its own scratch model (a KnownModel drives a
+// simulator, so every agent needs its own).
+class ValueIterationAgent final : public Agent {
+ public:
+  ValueIterationAgent(std::shared_ptr<const DpSolution> solution, const Scenario& scenario,
+                      const ValueGreedyParams& params)
+      : solution_(std::move(solution)),
+        scratch_(scenario.remake()),
+        model_(*scratch_.environment, *scratch_.task),
+        greedy_(model_, *solution_, params) {}
+  void start(const ConstVectorRef& z, VectorRef u) override { greedy_.start(z, u); }
+  void step(double r, const ConstVectorRef& z, VectorRef u) override { greedy_.step(r, z, u); }
+  void end(double r, const ConstVectorRef& z, Outcome o) override { greedy_.end(r, z, o); }
+  std::string name() const override { return "value-iteration"; }
+  /// V_0(z) of the solution.
+  std::optional<double> state_value(const ConstVectorRef& z) const override { return solution_->value(z, 0); }
+
+ private:
+  std::shared_ptr<const DpSolution> solution_;
+  Scenario scratch_;
+  KnownModel model_;
+  ValueGreedyAgent greedy_;
+};
+
+std::string value_iteration_requirement(const Scenario& s) {
+  if (const std::string why = needs_full_state(s); !why.empty()) return why;
+  if (s.environment->state_space().dim() > 4) return "needs a state of at most 4 dimensions (a grid over the box)";
+  return "";
+}
+
+}  // namespace
+
 }  // namespace lara
+
+LARA_REGISTRATION(agent_value_iteration) {
+  register_agent(AgentEntry::of<ValueIterationAgentParams>(
+      "value-iteration",
+      "greedy on the finite-horizon value iteration of the known model over a state grid (the optimal approach; "
+      "reactive)",
+      value_iteration_requirement, [](const ValueIterationAgentParams& p, const Scenario& s, std::uint64_t) {
+        return std::make_unique<ValueIterationAgent>(solve_finite_horizon(s, p.nodes, p.actions), s, p.greedy);
+      }));
+}

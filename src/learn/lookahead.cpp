@@ -8,20 +8,14 @@
 #include "agent_io.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
+#include "lara/learn/registry.hpp"
 
 namespace lara {
 
 LearnedTransitionModel::LearnedTransitionModel(BoxSpace states, BoxSpace actions, const LearnedModelParams& params)
     : states_(std::move(states)), actions_(std::move(actions)), joint_(product(states_, actions_)), params_(params),
       memory_(joint_.dim()) {
-  LARA_CHECK(params_.k >= 1 && params_.k <= 64, "learned_model.k must be in [1, 64], got ", params_.k);
-  LARA_CHECK(std::isfinite(params_.sigma) && params_.sigma > 0, "learned_model.sigma must be positive, got ",
-             params_.sigma);
-  LARA_CHECK(std::isfinite(params_.rho) && params_.rho >= 0, "learned_model.rho must be non-negative, got ",
-             params_.rho);
-  LARA_CHECK(params_.max_cases >= 1, "learned_model.max_cases must be at least 1");
-  LARA_CHECK(std::isfinite(params_.reach) && params_.reach > 0, "learned_model.reach must be positive, got ",
-             params_.reach);
+  validate_params(params_);
   q_.resize(joint_.dim());
   unit_.resize(joint_.dim());
   neighbors_.reserve(static_cast<std::size_t>(params_.k));
@@ -93,11 +87,7 @@ LookaheadAgent::LookaheadAgent(std::unique_ptr<Approximator> v, std::unique_ptr<
       actions_(std::move(actions)), params_(params), search_(actions_, params.search),
       rng_(seed, stream_id("lookahead")) {
   LARA_CHECK(v_ != nullptr && model_ != nullptr, "lookahead: the value function and the model are required");
-  LARA_CHECK(std::isfinite(params_.alpha) && params_.alpha > 0 && params_.alpha <= 1,
-             "lookahead.alpha must be in (0, 1], got ", params_.alpha);
-  LARA_CHECK(params_.gamma >= 0 && params_.gamma <= 1, "lookahead.gamma must be in [0, 1], got ", params_.gamma);
-  LARA_CHECK(params_.horizon >= 1 && params_.horizon <= 1000, "lookahead.horizon must be in [1, 1000], got ",
-             params_.horizon);
+  validate_params(params_);
   LARA_CHECK(v_->input_dim() == observations_.dim(), "lookahead: the value function takes ", v_->input_dim(),
              " inputs; the observations have ", observations_.dim());
   z_prev_.resize(observations_.dim());
@@ -318,3 +308,24 @@ void LookaheadAgent::save(const std::string& path) const { save_binary(path, kKi
 void LookaheadAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
 }  // namespace lara
+
+LARA_REGISTRATION(agent_lookahead) {
+  register_agent(AgentEntry::of<LookaheadAgentParams>(
+      "lookahead",
+      "looks ahead through a known or learned model and backs V(s) up on the states it visits (learning; "
+      "thesis ch. 6)",
+      needs_full_state, [](const LookaheadAgentParams& p, const Scenario& s, std::uint64_t seed) {
+        const Environment& env = *s.environment;
+        std::unique_ptr<TransitionModel> model;
+        if (p.model.kind == ModelKind::Known) {
+          // The model steps a scratch copy of the problem, never the trial's own environment.
+          auto scratch = std::make_shared<Scenario>(s.remake());
+          model = std::make_unique<KnownTransitionModel>(*scratch->environment, *scratch->task, scratch);
+        } else {
+          model = std::make_unique<LearnedTransitionModel>(env.state_space(), env.action_space(), p.model.learned);
+        }
+        auto v = make_approximator(p.approximator, env.observation_space());
+        return std::make_unique<LookaheadAgent>(std::move(v), std::move(model), env.observation_space(),
+                                                env.action_space(), p.planning, seed);
+      }));
+}

@@ -10,6 +10,7 @@
 
 #include "agent_io.hpp"
 #include "lara/core/binary_io.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/core/check.hpp"
 
 namespace lara {
@@ -141,4 +142,40 @@ void LqrAgent::save(const std::string& path) const { save_binary(path, kKind, kF
 
 void LqrAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
+LqrProblem lqr_problem(const LinearQuadratic& model) {
+  LqrProblem p;
+  p.A = model.A;
+  p.B = model.B;
+  p.Q = model.Q;
+  p.R = model.R;
+  p.horizon = model.horizon;
+  return p;
+}
+
 }  // namespace lara
+
+namespace {
+
+std::string lqr_requirement(const lara::Scenario& s) {
+  if (!s.find<lara::LinearQuadratic>()) return "needs a linear problem (one that offers a LinearQuadratic model)";
+  return lara::needs_full_state(s);
+}
+
+}  // namespace
+
+LARA_REGISTRATION(agent_lqr) {
+  AgentEntry entry = AgentEntry::of<NoParams>(
+      "lqr", "the finite-horizon LQR of the problem's linear model and quadratic cost (reactive, optimal there)",
+      lqr_requirement, [](const NoParams&, const Scenario& s, std::uint64_t) {
+        return std::make_unique<LqrAgent>(FiniteHorizonLqr(lqr_problem(*s.find<LinearQuadratic>())));
+      });
+  // The Riccati value from the start state: exact, not a simulated trial.
+  entry.optimal_cost = [](const std::any&, const Scenario& s) {
+    const FiniteHorizonLqr lqr(lqr_problem(*s.find<LinearQuadratic>()));
+    Eigen::VectorXd x0(s.environment->state_space().dim());
+    Rng rng(0);
+    s.task->initial_state(rng, x0);
+    return lqr.cost(x0);
+  };
+  register_agent(std::move(entry));
+}

@@ -4,47 +4,29 @@
 
 namespace lara {
 
-const char* to_string(CandidateKind kind) noexcept {
-  return kind == CandidateKind::Grid ? "grid" : "random";
-}
+const char* to_string(CandidateKind kind) noexcept { return enum_name(kind); }
 
-const char* to_string(ExplorationKind kind) noexcept {
-  switch (kind) {
-    case ExplorationKind::Greedy: return "greedy";
-    case ExplorationKind::EpsilonGreedy: return "epsilon-greedy";
-    case ExplorationKind::Boltzmann: return "boltzmann";
-  }
-  return "unknown";
-}
+const char* to_string(ExplorationKind kind) noexcept { return enum_name(kind); }
 
 CandidateKind parse_candidate_kind(const std::string& name, const char* field) {
-  if (name == "grid") return CandidateKind::Grid;
-  if (name == "random") return CandidateKind::Random;
-  LARA_CHECK(false, field, " must be grid or random; got '", name, "'");
-  return CandidateKind::Grid;
+  return parse_enum<CandidateKind>(name, field);
 }
 
 ExplorationKind parse_exploration_kind(const std::string& name, const char* field) {
-  for (auto k : {ExplorationKind::Greedy, ExplorationKind::EpsilonGreedy, ExplorationKind::Boltzmann}) {
-    if (name == to_string(k)) return k;
-  }
-  LARA_CHECK(false, field, " must be greedy, epsilon-greedy or boltzmann; got '", name, "'");
-  return ExplorationKind::Greedy;
+  return parse_enum<ExplorationKind>(name, field);
+}
+
+void ParamTraits<ActionSearchParams>::check(const ActionSearchParams& p) {
+  LARA_CHECK(p.count >= (p.candidates == CandidateKind::Grid ? 2 : 1), "search.count must be at least ",
+             p.candidates == CandidateKind::Grid ? 2 : 1, " for ", to_string(p.candidates), " candidates, got ",
+             p.count);
 }
 
 OneStepSearch::OneStepSearch(BoxSpace actions, const ActionSearchParams& params)
     : actions_(std::move(actions)), params_(params) {
   const Eigen::Index m = actions_.dim();
   LARA_CHECK(m >= 1, "search: the action space must have at least one dimension");
-  LARA_CHECK(params_.count >= (params_.candidates == CandidateKind::Grid ? 2 : 1),
-             "search.count must be at least ", params_.candidates == CandidateKind::Grid ? 2 : 1,
-             " for ", to_string(params_.candidates), " candidates, got ", params_.count);
-  LARA_CHECK(params_.refine_iterations >= 0 && params_.refine_iterations <= 64,
-             "search.refine_iterations must be in [0, 64], got ", params_.refine_iterations);
-  LARA_CHECK(params_.epsilon >= 0.0 && params_.epsilon <= 1.0, "search.epsilon must be in [0, 1], got ",
-             params_.epsilon);
-  LARA_CHECK(std::isfinite(params_.temperature) && params_.temperature > 0.0,
-             "search.temperature must be positive, got ", params_.temperature);
+  validate_params(params_);
   Eigen::Index n = params_.count;
   if (params_.candidates == CandidateKind::Grid) {
     n = 1;

@@ -6,6 +6,7 @@
 #include <Eigen/QR>
 
 #include "lara/core/check.hpp"
+#include "lara/learn/registry.hpp"
 
 namespace lara {
 
@@ -69,3 +70,53 @@ void PerceivingAgent::end(double reward, const ConstVectorRef& z, Outcome outcom
 }
 
 }  // namespace lara
+
+namespace lara {
+namespace {
+
+/// The keys of an observer `perception` table.
+struct ObserverParams {
+  std::vector<double> gain;
+};
+
+}  // namespace
+
+template <>
+struct ParamTraits<ObserverParams> {
+  static constexpr const char* name = "observer";
+  static auto fields() {
+    return std::make_tuple(field("gain", &ObserverParams::gain)
+                               .size(1, 10000)
+                               .doc("the observer gain L, row by row (states x sensed entries); (I - L C) A must be stable"));
+  }
+};
+
+}  // namespace lara
+
+LARA_REGISTRATION(perception_observer) {
+  register_perception(PerceptionEntry::of<ObserverParams>(
+      "observer", "a linear state observer (predict with the linear model, correct with the innovation)",
+      [](const Scenario& sensed) -> std::string {
+        if (!sensed.find<LinearQuadratic>()) return "needs a linear problem (one that offers a LinearQuadratic model)";
+        return "";
+      },
+      [](const ObserverParams& p, const Scenario& sensed, const Scenario& plant) -> std::unique_ptr<Perception> {
+        const LinearQuadratic& m = *plant.find<LinearQuadratic>();
+        const Eigen::Index n = m.A.rows();
+        // The sensor keeps some state entries (all of them without a sensor): C selects them.
+        std::vector<int> keep = sensed.config->sensor.keep;
+        if (keep.empty()) {
+          for (Eigen::Index i = 0; i < n; ++i) keep.push_back(static_cast<int>(i));
+        }
+        const auto rows = static_cast<Eigen::Index>(keep.size());
+        Eigen::MatrixXd C = Eigen::MatrixXd::Zero(rows, n);
+        for (Eigen::Index r = 0; r < rows; ++r) C(r, keep[static_cast<std::size_t>(r)]) = 1.0;
+        LARA_CHECK(static_cast<Eigen::Index>(p.gain.size()) == n * rows, "observer.gain must have ", n * rows,
+                   " entries (", n, " states x ", rows, " sensed), row by row; got ", p.gain.size());
+        Eigen::MatrixXd L(n, rows);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          for (Eigen::Index j = 0; j < rows; ++j) L(i, j) = p.gain[static_cast<std::size_t>(i * rows + j)];
+        }
+        return std::make_unique<LinearObserver>(m.A, m.B, C, L, plant.environment->state_space());
+      }));
+}

@@ -2,22 +2,21 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/learn/sarsa.hpp"
 
+#include <algorithm>
+#include <limits>
+
 #include <cmath>
 #include <stdexcept>
 
 #include "agent_io.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
+#include "lara/learn/grid.hpp"
+#include "lara/learn/registry.hpp"
 
 namespace lara {
 
-void SarsaParams::validate() const {
-  LARA_CHECK(std::isfinite(alpha) && alpha > 0.0 && alpha <= 1.0, "sarsa.alpha must be in (0, 1], got ", alpha);
-  LARA_CHECK(gamma >= 0.0 && gamma <= 1.0, "sarsa.gamma must be in [0, 1], got ", gamma);
-  LARA_CHECK(lambda >= 0.0 && lambda <= 1.0, "sarsa.lambda must be in [0, 1], got ", lambda);
-  LARA_CHECK(trace_cutoff >= 0.0 && trace_cutoff < 1.0, "sarsa.trace_cutoff must be in [0, 1), got ",
-             trace_cutoff);
-}
+void SarsaParams::validate() const { validate_params(*this); }
 
 SarsaAgent::SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, BoxSpace actions,
                        const SarsaParams& params, std::uint64_t seed)
@@ -177,4 +176,26 @@ void SarsaAgent::save(const std::string& path) const { save_binary(path, kKind, 
 
 void SarsaAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
 
+std::optional<double> SarsaAgent::state_value(const ConstVectorRef& z) const {
+  const RegularGrid grid(actions_, 21);
+  Eigen::VectorXd u(actions_.dim());
+  double best = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index a = 0; a < grid.size(); ++a) {
+    grid.node(a, u);
+    best = std::max(best, value(z, u));
+  }
+  return best;
+}
+
 }  // namespace lara
+
+LARA_REGISTRATION(agent_sarsa) {
+  register_agent(AgentEntry::of<SarsaAgentParams>(
+      "sarsa", "gradient-descent SARSA(lambda) over Q(z, u) with one-step search (adaptive; thesis ch. 4)", nullptr,
+      [](const SarsaAgentParams& p, const Scenario& s, std::uint64_t seed) {
+        const Environment& env = *s.environment;
+        auto q = make_approximator(p.approximator, product(env.observation_space(), env.action_space()));
+        return std::make_unique<SarsaAgent>(std::move(q), env.observation_space(), env.action_space(), p.learning,
+                                            seed);
+      }));
+}

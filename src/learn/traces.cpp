@@ -11,16 +11,9 @@
 
 namespace lara {
 
-const char* to_string(TraceKind kind) noexcept {
-  return kind == TraceKind::Replacing ? "replacing" : "accumulating";
-}
+const char* to_string(TraceKind kind) noexcept { return enum_name(kind); }
 
-TraceKind parse_trace_kind(const std::string& name, const char* field) {
-  if (name == "replacing") return TraceKind::Replacing;
-  if (name == "accumulating") return TraceKind::Accumulating;
-  LARA_CHECK(false, field, " must be replacing or accumulating; got '", name, "'");
-  return TraceKind::Replacing;
-}
+TraceKind parse_trace_kind(const std::string& name, const char* field) { return parse_enum<TraceKind>(name, field); }
 
 void EligibilityTraces::reserve(std::size_t parameter_count) {
   if (slot_.size() < parameter_count) slot_.resize(parameter_count, -1);

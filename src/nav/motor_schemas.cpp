@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/learn/registry.hpp"
 
 namespace lara {
 namespace {
@@ -13,21 +14,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTurnGain = 2.0;  // differential drive: turn rate per radian of heading error
 
-void check_non_negative(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v >= 0, field, " must be non-negative, got ", v);
-}
-
 }  // namespace
 
-void MotorSchemaParams::validate() const {
-  check_non_negative(goal_gain, "motor_schemas.goal_gain");
-  check_non_negative(obstacle_gain, "motor_schemas.obstacle_gain");
-  LARA_CHECK(std::isfinite(sphere_of_influence) && sphere_of_influence > 0,
-             "motor_schemas.sphere_of_influence must be positive, got ", sphere_of_influence);
-  check_non_negative(noise_gain, "motor_schemas.noise_gain");
-  LARA_CHECK(noise_persistence >= 1, "motor_schemas.noise_persistence must be at least 1, got ",
-             noise_persistence);
-}
+void MotorSchemaParams::validate() const { validate_params(*this); }
 
 Eigen::Vector2d move_to_goal(const Eigen::Vector2d& to_goal, double gain) {
   const double d = to_goal.norm();
@@ -127,7 +116,10 @@ void MotorSchemaController::act(const ConstVectorRef& z, VectorRef u) {
 
 SchemaAgent::SchemaAgent(const RoverWorld& world, const MotorSchemaParams& params,
                          std::uint64_t seed)
-    : controller_(world.observation_layout(), params, Rng(seed, stream_id("noise"))) {}
+    : SchemaAgent(world.observation_layout(), params, seed) {}
+
+SchemaAgent::SchemaAgent(const RoverObservationLayout& layout, const MotorSchemaParams& params, std::uint64_t seed)
+    : controller_(layout, params, Rng(seed, stream_id("noise"))) {}
 
 void SchemaAgent::start(const ConstVectorRef& z, VectorRef u) {
   controller_.restart();
@@ -141,3 +133,18 @@ void SchemaAgent::step(double /*reward*/, const ConstVectorRef& z, VectorRef u) 
 void SchemaAgent::end(double /*reward*/, const ConstVectorRef& /*z*/, Outcome /*outcome*/) {}
 
 }  // namespace lara
+
+LARA_REGISTRATION(agent_motor_schemas) {
+  register_agent(AgentEntry::of<MotorSchemaParams>(
+      "motor-schemas",
+      "the summed move-to-goal, avoid-obstacle and noise schemas with fixed parameters (reactive; the SINS "
+      "baseline)",
+      [](const Scenario& s) -> std::string {
+        if (!s.find<RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
+        if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
+        return "";
+      },
+      [](const MotorSchemaParams& p, const Scenario& s, std::uint64_t seed) {
+        return std::make_unique<SchemaAgent>(*s.find<RoverObservationLayout>(), p, seed);
+      }));
+}

@@ -6,21 +6,11 @@
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
 
 namespace lara {
 
-void DoubleIntegratorParams::validate() const {
-  LARA_CHECK(std::isfinite(mass) && mass > 0, "double_integrator.mass must be positive, got ", mass);
-  LARA_CHECK(std::isfinite(position_bound) && position_bound > 0,
-             "double_integrator.position_bound must be positive, got ", position_bound);
-  LARA_CHECK(std::isfinite(velocity_bound) && velocity_bound > 0,
-             "double_integrator.velocity_bound must be positive, got ", velocity_bound);
-  LARA_CHECK(std::isfinite(force_bound) && force_bound > 0,
-             "double_integrator.force_bound must be positive, got ", force_bound);
-  LARA_CHECK(std::isfinite(decision_interval) && decision_interval > 0,
-             "double_integrator.decision_interval must be positive, got ", decision_interval);
-  LARA_CHECK(substeps >= 1, "double_integrator.substeps must be at least 1, got ", substeps);
-}
+void DoubleIntegratorParams::validate() const { validate_params(*this); }
 
 DoubleIntegrator::DoubleIntegrator(const DoubleIntegratorParams& params) : params_(params) {
   params_.validate();
@@ -61,18 +51,7 @@ Eigen::Vector2d DoubleIntegrator::exact_flow(const Eigen::Vector2d& x, double u,
   return {x(0) + x(1) * t + 0.5 * a * t * t, x(1) + a * t};
 }
 
-void DoubleIntegratorTaskParams::validate() const {
-  LARA_CHECK(start.allFinite(), "double_integrator_task.start must be finite, got ",
-             format_vector(start));
-  LARA_CHECK(std::isfinite(exit_reward), "double_integrator_task.exit_reward must be finite, got ",
-             exit_reward);
-  LARA_CHECK(time_limit >= 1, "double_integrator_task.time_limit must be at least 1, got ",
-             time_limit);
-  LARA_CHECK(std::isfinite(position_weight) && position_weight >= 0,
-             "double_integrator_task.position_weight must be non-negative, got ", position_weight);
-  LARA_CHECK(std::isfinite(action_weight) && action_weight >= 0,
-             "double_integrator_task.action_weight must be non-negative, got ", action_weight);
-}
+void DoubleIntegratorTaskParams::validate() const { validate_params(*this); }
 
 DoubleIntegratorTask::DoubleIntegratorTask(const DoubleIntegratorParams& env,
                                            const DoubleIntegratorTaskParams& task)
@@ -85,7 +64,12 @@ DoubleIntegratorTask::DoubleIntegratorTask(const DoubleIntegratorParams& env,
              " is outside the box |p| <= ", p_bound_, ", |v| <= ", v_bound_);
 }
 
-void DoubleIntegratorTask::initial_state(Rng& /*rng: fixed start*/, VectorRef x0) const {
+void DoubleIntegratorTask::initial_state(Rng& rng, VectorRef x0) const {
+  if (params_.random_start) {
+    x0(0) = p_bound_ * (2.0 * rng.uniform() - 1.0);
+    x0(1) = v_bound_ * (2.0 * rng.uniform() - 1.0);
+    return;
+  }
   x0 = params_.start;
 }
 
@@ -110,3 +94,29 @@ Eigen::MatrixXd DoubleIntegratorTask::action_cost() const {
 }
 
 }  // namespace lara
+
+namespace lara {
+
+LinearQuadratic linear_quadratic(const DoubleIntegrator& env, const DoubleIntegratorTask& task) {
+  const DiscreteLinearModel m = env.discrete_model();
+  return LinearQuadratic{m.A, m.B, task.state_cost(), task.action_cost(), task.time_limit()};
+}
+
+}  // namespace lara
+
+LARA_REGISTRATION(problem_double_integrator) {
+  register_problem(ProblemEntry::of<DoubleIntegratorProblem>(
+      "double-integrator", "a car on a frictionless line pushed to rest at the origin (SPEC section 6; thesis ch. 4)",
+      [](const DoubleIntegratorProblem& p, std::uint64_t, Scenario& s) {
+        auto env = std::make_unique<DoubleIntegrator>(p.dynamics);
+        auto task = std::make_unique<DoubleIntegratorTask>(p.dynamics, p.task);
+        s.provide(linear_quadratic(*env, *task));
+        // The LQR is the exact optimum from a fixed start (its bound on u is never active).
+        if (!p.task.random_start) s.reference = "lqr";
+        // The exit step leaves the box by at most one decision's motion.
+        s.observation_low = 2.0 * env->state_space().low();
+        s.observation_high = 2.0 * env->state_space().high();
+        s.environment = std::move(env);
+        s.task = std::move(task);
+      }));
+}

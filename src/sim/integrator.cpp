@@ -6,21 +6,10 @@
 
 namespace lara {
 
-const char* to_string(IntegratorKind kind) noexcept {
-  switch (kind) {
-    case IntegratorKind::RK4: return "rk4";
-    case IntegratorKind::Euler: return "euler";
-    case IntegratorKind::SemiImplicitEuler: return "semi-implicit-euler";
-  }
-  return "unknown";
-}
+const char* to_string(IntegratorKind kind) noexcept { return enum_name(kind); }
 
 IntegratorKind parse_integrator(std::string_view name, const char* field) {
-  for (auto kind : {IntegratorKind::RK4, IntegratorKind::Euler, IntegratorKind::SemiImplicitEuler}) {
-    if (name == to_string(kind)) return kind;
-  }
-  LARA_CHECK(false, field, " must be one of rk4, euler, semi-implicit-euler; got '", name, "'");
-  return IntegratorKind::RK4;
+  return parse_enum<IntegratorKind>(name, field);
 }
 
 }  // namespace lara

@@ -6,18 +6,12 @@
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
 
 namespace lara {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-void check_positive(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v > 0, "pendulum.", field, " must be positive, got ", v);
-}
-void check_non_negative(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v >= 0, "pendulum.", field, " must be non-negative, got ", v);
-}
 
 }  // namespace
 
@@ -31,20 +25,7 @@ bool pendulum_upright(const Eigen::Ref<const Eigen::VectorXd>& x) noexcept {
   return std::abs(wrap_angle(x(0))) < 0.2 && std::abs(x(1)) < 1.0;
 }
 
-void PendulumParams::validate() const {
-  check_positive(mass, "mass");
-  check_positive(length, "length");
-  check_positive(inertia, "inertia");
-  check_positive(com_distance, "com_distance");
-  check_non_negative(gravity, "gravity");
-  check_non_negative(friction, "friction");
-  check_positive(max_torque, "max_torque");
-  check_positive(max_speed, "max_speed");
-  check_positive(decision_interval, "decision_interval");
-  check_non_negative(action_weight, "action_weight");
-  LARA_CHECK(substeps >= 1, "pendulum.substeps must be at least 1, got ", substeps);
-  LARA_CHECK(time_limit >= 1, "pendulum.time_limit must be at least 1, got ", time_limit);
-}
+void PendulumParams::validate() const { validate_params(*this); }
 
 std::vector<std::string> PendulumParams::preset_names() { return {"swingup", "gymnasium-v1", "doya"}; }
 
@@ -168,3 +149,40 @@ double PendulumTask::reward(const ConstVectorRef& x, const ConstVectorRef& u, co
 }
 
 }  // namespace lara
+
+namespace {
+
+// first_upright: decisions until the state is first upright, counting the one that reaches it
+// (0 when the start is upright, -1 when it never gets there); upright_steps: the decisions
+// after which the state is upright (time upright = upright_steps * Delta).
+std::vector<double> upright_metrics(const lara::TrajectoryRecorder& trajectory, const lara::EpisodeResult&) {
+  int first = -1, upright = 0;
+  if (lara::pendulum_upright(trajectory.state(0))) first = 0;
+  for (int t = 1; t <= trajectory.steps(); ++t) {
+    if (!lara::pendulum_upright(trajectory.state(t))) continue;
+    ++upright;
+    if (first < 0) first = t;
+  }
+  return {static_cast<double>(first), static_cast<double>(upright)};
+}
+
+}  // namespace
+
+LARA_REGISTRATION(problem_pendulum) {
+  std::vector<std::pair<std::string, PendulumParams>> presets;
+  for (const auto& name : PendulumParams::preset_names()) presets.emplace_back(name, PendulumParams::preset(name));
+  ProblemEntry entry = ProblemEntry::of<PendulumParams>(
+      "pendulum", "swing a pendulum up with a weak motor and hold it upright (SPEC section 6; thesis ch. 4)",
+      [](const PendulumParams& p, std::uint64_t, Scenario& s) {
+        s.environment = std::make_unique<Pendulum>(p);
+        s.task = std::make_unique<PendulumTask>(p);
+        // Value iteration is the reference where the start is fixed and the reward a cost.
+        if (p.reward == PendulumReward::QuadraticCost && !p.random_start && !p.trig_observation) {
+          s.reference = "value-iteration";
+        }
+      },
+      std::move(presets));
+  entry.metric_names = {"first_upright", "upright_steps"};
+  entry.metrics = upright_metrics;
+  register_problem(std::move(entry));
+}

@@ -5,15 +5,13 @@
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/core/rng.hpp"
+#include "lara/core/scenario.hpp"
 
 namespace lara {
 namespace {
 
 using S = RoverStateIndex;
-
-void check_non_negative(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v >= 0, field, " must be non-negative, got ", v);
-}
 
 Eigen::Vector2d position(const ConstVectorRef& x) { return {x(S::x), x(S::y)}; }
 
@@ -23,18 +21,7 @@ double collisions_between(const ConstVectorRef& x, const ConstVectorRef& x_next)
 
 }  // namespace
 
-void NavigationTaskParams::validate() const {
-  LARA_CHECK(std::isfinite(goal_radius) && goal_radius > 0,
-             "navigation_task.goal_radius must be positive, got ", goal_radius);
-  check_non_negative(progress_weight, "navigation_task.progress_weight");
-  check_non_negative(time_penalty, "navigation_task.time_penalty");
-  check_non_negative(collision_penalty, "navigation_task.collision_penalty");
-  LARA_CHECK(std::isfinite(goal_reward), "navigation_task.goal_reward must be finite, got ",
-             goal_reward);
-  LARA_CHECK(time_limit >= 1, "navigation_task.time_limit must be at least 1, got ", time_limit);
-  LARA_CHECK(std::isfinite(start_heading), "navigation_task.start_heading must be finite, got ",
-             start_heading);
-}
+void NavigationTaskParams::validate() const { validate_params(*this); }
 
 NavigationTask::NavigationTask(const RoverWorld& world, const NavigationTaskParams& params)
     : params_(params), goal_(world.layout().goal),
@@ -62,20 +49,7 @@ bool NavigationTask::is_terminal(const ConstVectorRef& x_next) const {
   return distance_to_goal(x_next) <= params_.goal_radius;
 }
 
-void RoverMissionTaskParams::validate() const {
-  LARA_CHECK(rock_site >= -1, "mission_task.rock_site must be -1 or a site index, got ",
-             rock_site);
-  check_non_negative(time_penalty, "mission_task.time_penalty");
-  check_non_negative(energy_weight, "mission_task.energy_weight");
-  check_non_negative(collision_penalty, "mission_task.collision_penalty");
-  LARA_CHECK(std::isfinite(pickup_reward), "mission_task.pickup_reward must be finite, got ",
-             pickup_reward);
-  LARA_CHECK(std::isfinite(delivery_reward), "mission_task.delivery_reward must be finite, got ",
-             delivery_reward);
-  LARA_CHECK(time_limit >= 1, "mission_task.time_limit must be at least 1, got ", time_limit);
-  LARA_CHECK(std::isfinite(start_heading), "mission_task.start_heading must be finite, got ",
-             start_heading);
-}
+void RoverMissionTaskParams::validate() const { validate_params(*this); }
 
 RoverMissionTask::RoverMissionTask(const RoverWorld& world, const RoverMissionTaskParams& params)
     : params_(params), dt_(world.decision_interval()) {
@@ -128,3 +102,48 @@ bool RoverMissionTask::is_terminal(const ConstVectorRef& x_next) const {
 }
 
 }  // namespace lara
+
+namespace lara {
+namespace {
+
+// reached_goal: 1 when the trial ended at the goal, else 0; path_length: metres the rover drove
+// (its true positions); collisions: collisions in the trial.
+std::vector<double> navigation_metrics(const TrajectoryRecorder& trajectory, const EpisodeResult& result) {
+  double path = 0.0;
+  for (int t = 1; t <= trajectory.steps(); ++t) path += (position(trajectory.state(t)) - position(trajectory.state(t - 1))).norm();
+  const auto last = trajectory.state(trajectory.steps());
+  return {result.outcome == Outcome::Terminated ? 1.0 : 0.0, path, last(S::collisions) - trajectory.state(0)(S::collisions)};
+}
+
+}  // namespace
+}  // namespace lara
+
+LARA_REGISTRATION(problem_rover_navigation) {
+  ProblemEntry entry = ProblemEntry::of<RoverNavigationProblem>(
+      "rover-navigation",
+      "a rover crosses a cluttered Box2D world from start to goal (SPEC sections 6 and 7; thesis ch. 5)",
+      [](const RoverNavigationProblem& p, std::uint64_t seed, Scenario& s) {
+        const bool generated = p.world_file.empty();
+        const std::uint64_t world_seed =
+            p.world_seed >= 0 ? static_cast<std::uint64_t>(p.world_seed) : derive_seed(seed, stream_id("world"));
+        auto world = std::make_unique<RoverWorld>(generated ? generate_world(p.world, world_seed)
+                                                            : read_world_file(p.world_file),
+                                                  p.rover_world);
+        auto task = std::make_unique<NavigationTask>(*world, p.task);
+        const RoverObservationLayout& layout = world->observation_layout();
+        s.provide(layout);
+        s.seeded = generated && p.world_seed < 0;
+        // Odometry drifts without bound: the estimated pose and goal vector have no bounds.
+        s.observation_low = world->observation_space().low();
+        s.observation_high = world->observation_space().high();
+        for (Eigen::Index i : {layout.position, layout.position + 1, layout.heading, layout.goal, layout.goal + 1}) {
+          s.observation_low(i) = -INFINITY;
+          s.observation_high(i) = INFINITY;
+        }
+        s.environment = std::move(world);
+        s.task = std::move(task);
+      });
+  entry.metric_names = {"reached_goal", "path_length", "collisions"};
+  entry.metrics = navigation_metrics;
+  register_problem(std::move(entry));
+}

@@ -21,51 +21,15 @@ using detail::kTwoPi;
 
 constexpr double kMaxCollisions = 1e6;
 
-void check_positive(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v > 0, field, " must be positive, got ", v);
-}
-void check_non_negative(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v >= 0, field, " must be non-negative, got ", v);
-}
-void check_probability(double v, const char* field) {
-  LARA_CHECK(std::isfinite(v) && v >= 0 && v <= 1, field, " must be in [0, 1], got ", v);
-}
-
 }  // namespace
 
-void RoverWorldParams::validate() const {
-  check_positive(rover.radius, "rover.radius");
-  check_positive(rover.mass, "rover.mass");
-  check_positive(rover.max_speed, "rover.max_speed");
-  check_positive(rover.max_acceleration, "rover.max_acceleration");
-  check_positive(rover.max_turn_rate, "rover.max_turn_rate");
-  check_positive(rover.max_angular_acceleration, "rover.max_angular_acceleration");
-  check_non_negative(rover.friction, "rover.friction");
-  LARA_CHECK(rover.drive == DriveKind::Holonomic || rover.drive == DriveKind::DifferentialDrive,
-             "rover.drive is not a DriveKind: ", static_cast<int>(rover.drive));
-  check_positive(physics.decision_interval, "physics.decision_interval");
-  LARA_CHECK(physics.substeps >= 1, "physics.substeps must be at least 1, got ", physics.substeps);
-  LARA_CHECK(physics.velocity_iterations >= 1,
-             "physics.velocity_iterations must be at least 1, got ", physics.velocity_iterations);
-  LARA_CHECK(physics.position_iterations >= 1,
-             "physics.position_iterations must be at least 1, got ", physics.position_iterations);
+void RoverWorldParams::validate() const { validate_params(*this, ""); }
+
+void ParamTraits<RoverWorldParams>::check(const RoverWorldParams& p) {
   // Box2D moves a body at most 2 m per step (b2_maxTranslation).
-  LARA_CHECK(rover.max_speed * physics.decision_interval / physics.substeps < 2.0,
-             "rover.max_speed ", rover.max_speed, " moves more than 2 m per physics step of ",
-             physics.decision_interval / physics.substeps, " s");
-  LARA_CHECK(rays.count >= 1, "rays.count must be at least 1, got ", rays.count);
-  LARA_CHECK(std::isfinite(rays.field_of_view) && rays.field_of_view > 0 &&
-                 rays.field_of_view <= kTwoPi + 1e-12,
-             "rays.field_of_view must be in (0, 2 pi], got ", rays.field_of_view);
-  check_positive(rays.max_range, "rays.max_range");
-  check_non_negative(rays.noise_stddev, "rays.noise_stddev");
-  LARA_CHECK(rays.backend == RayBackend::Box2D || rays.backend == RayBackend::Analytic,
-             "rays.backend is not a RayBackend: ", static_cast<int>(rays.backend));
-  check_positive(detector.horizon, "detector.horizon");
-  check_probability(detector.p0, "detector.p0");
-  check_probability(detector.false_positive, "detector.false_positive");
-  check_non_negative(odometry.scale_stddev, "odometry.scale_stddev");
-  check_non_negative(odometry.heading_drift_stddev, "odometry.heading_drift_stddev");
+  LARA_CHECK(p.rover.max_speed * p.physics.decision_interval / p.physics.substeps < 2.0, "rover.max_speed ",
+             p.rover.max_speed, " moves more than 2 m per physics step of ",
+             p.physics.decision_interval / p.physics.substeps, " s");
 }
 
 namespace {

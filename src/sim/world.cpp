@@ -88,34 +88,16 @@ bool operator==(const WorldLayout& a, const WorldLayout& b) {
          a.sites == b.sites && a.base == b.base && a.start == b.start && a.goal == b.goal;
 }
 
-void WorldGeneratorParams::validate() const {
-  LARA_CHECK(size.allFinite() && size.x() > 0 && size.y() > 0,
-             "world_generator.size must be positive, got ", format_vector(size));
-  LARA_CHECK(std::isfinite(clutter) && clutter >= 0 && clutter <= 0.5,
-             "world_generator.clutter must be in [0, 0.5], got ", clutter);
-  LARA_CHECK(std::isfinite(min_obstacle_radius) && min_obstacle_radius > 0,
-             "world_generator.min_obstacle_radius must be positive, got ", min_obstacle_radius);
-  LARA_CHECK(std::isfinite(max_obstacle_radius) && max_obstacle_radius >= min_obstacle_radius,
-             "world_generator.max_obstacle_radius must be at least min_obstacle_radius (",
-             min_obstacle_radius, "), got ", max_obstacle_radius);
-  LARA_CHECK(std::isfinite(obstacle_gap) && obstacle_gap >= 0,
-             "world_generator.obstacle_gap must be non-negative, got ", obstacle_gap);
-  LARA_CHECK(sites >= 0, "world_generator.sites must be non-negative, got ", sites);
-  LARA_CHECK(std::isfinite(site_radius) && site_radius > 0,
-             "world_generator.site_radius must be positive, got ", site_radius);
-  LARA_CHECK(std::isfinite(base_radius) && base_radius > 0,
-             "world_generator.base_radius must be positive, got ", base_radius);
-  LARA_CHECK(std::isfinite(start_goal_separation) && start_goal_separation >= 0,
-             "world_generator.start_goal_separation must be non-negative, got ",
-             start_goal_separation);
-  LARA_CHECK(std::isfinite(free_radius) && free_radius > 0,
-             "world_generator.free_radius must be positive, got ", free_radius);
-  LARA_CHECK(2 * free_radius < size.minCoeff() && 2 * base_radius <= size.minCoeff() &&
-                 2 * max_obstacle_radius <= size.minCoeff(),
-             "world_generator.size ", format_vector(size),
+void WorldGeneratorParams::validate() const { validate_params(*this); }
+
+void ParamTraits<WorldGeneratorParams>::check(const WorldGeneratorParams& p) {
+  LARA_CHECK(p.max_obstacle_radius >= p.min_obstacle_radius,
+             "world_generator.max_obstacle_radius must be at least min_obstacle_radius (", p.min_obstacle_radius,
+             "), got ", p.max_obstacle_radius);
+  LARA_CHECK(2 * p.free_radius < p.size.minCoeff() && 2 * p.base_radius <= p.size.minCoeff() &&
+                 2 * p.max_obstacle_radius <= p.size.minCoeff(),
+             "world_generator.size ", format_vector(p.size),
              " is too small for free_radius, base_radius and max_obstacle_radius");
-  LARA_CHECK(max_attempts >= 1, "world_generator.max_attempts must be at least 1, got ",
-             max_attempts);
 }
 
 namespace {

@@ -71,10 +71,7 @@ void line(std::ostringstream& out, const Frame& f, const Eigen::Vector2d& a,
 
 std::string world_svg(const WorldLayout& layout, const WorldScene& scene,
                       const SvgOptions& options) {
-  LARA_CHECK(std::isfinite(options.pixels_per_metre) && options.pixels_per_metre > 0,
-             "svg.pixels_per_metre must be positive, got ", options.pixels_per_metre);
-  LARA_CHECK(std::isfinite(options.margin) && options.margin >= 0,
-             "svg.margin must be non-negative, got ", options.margin);
+  validate_params(options);
   layout.validate(0.0);
   const Frame f(layout, options);
   const Eigen::Vector2d extent = layout.upper - layout.lower;

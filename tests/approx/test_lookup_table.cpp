@@ -81,10 +81,10 @@ TEST_CASE("lookup table: skewing makes cells finer near the centre", "[unit]") {
 
 TEST_CASE("lookup table: parameters are validated, naming the field", "[unit]") {
   const BoxSpace box = BoxSpace::cube(2, 0.0, 1.0);
-  CHECK_THROWS_WITH(LookupTable(box, table({3, 3, 3})), Contains("LookupTableParams.resolution must have 1 or 2 entries"));
-  CHECK_THROWS_WITH(LookupTable(box, table({3, 0})), Contains("LookupTableParams.resolution[1] must be at least 1, got 0"));
+  CHECK_THROWS_WITH(LookupTable(box, table({3, 3, 3})), Contains("lookup_table.resolution must have 1 or 2 entries"));
+  CHECK_THROWS_WITH(LookupTable(box, table({3, 0})), Contains("lookup_table.resolution entry 1 must be >= 1, got 0"));
   CHECK_THROWS_WITH(LookupTable(box, table({1 << 15})), Contains("cells"));
-  CHECK_THROWS_WITH(LookupTable(box, table({4}, std::nan(""))), Contains("LookupTableParams.initial_value"));
+  CHECK_THROWS_WITH(LookupTable(box, table({4}, std::nan(""))), Contains("lookup_table.initial_value"));
   CHECK_THROWS_WITH(LookupTable(BoxSpace::cube(0, 0.0, 1.0)), Contains("input dimension"));
   CHECK_THROWS_WITH(LookupTable(box, table({4}), Skewing::identity(1)), Contains("one map per input dimension"));
 }

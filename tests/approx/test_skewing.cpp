@@ -46,16 +46,16 @@ std::vector<double> points(double centre) {
 }  // namespace
 
 TEST_CASE("skewing: parameters are validated with the field and value named", "[unit]") {
-  CHECK_THROWS_WITH(SkewMap::power(1.5, 2.0), Contains("SkewParams.centre") && Contains("1.5"));
-  CHECK_THROWS_WITH(SkewMap::sigmoid(-0.1, 2.0), Contains("SkewParams.centre"));
-  CHECK_THROWS_WITH(SkewMap::power(0.5, 0.5), Contains("SkewParams.strength") && Contains("0.5"));
-  CHECK_THROWS_WITH(SkewMap::power(0.5, 9.0), Contains("SkewParams.strength"));
-  CHECK_THROWS_WITH(SkewMap::sigmoid(0.5, 0.0), Contains("SkewParams.strength"));
-  CHECK_THROWS_WITH(SkewMap::sigmoid(0.5, 2000.0), Contains("SkewParams.strength"));
+  CHECK_THROWS_WITH(SkewMap::power(1.5, 2.0), Contains("skew.centre") && Contains("1.5"));
+  CHECK_THROWS_WITH(SkewMap::sigmoid(-0.1, 2.0), Contains("skew.centre"));
+  CHECK_THROWS_WITH(SkewMap::power(0.5, 0.5), Contains("skew.strength") && Contains("0.5"));
+  CHECK_THROWS_WITH(SkewMap::power(0.5, 9.0), Contains("skew.strength"));
+  CHECK_THROWS_WITH(SkewMap::sigmoid(0.5, 0.0), Contains("skew.strength"));
+  CHECK_THROWS_WITH(SkewMap::sigmoid(0.5, 2000.0), Contains("skew.strength"));
   CHECK_THROWS_AS(SkewMap::sigmoid(std::nan(""), 2.0), std::invalid_argument);
   CHECK_THROWS_AS(SkewMap(SkewParams{SkewKind::identity, 0.5, std::numeric_limits<double>::infinity()}),
                   std::invalid_argument);
-  CHECK_THROWS_WITH(SkewMap(SkewParams{static_cast<SkewKind>(7), 0.5, 2.0}), Contains("SkewParams.kind"));
+  CHECK_THROWS_WITH(SkewMap(SkewParams{static_cast<SkewKind>(7), 0.5, 2.0}), Contains("skew.kind"));
   CHECK_NOTHROW(SkewMap::power(0.0, 1.0));
   CHECK_NOTHROW(SkewMap::sigmoid(1.0, 1000.0));
 }

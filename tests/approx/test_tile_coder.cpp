@@ -322,24 +322,24 @@ TEST_CASE("tile coder: parameters are validated, naming the field", "[unit]") {
     change(p);
     return p;
   };
-  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.tilings = 0; })), Contains("TileCoderParams.tilings"));
-  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.tilings = 1025; })), Contains("TileCoderParams.tilings"));
+  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.tilings = 0; })), Contains("tile_coder.tilings"));
+  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.tilings = 1025; })), Contains("tile_coder.tilings"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.resolution = {4, 4, 4}; })),
-                    Contains("TileCoderParams.resolution must have 1 or 2 entries, got 3"));
+                    Contains("tile_coder.resolution must have 1 or 2 entries, got 3"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.resolution = {4, 0}; })),
-                    Contains("TileCoderParams.resolution[1]"));
-  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.resolution = {}; })), Contains("TileCoderParams.resolution"));
+                    Contains("tile_coder.resolution entry 1 must be in [1, 16777216], got 0"));
+  CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.resolution = {}; })), Contains("tile_coder.resolution"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.initial_value = std::nan(""); })),
-                    Contains("TileCoderParams.initial_value"));
+                    Contains("tile_coder.initial_value"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) {
                       p.storage = TileStorage::hashed;
                       p.hash_size = 0;
                     })),
-                    Contains("TileCoderParams.hash_size"));
+                    Contains("tile_coder.hash_size"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.offsets = static_cast<TileOffsets>(9); })),
-                    Contains("TileCoderParams.offsets"));
+                    Contains("tile_coder.offsets"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.storage = static_cast<TileStorage>(9); })),
-                    Contains("TileCoderParams.storage"));
+                    Contains("tile_coder.storage"));
   CHECK_THROWS_WITH(Cmac(box, with([](TileCoderParams& p) { p.resolution = {20000}; })),
                     Contains("use storage = hashed"));
   // Hashing has no size limit short of 64-bit keys.

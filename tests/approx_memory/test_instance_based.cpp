@@ -85,28 +85,28 @@ TEST_CASE("instance-based: parameters are validated, naming the field", "[unit]"
   };
   InstanceBasedParams p;
   p.k = 0;
-  rejects(p, "InstanceBasedParams.k");
+  rejects(p, "instance_based.k");
   p = {};
   p.k = 65;
-  rejects(p, "InstanceBasedParams.k");
+  rejects(p, "instance_based.k");
   p = {};
   p.sigma = 0.0;
-  rejects(p, "InstanceBasedParams.sigma");
+  rejects(p, "instance_based.sigma");
   p = {};
   p.sigma = std::numeric_limits<double>::infinity();
-  rejects(p, "InstanceBasedParams.sigma");
+  rejects(p, "instance_based.sigma");
   p = {};
   p.rho = -0.1;
-  rejects(p, "InstanceBasedParams.rho");
+  rejects(p, "instance_based.rho");
   p = {};
   p.rho = std::numeric_limits<double>::quiet_NaN();
-  rejects(p, "InstanceBasedParams.rho");
+  rejects(p, "instance_based.rho");
   p = {};
   p.max_cases = 0;
-  rejects(p, "InstanceBasedParams.max_cases");
+  rejects(p, "instance_based.max_cases");
   p = {};
   p.initial_value = std::numeric_limits<double>::quiet_NaN();
-  rejects(p, "InstanceBasedParams.initial_value");
+  rejects(p, "instance_based.initial_value");
   CHECK_NOTHROW(InstanceBased(square(), InstanceBasedParams{}));
 }
 

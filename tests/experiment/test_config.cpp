@@ -2,12 +2,15 @@
 // SPDX-FileCopyrightText: lara contributors
 #include <catch2/catch.hpp>
 
-#include "lara/experiment/config.hpp"
+#include "lara/core/config.hpp"
 #include "lara/experiment/runner.hpp"
+#include "lara/sim/double_integrator.hpp"
 
 using namespace lara;
 using Catch::Matchers::Contains;
+using Catch::Matchers::EndsWith;
 using Catch::Matchers::Equals;
+using Catch::Matchers::StartsWith;
 
 namespace {
 
@@ -48,13 +51,13 @@ TEST_CASE("config: a valid experiment resolves with defaults", "[unit]") {
   CHECK(spec.trials == 3);
   CHECK(spec.replications == 2);
   CHECK(spec.seed == 11);
-  CHECK(spec.problem == "double-integrator");
-  CHECK(spec.problem_options.integrator == IntegratorKind::Euler);
-  CHECK_FALSE(spec.problem_options.substeps.has_value());
-  CHECK(spec.agent == "zero");
+  CHECK(spec.problem_name() == "double-integrator");
+  CHECK(std::any_cast<const DoubleIntegratorProblem&>(spec.problem->params).dynamics.integrator == IntegratorKind::Euler);
+  CHECK(std::any_cast<const DoubleIntegratorProblem&>(spec.problem->params).dynamics.substeps == 4);
+  CHECK(spec.agent_name() == "zero");
   CHECK(spec.output_dir == "out/di");
   CHECK(spec.record_trials == std::vector<int>{1, 3});
-  const std::string json = spec.config.resolved_json();
+  const std::string json = spec.resolved_json;
   CHECK_THAT(json, Contains("\"trials\": 3") && Contains("\"integrator\": \"euler\""));
   // Overrides from the command line win.
   ExperimentOverrides o;
@@ -70,8 +73,8 @@ TEST_CASE("config: a valid experiment resolves with defaults", "[unit]") {
   shorter.trials = 2;
   CHECK(load_experiment(Config::parse_string(kGood, "exp.toml"), shorter).record_trials == std::vector<int>{1});
   // The manifest's resolved configuration holds the values used, overrides included.
-  CHECK_THAT(overridden.config.resolved_json(), Contains("\"trials\": 5") && Contains("\"directory\": \"elsewhere\""));
-  CHECK(overridden.config.resolved_hash() != spec.config.resolved_hash());
+  CHECK_THAT(overridden.resolved_json, Contains("\"trials\": 5") && Contains("\"directory\": \"elsewhere\""));
+  CHECK(overridden.config_hash != spec.config_hash);
 }
 
 TEST_CASE("config: an unknown key is named with its line", "[unit]") {
@@ -102,7 +105,7 @@ TEST_CASE("config: an out-of-range value is named with key, line and value", "[u
                     Equals("exp.toml:10: problem.integrator must be one of rk4, euler, "
                            "semi-implicit-euler; got 'leapfrog'"));
   CHECK_THROWS_WITH(load(replace(kGood, "name = \"zero\"", "name = \"oracle\"")),
-                    Equals("exp.toml:13: agent.name must be one of lookahead, lqr, sarsa, zero; got 'oracle'"));
+                    StartsWith("exp.toml:13: agent.name must be one of lookahead, lqr, ") && EndsWith("got 'oracle'"));
   CHECK_THROWS_WITH(load(replace(kGood, "\"double-integrator\"", "\"moon-lander\"")),
                     Contains("exp.toml:9: problem.name must be one of double-integrator"));
 }
@@ -132,7 +135,7 @@ TEST_CASE("config: the typed getters check numbers and arrays", "[unit]") {
 
 TEST_CASE("config: the resolved hash follows the values used, defaults included", "[unit]") {
   auto hash_of = [](const std::string& text) {
-    return load_experiment(Config::parse_string(text, "exp.toml")).config.resolved_hash();
+    return load_experiment(Config::parse_string(text, "exp.toml")).config_hash;
   };
   CHECK(hash_of(kGood) == hash_of(kGood));
   CHECK(hash_of(kGood) != hash_of(replace(kGood, "seed = 11", "seed = 12")));

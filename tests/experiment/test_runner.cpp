@@ -9,6 +9,7 @@
 
 #include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
+#include "lara/learn/grid.hpp"
 #include "lara/learn/sarsa.hpp"
 
 using namespace lara;
@@ -159,10 +160,10 @@ TEST_CASE("runner: pendulum metrics come from the recorded states", "[unit]") {
     const Eigen::Vector2d x(thetas[t], speeds[t]);
     rec.record_step(Eigen::VectorXd::Zero(1), 0.0, x, x);
   }
-  CHECK(trial_metric_names("pendulum") == std::vector<std::string>{"first_upright", "upright_steps"});
-  CHECK(trial_metrics("pendulum", rec) == std::vector<double>{3.0, 3.0});
-  CHECK(trial_metric_names("double-integrator").empty());
-  CHECK(trial_metrics("double-integrator", rec).empty());
+  const ProblemEntry& pendulum = problems().get("pendulum");
+  CHECK(pendulum.metric_names == std::vector<std::string>{"first_upright", "upright_steps"});
+  CHECK(pendulum.metrics(rec, EpisodeResult{}) == std::vector<double>{3.0, 3.0});
+  CHECK(problems().get("double-integrator").metric_names.empty());
 
   std::vector<TrialRecord> records(3);
   const double first[] = {3.0, -1.0, 7.0}, upright[] = {3.0, 0.0, 5.0};
@@ -171,7 +172,7 @@ TEST_CASE("runner: pendulum metrics come from the recorded states", "[unit]") {
     records[i].trial = 1;
     records[i].metrics = {first[i], upright[i]};
   }
-  const auto rows = summarize(records, trial_metric_names("pendulum"));
+  const auto rows = summarize(records, pendulum.metric_names);
   REQUIRE(rows[0].metrics.size() == 2);
   CHECK(rows[0].metrics[0].name == "first_upright");
   CHECK(rows[0].metrics[0].n == 2);  // the replication that never got upright is left out
@@ -186,7 +187,7 @@ TEST_CASE("runner: pendulum files carry the metric columns, double-integrator fi
   const auto spec = [&](const std::string& agent) {
     return load_experiment(Config::parse_string(
         "[experiment]\ntrials = 2\nreplications = 2\n[problem]\nname = \"pendulum\"\n[agent]\nname = \"" + agent +
-            "\"\n" + (agent == "value-iteration" ? "theta_nodes = 41\nspeed_nodes = 41\nactions = 11\n" : "") +
+            "\"\n" + (agent == "value-iteration" ? "nodes = [41, 41]\nactions = 11\n" : "") +
             "[output]\ndirectory = \"" + dir.string() + "\"\n",
         "pendulum.toml"));
   };
@@ -254,19 +255,22 @@ TEST_CASE("runner: a sarsa value is the largest Q over the candidate actions and
                            "[agent]\nname = \"sarsa\"\n[agent.approximator]\nkind = \"cmac\"\nresolution = [4, 4, 4]\n";
   const ExperimentSpec spec = load_experiment(Config::parse_string(text, "q.toml"));
   Scenario s = make_problem("double-integrator");
-  auto agent = make_experiment_agent(spec, s, 5);
-  auto twin = make_experiment_agent(spec, s, 5);
+  auto agent = make_agent(*spec.agent, s, 5);
+  auto twin = make_agent(*spec.agent, s, 5);
   Rng rng(1), twin_rng(1);
   run_episode(*s.environment, *s.task, *agent, rng);
   run_episode(*s.environment, *s.task, *twin, twin_rng);
   const Eigen::Vector2d z(0.5, -0.2);
-  const auto v = state_value(*agent, s.environment->action_space(), z, 5);
+  const auto v = agent->state_value(z);
   REQUIRE(v.has_value());
   const auto& sarsa = dynamic_cast<const SarsaAgent&>(*agent);
   double best = -1e300, worst = 1e300;
-  for (double u : {-1.0, -0.5, 0.0, 0.5, 1.0}) {
-    best = std::max(best, sarsa.value(z, Eigen::VectorXd::Constant(1, u)));
-    worst = std::min(worst, sarsa.value(z, Eigen::VectorXd::Constant(1, u)));
+  const RegularGrid grid(s.environment->action_space(), 21);
+  Eigen::VectorXd u(1);
+  for (Eigen::Index i = 0; i < grid.size(); ++i) {
+    grid.node(i, u);
+    best = std::max(best, sarsa.value(z, u));
+    worst = std::min(worst, sarsa.value(z, u));
   }
   CHECK(*v == best);
   CHECK(worst < 0.0);  // the first trial has lowered Q around where the car went
@@ -274,7 +278,7 @@ TEST_CASE("runner: a sarsa value is the largest Q over the candidate actions and
   Rng r2(2), t2(2);
   CHECK(run_episode(*s.environment, *s.task, *agent, r2).total_reward ==
         run_episode(*s.environment, *s.task, *twin, t2).total_reward);
-  CHECK_FALSE(state_value(*make_agent("zero", s), s.environment->action_space(), z).has_value());
+  CHECK_FALSE(make_agent("zero", s)->state_value(z).has_value());
 }
 
 TEST_CASE("runner: a sensor and a perception function from the experiment file", "[unit]") {
@@ -305,9 +309,9 @@ TEST_CASE("runner: a sensor and a perception function from the experiment file",
   CHECK(rows == 4);
   // Errors name the field, before anything runs.
   CHECK_THROWS_WITH(spec("sensor = { keep = [2] }", "name = \"zero\""), Contains("sensor") && Contains("keep"));
-  CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\""), Contains("needs the full state") && Contains("[agent.perception]"));
+  CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\""), Contains("needs the full state") && Contains("perception function"));
   CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\"\nperception = { kind = \"observer\", gain = [0.5] }"),
-                    Contains("agent.perception.gain must have 2 entries"));
+                    Contains("[agent] observer.gain must have 2 entries"));
   CHECK_THROWS_WITH(spec(sensor, "name = \"lqr\"\nperception = { kind = \"observer\", gain = [0.0, 0.0] }"),
                     Contains("does not make the estimation error decay"));
   CHECK_THROWS_WITH(spec("sensor = { keep = [0], noise = [0.1, 0.2] }", "name = \"zero\""), Contains("sensor.noise"));

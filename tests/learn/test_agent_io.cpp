@@ -17,7 +17,7 @@
 #include "lara/approx/lookup_table.hpp"
 #include "lara/core/binary_io.hpp"
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/lookahead.hpp"
 #include "lara/learn/lqr.hpp"
 #include "lara/learn/sarsa.hpp"
@@ -382,9 +382,7 @@ TEST_CASE("agent io: a known model is stored as a marker and must be present whe
 
 TEST_CASE("agent io: an lqr agent saves its problem and decision counter, in a trial too", "[unit]") {
   Scenario s = make_problem("double-integrator");
-  const auto& env = dynamic_cast<const DoubleIntegrator&>(*s.environment);
-  const auto& task = dynamic_cast<const DoubleIntegratorTask&>(*s.task);
-  const FiniteHorizonLqr lqr = double_integrator_lqr(env, task);
+  const FiniteHorizonLqr lqr(lqr_problem(*s.find<LinearQuadratic>()));
   LqrAgent original(lqr);
   Eigen::VectorXd z(2), u(1), u2(1);
   z << 0.5, -0.2;

@@ -9,7 +9,7 @@
 #include <Eigen/QR>
 
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/lqr.hpp"
 
@@ -72,8 +72,7 @@ struct DoubleIntegratorDp {
                            RegularGrid(model.action_space(), action_nodes));
   }
   FiniteHorizonLqr lqr() const {
-    return double_integrator_lqr(dynamic_cast<const DoubleIntegrator&>(*trial_problem.environment),
-                                 dynamic_cast<const DoubleIntegratorTask&>(*trial_problem.task));
+    return FiniteHorizonLqr(lqr_problem(*trial_problem.find<LinearQuadratic>()));
   }
 };
 
@@ -319,18 +318,18 @@ TEST_CASE("dp: bad parameters and mismatched grids are rejected naming the field
   CHECK_THROWS_WITH(value_iteration(table, vp), Contains("value_iteration.gamma must be in [0, 1), got 1"));
   vp = {};
   vp.tolerance = 0.0;
-  CHECK_THROWS_WITH(value_iteration(table, vp), Contains("value_iteration.tolerance must be positive"));
+  CHECK_THROWS_WITH(value_iteration(table, vp), Contains("value_iteration.tolerance must be > 0"));
   PolicyIterationParams pp;
   pp.gamma = -0.1;
   CHECK_THROWS_WITH(policy_iteration(table, pp), Contains("policy_iteration.gamma must be in [0, 1)"));
   pp = {};
   pp.improvement_threshold = -1.0;
   CHECK_THROWS_WITH(policy_iteration(table, pp),
-                    Contains("policy_iteration.improvement_threshold must be non-negative"));
+                    Contains("policy_iteration.improvement_threshold must be >= 0"));
   FiniteHorizonParams fp;
   fp.horizon = 0;
   CHECK_THROWS_WITH(finite_horizon_value_iteration(table, fp),
-                    Contains("finite_horizon.horizon must be at least 1, got 0"));
+                    Contains("finite_horizon.horizon must be in [1, 100000000], got 0"));
   fp = {};
   fp.gamma = 1.5;
   CHECK_THROWS_WITH(finite_horizon_value_iteration(table, fp), Contains("finite_horizon.gamma"));
@@ -349,7 +348,7 @@ TEST_CASE("dp: bad parameters and mismatched grids are rejected naming the field
   CHECK_THROWS_WITH(sol.policy(2), Contains("dp stage 2 of the policy is outside [0, 1]"));
   ValueGreedyParams gp;
   gp.refine_radius = 0.0;
-  CHECK_THROWS_WITH(ValueGreedyAgent(model, sol, gp), Contains("value_greedy.refine_radius must be positive"));
+  CHECK_THROWS_WITH(ValueGreedyAgent(model, sol, gp), Contains("value_greedy.refine_radius must be > 0"));
   const Eigen::VectorXd u = Eigen::VectorXd::Zero(1);
   Eigen::VectorXd x_next(1);
   CHECK_THROWS_WITH(model.transition(Eigen::VectorXd::Constant(1, std::nan("")), u, x_next),

@@ -7,7 +7,7 @@
 
 #include "lara/approx/cmac.hpp"
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/lookahead.hpp"
 
 using namespace lara;
@@ -140,7 +140,7 @@ TEST_CASE("lookahead: bad parameters are rejected naming the field", "[unit]") {
   LearnedModelParams mp;
   mp.sigma = 0.0;
   CHECK_THROWS_WITH(LearnedTransitionModel(states, s.environment->action_space(), mp),
-                    Catch::Matchers::Contains("learned_model.sigma must be positive"));
+                    Catch::Matchers::Contains("learned_model.sigma must be > 0"));
   LookaheadParams p = greedy_params();
   p.alpha = 2.0;
   CHECK_THROWS_WITH(LookaheadAgent(state_cmac(states),

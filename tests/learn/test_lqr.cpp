@@ -5,13 +5,18 @@
 #include <cmath>
 
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/lqr.hpp"
+#include "lara/sim/double_integrator.hpp"
 
 using namespace lara;
 using Catch::Matchers::Contains;
 
 namespace {
+
+FiniteHorizonLqr double_integrator_lqr(const DoubleIntegrator& env, const DoubleIntegratorTask& task) {
+  return FiniteHorizonLqr(lqr_problem(linear_quadratic(env, task)));
+}
 
 LqrProblem scalar_problem(int horizon) {
   LqrProblem p;

@@ -151,6 +151,6 @@ TEST_CASE("search: bad parameters are rejected naming the field", "[unit]") {
   CHECK_THROWS_WITH(OneStepSearch(box2(), p), Contains("search.epsilon must be in [0, 1], got 1.5"));
   p = {};
   p.temperature = 0.0;
-  CHECK_THROWS_WITH(OneStepSearch(box2(), p), Contains("search.temperature must be positive"));
+  CHECK_THROWS_WITH(OneStepSearch(box2(), p), Contains("search.temperature must be in (0, 1e+12]"));
   CHECK_THROWS_WITH(parse_exploration_kind("softmax"), Contains("'softmax'"));
 }

@@ -9,12 +9,12 @@
 
 #include "lara/approx/cmac.hpp"
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/lqr.hpp"
 #include "lara/learn/perception.hpp"
 #include "lara/learn/sarsa.hpp"
 #include "lara/sim/double_integrator.hpp"
-#include "lara/sim/sensor.hpp"
+#include "lara/core/sensor.hpp"
 
 using namespace lara;
 
@@ -74,7 +74,7 @@ TEST_CASE("perception: bad observers and sensors are rejected naming the field",
 TEST_CASE("perception: a learning agent (observer + LQR) nearly matches LQR with perfect perception", "[unit]") {
   Setup w;
   DoubleIntegratorTask& task = dynamic_cast<DoubleIntegratorTask&>(*w.s.task);
-  const FiniteHorizonLqr lqr = double_integrator_lqr(w.di, task);
+  const FiniteHorizonLqr lqr(lqr_problem(linear_quadratic(w.di, task)));
   PerceivingAgent agent(position_observer(w.di), std::make_unique<LqrAgent>(lqr));
   CHECK(agent.name() == "lqr+observer");
   double total = 0.0;

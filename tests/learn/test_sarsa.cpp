@@ -9,7 +9,7 @@
 #include "lara/approx/cmac.hpp"
 #include "lara/approx/lookup_table.hpp"
 #include "lara/core/episode.hpp"
-#include "lara/experiment/scenarios.hpp"
+#include "lara/learn/registry.hpp"
 #include "lara/learn/sarsa.hpp"
 
 using namespace lara;

@@ -57,13 +57,13 @@ TEST_CASE("case memory errors: bad queries", "[unit]") {
 
 TEST_CASE("case memory errors: bad construction parameters name the field", "[unit]") {
   CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{1, 0.75, 0.5}),
-                    "CaseMemoryParams::leaf_size must lie in [2, 1024], got 1");
+                    "case_memory.leaf_size must be in [2, 1024], got 1");
   CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{2000, 0.75, 0.5}),
-                    "CaseMemoryParams::leaf_size must lie in [2, 1024], got 2000");
-  CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 0.5, 0.5}), "CaseMemoryParams::balance must lie in (0.5, 1), got 0.5");
-  CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 1.0, 0.5}), "CaseMemoryParams::balance must lie in (0.5, 1), got 1");
+                    "case_memory.leaf_size must be in [2, 1024], got 2000");
+  CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 0.5, 0.5}), "case_memory.balance must be in (0.5, 1), got 0.5");
+  CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 1.0, 0.5}), "case_memory.balance must be in (0.5, 1), got 1");
   CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 0.75, 0.0}),
-                    "CaseMemoryParams::rebuild_fraction must be finite and > 0, got 0");
+                    "case_memory.rebuild_fraction must be > 0, got 0");
   CHECK_THROWS_WITH(CaseMemory<3>(CaseMemoryParams{8, 0.75, kInf}), Contains("rebuild_fraction must be finite"));
   CHECK_THROWS_WITH(lara::DynamicCaseMemory(0), "CaseMemory: dim must lie in [1, 1048576], got 0");
   CHECK_THROWS_WITH(CaseMemory<3>(4), "CaseMemory<3>: dim must be 3, got 4");

@@ -222,9 +222,9 @@ TEST_CASE("case memory io: a well-formed container with a bad payload is rejecte
     w.u8(0);  // one trailing byte
     expect_rejected(target, pack(w), "truncated or corrupt: 1 points need");
   }
-  expect_rejected(target, pack(payload(2, 0, 0.75, 0.5, 0)), "corrupt: CaseMemoryParams::leaf_size must lie in [2, 1024], got 0");
-  expect_rejected(target, pack(payload(2, 8, 1.5, 0.5, 0)), "corrupt: CaseMemoryParams::balance must lie in (0.5, 1), got 1.5");
-  expect_rejected(target, pack(payload(2, 8, 0.75, -1, 0)), "rebuild_fraction must be finite and > 0, got -1");
+  expect_rejected(target, pack(payload(2, 0, 0.75, 0.5, 0)), "corrupt: case_memory.leaf_size must be in [2, 1024], got 0");
+  expect_rejected(target, pack(payload(2, 8, 1.5, 0.5, 0)), "corrupt: case_memory.balance must be in (0.5, 1), got 1.5");
+  expect_rejected(target, pack(payload(2, 8, 0.75, -1, 0)), "rebuild_fraction must be > 0, got -1");
   expect_rejected(target, pack(payload(0, 8, 0.75, 0.5, 0)), "corrupt: dimension 0");
   lara::BinaryWriter short_header;
   short_header.u64(2);

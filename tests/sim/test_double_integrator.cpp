@@ -58,7 +58,7 @@ TEST_CASE("double integrator: leaving the box ends the trial with the exit rewar
 TEST_CASE("double integrator: bad parameters and inputs are rejected naming the field", "[unit]") {
   DoubleIntegratorParams p;
   p.mass = 0.0;
-  CHECK_THROWS_WITH(DoubleIntegrator(p), Contains("double_integrator.mass must be positive, got 0"));
+  CHECK_THROWS_WITH(DoubleIntegrator(p), Contains("double_integrator.mass must be > 0, got 0"));
   p = {};
   p.substeps = 0;
   CHECK_THROWS_WITH(DoubleIntegrator(p), Contains("double_integrator.substeps"));

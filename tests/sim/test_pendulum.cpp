@@ -103,7 +103,7 @@ TEST_CASE("pendulum: the semi-implicit step matches Gymnasium's formula", "[unit
 TEST_CASE("pendulum: bad parameters and inputs are rejected naming the field", "[unit]") {
   PendulumParams p;
   p.inertia = -1;
-  CHECK_THROWS_WITH(Pendulum(p), Contains("pendulum.inertia must be positive, got -1"));
+  CHECK_THROWS_WITH(Pendulum(p), Contains("pendulum.inertia must be > 0, got -1"));
   p = {};
   p.substeps = 0;
   CHECK_THROWS_WITH(Pendulum(p), Contains("pendulum.substeps"));

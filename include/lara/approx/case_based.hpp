@@ -25,27 +25,23 @@ enum class CasePlacement : std::uint8_t {
   grid = 1,    ///< the centres of a regular m^n grid (cases must equal m^n)
 };
 
+template <>
+struct EnumNames<CasePlacement> {
+  static constexpr std::array<std::pair<CasePlacement, const char*>, 2> values{
+      {{CasePlacement::random, "random"}, {CasePlacement::grid, "grid"}}};
+};
+
 /// Configuration of a CaseBased approximator; validated by its constructor. Distances are in
-/// the skewed unit box (each input mapped onto [0, 1] by its bounds, then skewed).
+/// the skewed unit box (each input mapped onto [0, 1] by its bounds, then skewed). Fields and
+/// limits: ParamTraits<CaseBasedParams> below CaseBased.
 struct CaseBasedParams {
-  /// The budget N of cases, all preallocated, in [1, 2^26]; default 1000.
   std::size_t cases = 1000;
-  /// Neighbours k in the kernel average, in [1, 64] and <= cases; default 8.
   std::size_t k = 8;
-  /// Kernel width sigma (w = exp(-d^2 / sigma^2)), skewed-unit-box units, finite and > 0;
-  /// default 0.1.
   double sigma = 0.1;
-  /// Self-organisation rate eta in [0, 1]: visit(q) moves each of the k nearest cases by
-  /// eta * w_i * (q - c_i); 0 keeps the cases where they were placed. Default 0.05.
   double eta = 0.05;
-  /// Learn the local gradients g_i (true) or keep them at 0, making each case a constant
-  /// (false); default true.
   bool learn_gradient = true;
-  /// Initial placement; default random.
   CasePlacement placement = CasePlacement::random;
-  /// Seed of the random placement; default 1.
   std::uint64_t seed = 1;
-  /// Every case's value before learning; default 0.
   double initial_value = 0.0;
 };
 
@@ -141,6 +137,26 @@ class CaseBased final : public Approximator {
   std::vector<double> positions_;  // per case, input_dim() coordinates in the skewed unit box
   std::vector<double> theta_;      // per case, stride_ parameters: v, then sigma * g
   std::vector<Neighbor> scratch_;  // visit()'s neighbours
+};
+
+template <>
+struct ParamTraits<CaseBasedParams> {
+  static constexpr const char* name = "case_based";
+  static auto fields() {
+    using P = CaseBasedParams;
+    return std::make_tuple(
+        field("cases", &P::cases).min(1).max(static_cast<double>(CaseBased::kMaxCases)).doc("the budget N of cases, all preallocated"),
+        field("k", &P::k).min(1).max(detail::kMaxKernelNeighbors).doc("neighbours in the kernel average; <= cases"),
+        field("sigma", &P::sigma).above(0).unit("skewed unit box").doc("kernel width: w = exp(-d^2 / sigma^2)"),
+        field("eta", &P::eta).min(0).max(1)
+            .doc("self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i)"),
+        field("learn_gradient", &P::learn_gradient).doc("learn the local gradients (else each case is a constant)"),
+        field("placement", &P::placement).doc("initial positions: random, or the centres of a regular m^n grid (cases = m^n)"),
+        field("seed", &P::seed).max(9223372036854775807.0).doc("seed of the random placement"),
+        field("initial_value", &P::initial_value).doc("every case's value before learning"));
+  }
+  /// k <= cases.
+  static void check(const CaseBasedParams& p);
 };
 
 }  // namespace lara

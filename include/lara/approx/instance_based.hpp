@@ -88,19 +88,12 @@ std::vector<Neighbor>& thread_neighbor_scratch() noexcept;
 /// Configuration of an InstanceBased approximator; validated by its constructor. Distances
 /// are measured in the skewed unit box (each input dimension mapped onto [0, 1] by its bounds,
 /// then skewed), so rho and sigma are fractions of the box's width.
+/// Fields and limits: ParamTraits<InstanceBasedParams> below InstanceBased.
 struct InstanceBasedParams {
-  /// Neighbours k in the kernel average, in [1, 64]; default 8.
   std::size_t k = 8;
-  /// Kernel width sigma (w = exp(-d^2 / sigma^2)), in skewed-unit-box units, finite and > 0;
-  /// default 0.1.
   double sigma = 0.1;
-  /// Density radius rho: visit(q) stores a new instance at q when the nearest instance is
-  /// farther than rho (skewed-unit-box units), finite and >= 0; default 0.05.
   double rho = 0.05;
-  /// Most instances kept, in [1, 2^31); default 100000. A new instance beyond it evicts the
-  /// least recently used one (see InstanceBased).
   std::size_t max_cases = 100000;
-  /// The prediction of an empty memory; default 0.
   double initial_value = 0.0;
 };
 
@@ -202,6 +195,22 @@ class InstanceBased final : public Approximator {
   std::vector<std::uint32_t> prev_, next_;
   std::uint32_t head_ = kNone, tail_ = kNone;
   std::vector<Neighbor> scratch_;  // visit()'s neighbours
+};
+
+template <>
+struct ParamTraits<InstanceBasedParams> {
+  static constexpr const char* name = "instance_based";
+  static auto fields() {
+    using P = InstanceBasedParams;
+    return std::make_tuple(
+        field("k", &P::k).min(1).max(detail::kMaxKernelNeighbors).doc("neighbours in the kernel average"),
+        field("sigma", &P::sigma).above(0).unit("skewed unit box").doc("kernel width: w = exp(-d^2 / sigma^2)"),
+        field("rho", &P::rho).min(0).unit("skewed unit box")
+            .doc("density radius: a visit stores a new instance when the nearest is farther than rho"),
+        field("max_cases", &P::max_cases).min(1).max(static_cast<double>(InstanceBased::kMaxCases))
+            .doc("most instances kept; beyond it the least recently used one is evicted"),
+        field("initial_value", &P::initial_value).doc("the prediction of an empty memory"));
+  }
 };
 
 }  // namespace lara

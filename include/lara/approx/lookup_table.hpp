@@ -17,11 +17,9 @@
 namespace lara {
 
 /// Configuration of a LookupTable; validated by its constructor.
+/// Fields and limits: ParamTraits<LookupTableParams> below LookupTable.
 struct LookupTableParams {
-  /// Cells per input dimension n_d >= 1: one entry per dimension, or a single entry used for
-  /// every dimension; default {10}. The product must not exceed kMaxCells.
   std::vector<int> resolution{10};
-  /// The value of every cell before learning; default 0.
   double initial_value = 0.0;
 };
 
@@ -94,6 +92,18 @@ class LookupTable final : public Approximator {
   std::vector<std::uint32_t> last_;  // n_d - 1
   std::vector<std::uint32_t> stride_;
   std::vector<double> values_;
+};
+
+template <>
+struct ParamTraits<LookupTableParams> {
+  static constexpr const char* name = "lookup_table";
+  static auto fields() {
+    using P = LookupTableParams;
+    return std::make_tuple(
+        field("resolution", &P::resolution).min(1).size(1, 64)
+            .doc("cells per input dimension: one per dimension, or one for all; at most 2^28 cells in all"),
+        field("initial_value", &P::initial_value).doc("the value of every cell before learning"));
+  }
 };
 
 }  // namespace lara

@@ -29,6 +29,8 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/params.hpp"
+
 namespace lara {
 
 class BinaryWriter;
@@ -41,20 +43,20 @@ enum class SkewKind : std::uint8_t {
   sigmoid = 2,   ///< asinh-shaped (S-shaped) map around the centre
 };
 
+template <>
+struct EnumNames<SkewKind> {
+  static constexpr std::array<std::pair<SkewKind, const char*>, 3> values{
+      {{SkewKind::identity, "identity"}, {SkewKind::power, "power"}, {SkewKind::sigmoid, "sigmoid"}}};
+};
+
 /// "identity", "power" or "sigmoid".
 const char* to_string(SkewKind kind) noexcept;
 
 /// Parameters of one skewing map, validated by SkewMap's constructor.
+/// Fields and limits: ParamTraits<SkewParams> below SkewMap.
 struct SkewParams {
-  /// The family; default identity.
   SkewKind kind = SkewKind::identity;
-  /// The fixed point where resolution is finest, in the unit interval; default 0.5.
-  /// Must lie in [0, 1].
   double centre = 0.5;
-  /// How strongly resolution concentrates at the centre; default 2.
-  /// power: the exponent p, in [1, kMaxPowerStrength] (1 is the identity);
-  /// sigmoid: the gain k, in (0, kMaxSigmoidStrength] (k -> 0 tends to the identity);
-  /// identity: ignored (must be finite).
   double strength = 2.0;
 };
 
@@ -115,6 +117,20 @@ class SkewMap {
   double right_ = 0.5;      // L on the right of the centre: 1 - c
   double inv_power_ = 1.0;  // power: 1 / p
   double asinh_k_ = 1.0;    // sigmoid: asinh(k)
+};
+
+template <>
+struct ParamTraits<SkewParams> {
+  static constexpr const char* name = "skew";
+  static auto fields() {
+    using P = SkewParams;
+    return std::make_tuple(
+        field("kind", &P::kind).doc("the family of the map"),
+        field("centre", &P::centre).min(0).max(1).doc("the fixed point where resolution is finest, in the unit interval"),
+        field("strength", &P::strength).doc("power: the exponent, in [1, 8] (1 is the identity); sigmoid: the gain, in (0, 1000]; identity: ignored"));
+  }
+  /// The strength's range depends on the kind.
+  static void check(const SkewParams& p);
 };
 
 /// A skewing of every input dimension: one SkewMap per dimension (thesis ch. 4.3). A

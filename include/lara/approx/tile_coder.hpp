@@ -75,26 +75,30 @@ enum class TileStorage : std::uint8_t {
   hashed = 1,  ///< a fixed table of hash_size slots; colliding tiles share a parameter
 };
 
+template <>
+struct EnumNames<TileOffsets> {
+  static constexpr std::array<std::pair<TileOffsets, const char*>, 2> values{
+      {{TileOffsets::uniform, "uniform"}, {TileOffsets::asymmetric, "asymmetric"}}};
+};
+template <>
+struct EnumNames<TileStorage> {
+  static constexpr std::array<std::pair<TileStorage, const char*>, 2> values{
+      {{TileStorage::dense, "dense"}, {TileStorage::hashed, "hashed"}}};
+};
+
 /// "uniform" / "asymmetric".
 const char* to_string(TileOffsets offsets) noexcept;
 /// "dense" / "hashed".
 const char* to_string(TileStorage storage) noexcept;
 
-/// Configuration of a tile coder (TileCoder<D>, Cmac); validated at construction.
+/// Configuration of a tile coder (TileCoder<D>, Cmac); validated at construction. Fields and
+/// limits: ParamTraits<TileCoderParams> below TileCoderBase.
 struct TileCoderParams {
-  /// Number of tilings T, in [1, 1024]; default 8.
   int tilings = 8;
-  /// Tiles across the unit interval per tiling, n_d >= 1: one entry per input dimension, or a
-  /// single entry used for every dimension; default {10}.
   std::vector<int> resolution{10};
-  /// Displacement of the tilings; default asymmetric.
   TileOffsets offsets = TileOffsets::asymmetric;
-  /// Parameter storage; default dense (at most kMaxDenseParameters parameters).
   TileStorage storage = TileStorage::dense;
-  /// Slots M of the hashed table, in [1, 2^32 - 1]; used only with hashed storage;
-  /// default 65536.
   std::uint32_t hash_size = 65536;
-  /// The prediction before learning; each parameter starts at initial_value / T; default 0.
   double initial_value = 0.0;
 };
 
@@ -212,6 +216,22 @@ class TileCoderBase {
   std::vector<std::uint64_t> keys_;                   // hashed: the tile holding each slot
   std::unordered_set<std::uint64_t> collided_;        // hashed: tiles that found their slot taken
   std::size_t used_ = 0;                              // hashed: claimed slots
+};
+
+template <>
+struct ParamTraits<TileCoderParams> {
+  static constexpr const char* name = "tile_coder";
+  static auto fields() {
+    using P = TileCoderParams;
+    return std::make_tuple(
+        field("tilings", &P::tilings).min(1).max(TileCoderBase::kMaxTilings).doc("number of tilings T"),
+        field("resolution", &P::resolution).min(1).max(1 << 24).size(1, 64)
+            .doc("tiles across the unit interval per tiling: one per input dimension, or one for all"),
+        field("offsets", &P::offsets).doc("displacement of the tilings: uniform t/T, or asymmetric ((t (2d + 1)) mod T)/T"),
+        field("storage", &P::storage).doc("dense (one parameter per tile) or hashed into hash_size slots"),
+        field("hash_size", &P::hash_size).min(1).doc("slots of the hashed table (hashed storage only)"),
+        field("initial_value", &P::initial_value).doc("the prediction before learning (each parameter starts at it / T)"));
+  }
 };
 
 /// A tile coder with a compile-time input dimension D (1..kMaxInputDim) or Eigen::Dynamic:

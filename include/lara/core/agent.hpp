@@ -20,6 +20,7 @@
 /// adaptive one does both.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -50,6 +51,12 @@ class Agent {
   virtual std::string name() const = 0;
   /// Memory in use by what the agent learned: parameters or cases (0 for fixed policies).
   virtual std::size_t memory_size() const { return 0; }
+  /// The value the agent holds for sensation z (value-function pictures): e.g. max_u Q(z, u) of
+  /// a learner, V(z) of a planner; none for agents without one. Read-only.
+  virtual std::optional<double> state_value(const ConstVectorRef& z) const {
+    static_cast<void>(z);
+    return std::nullopt;
+  }
 };
 
 namespace detail {

@@ -34,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,8 @@
 #include "lara/core/episode.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/core/task.hpp"
+#include "lara/core/params.hpp"
+#include "lara/core/scenario.hpp"
 #include "lara/learn/grid.hpp"
 
 namespace lara {
@@ -150,36 +153,75 @@ class TransitionTable {
 /// Finite-horizon value iteration: V_N = 0, V_t = max_a [r + gamma V_{t+1}(x')] for
 /// t = N-1, ..., 0 — the discrete counterpart of the finite-horizon LQR (SPEC section 2).
 struct FiniteHorizonParams {
-  int horizon = 200;   ///< N, decisions; >= 1; default 200 (the double-integrator task's limit)
-  double gamma = 1.0;  ///< discount per decision, in (0, 1]; default 1 (the plain sum)
+  int horizon = 200;
+  double gamma = 1.0;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<FiniteHorizonParams> {
+  static constexpr const char* name = "finite_horizon";
+  static auto fields() {
+    using P = FiniteHorizonParams;
+    return std::make_tuple(
+        field("horizon", &P::horizon).min(1).max(100000000).doc("N, decisions (200: the double-integrator task's limit)"),
+        field("gamma", &P::gamma).above(0).max(1).doc("discount per decision (1: the plain sum)"));
+  }
 };
 
 /// Discounted infinite-horizon value iteration: V_{k+1} = max_a [r + gamma V_k(x')] from V_0 = 0
 /// until max_s |V_{k+1}(s) - V_k(s)| < tolerance; then ||V - V*|| <= gamma tolerance / (1 - gamma).
 struct ValueIterationParams {
-  double gamma = 0.95;          ///< discount per decision, in [0, 1); default 0.95
-  double tolerance = 1e-6;      ///< stop when the largest change of a sweep is below this; > 0
-  int max_iterations = 100000;  ///< sweeps before giving up (converged = false); >= 1
+  double gamma = 0.95;
+  double tolerance = 1e-6;
+  int max_iterations = 100000;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<ValueIterationParams> {
+  static constexpr const char* name = "value_iteration";
+  static auto fields() {
+    using P = ValueIterationParams;
+    return std::make_tuple(
+        field("gamma", &P::gamma).min(0).below(1).doc("discount per decision"),
+        field("tolerance", &P::tolerance).above(0).doc("stop when the largest change of a sweep is below this"),
+        field("max_iterations", &P::max_iterations).min(1).doc("sweeps before giving up (converged = false)"));
+  }
 };
 
 /// Policy iteration for the discounted problem: iterative policy evaluation (Jacobi sweeps,
 /// warm-started from the previous policy's values) to `evaluation_tolerance`, then greedy
 /// improvement, until no node changes its action. The first policy is greedy on V = 0.
+///
+/// The improvement threshold's default 1e-6 lies above the evaluation error gamma tol / (1 -
+/// gamma) ~ 2e-7 of the defaults, so evaluation round-off cannot make the policy cycle between
+/// near-ties.
 struct PolicyIterationParams {
-  double gamma = 0.95;                 ///< discount per decision, in [0, 1); default 0.95
-  double evaluation_tolerance = 1e-8;  ///< evaluation stops when a sweep changes V by less; > 0
-  int max_evaluation_sweeps = 100000;  ///< per evaluation; >= 1
-  int max_improvements = 1000;         ///< improvement steps before giving up; >= 1
-  /// A node switches action only when the best candidate beats its current action by more than
-  /// this; default 1e-6, above the evaluation error gamma tol / (1 - gamma) ~ 2e-7 of the
-  /// defaults, so evaluation round-off cannot make the policy cycle between near-ties; >= 0.
+  double gamma = 0.95;
+  double evaluation_tolerance = 1e-8;
+  int max_evaluation_sweeps = 100000;
+  int max_improvements = 1000;
   double improvement_threshold = 1e-6;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<PolicyIterationParams> {
+  static constexpr const char* name = "policy_iteration";
+  static auto fields() {
+    using P = PolicyIterationParams;
+    return std::make_tuple(
+        field("gamma", &P::gamma).min(0).below(1).doc("discount per decision"),
+        field("evaluation_tolerance", &P::evaluation_tolerance).above(0).doc("evaluation stops when a sweep changes V by less"),
+        field("max_evaluation_sweeps", &P::max_evaluation_sweeps).min(1).doc("sweeps per evaluation"),
+        field("max_improvements", &P::max_improvements).min(1).doc("improvement steps before giving up"),
+        field("improvement_threshold", &P::improvement_threshold).min(0)
+            .doc("a node switches action only when the best candidate beats its current one by more"));
+  }
 };
 
 /// How a solve ended.
@@ -252,18 +294,27 @@ DpSolution value_iteration(const TransitionTable& table, const ValueIterationPar
 DpSolution policy_iteration(const TransitionTable& table, const PolicyIterationParams& params = {});
 
 /// The local search that makes the greedy agent's action continuous.
+/// Golden-section iterations refine the best grid action within +- refine_radius action-grid
+/// spacings (clamped to the action box), each shrinking the bracket by 0.618.
 struct ValueGreedyParams {
-  /// Golden-section iterations per action dimension and pass, refining the best grid action
-  /// within +- refine_radius action-grid spacings (clamped to the action box); each shrinks the
-  /// bracket by 0.618. Default 30; 0 keeps the grid action.
   int refine_iterations = 30;
-  /// Passes of the coordinate search over the action dimensions; >= 1; default 1 (enough for a
-  /// 1-D action).
   int refine_passes = 1;
-  /// Half-width of the search bracket in action-grid spacings; > 0; default 1.
   double refine_radius = 1.0;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<ValueGreedyParams> {
+  static constexpr const char* name = "value_greedy";
+  static auto fields() {
+    using P = ValueGreedyParams;
+    return std::make_tuple(
+        field("refine_iterations", &P::refine_iterations).min(0).max(200)
+            .doc("golden-section iterations per action dimension and pass; 0 keeps the grid action"),
+        field("refine_passes", &P::refine_passes).min(1).max(100).doc("passes of the coordinate search over the action dimensions"),
+        field("refine_radius", &P::refine_radius).above(0).unit("action-grid spacings").doc("half-width of the search bracket"));
+  }
 };
 
 /// A reactive agent (s = z, fixed policy; thesis table 2) that acts greedily on a DP value
@@ -312,5 +363,36 @@ EpisodeResult evaluate_greedy_policy(Environment& env, const Task& task, KnownMo
                                      const DpSolution& solution,
                                      const ValueGreedyParams& params = {},
                                      std::uint64_t seed = 0);
+
+/// The keys of a value-iteration [agent] table (the optimal approach, SPEC section 2): the grid
+/// of a finite-horizon solve over the task's time limit (gamma 1) on the state box, and the
+/// greedy agent's refinement.
+struct ValueIterationAgentParams {
+  std::vector<int> nodes{101};
+  std::vector<int> actions{21};
+  ValueGreedyParams greedy;
+};
+
+template <>
+struct ParamTraits<ValueIterationAgentParams> {
+  static constexpr const char* name = "value_iteration_agent";
+  static auto fields() {
+    using P = ValueIterationAgentParams;
+    return std::make_tuple(
+        field("nodes", &P::nodes).min(2).max(100000).size(1, 4).doc("grid nodes per state dimension (one for all)"),
+        field("actions", &P::actions).min(2).max(10000).size(1, 4)
+            .doc("candidate actions per action dimension (one for all), bounds included"),
+        field("greedy", &P::greedy).flatten());
+  }
+};
+
+/// The finite-horizon value iteration of a scenario (gamma 1 over the task's time limit, its
+/// own reward) on `nodes` x `actions` grids over its state and action boxes, with multilinear
+/// interpolation. Solved once per process for each problem instance and grid, then shared
+/// (thread-safe; concurrent callers of one grid wait for its solve). The angle of a pendulum is
+/// not treated as periodic: the wrapped successor is interpolated inside the box. Needs perfect
+/// perception (the sensation is the state) and a finite state box.
+std::shared_ptr<const DpSolution> solve_finite_horizon(const Scenario& scenario, const std::vector<int>& nodes,
+                                                        const std::vector<int>& actions);
 
 }  // namespace lara

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 
 #include "lara/approx/approximator.hpp"
+#include "lara/approx/registry.hpp"
 #include "lara/core/agent.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/learn/dynamic_programming.hpp"
@@ -46,28 +47,44 @@ class TransitionModel {
 /// scratch simulator, which must not be the environment of the running trial).
 class KnownTransitionModel final : public TransitionModel {
  public:
-  /// Keeps references to `simulator` and `task`; both must outlive the model.
-  KnownTransitionModel(Environment& simulator, const Task& task) : model_(simulator, task) {}
+  /// Keeps references to `simulator` and `task`; both must outlive the model, or belong to
+  /// `owner`, which the model then keeps alive.
+  KnownTransitionModel(Environment& simulator, const Task& task, std::shared_ptr<const void> owner = nullptr)
+      : owner_(std::move(owner)), model_(simulator, task) {}
   bool predict(const ConstVectorRef& x, const ConstVectorRef& u, VectorRef x_next, ModelOutcome& out) override {
     out = model_.transition(x, u, x_next);
     return true;
   }
 
  private:
+  std::shared_ptr<const void> owner_;
   KnownModel model_;
 };
 
-/// Parameters of the learned model; validated at construction.
+/// Parameters of the learned model; validated at construction. Fields and limits: the table
+/// below. Beyond `reach` predict() returns false and the agent scores the action as unexplored.
 struct LearnedModelParams {
-  int k = 4;                  ///< neighbours averaged, in [1, 64]
-  double sigma = 0.05;        ///< kernel width in the unit box of (x, u); > 0
-  /// A transition closer than this (unit box of (x, u)) to a remembered one refines it (running
-  /// mean) instead of being stored; >= 0.
+  int k = 4;
+  double sigma = 0.05;
   double rho = 0.01;
-  std::size_t max_cases = 100000;  ///< remembered transitions at most; further ones only refine
-  /// No prediction (predict() returns false) when the nearest remembered transition is farther
-  /// than this in the unit box of (x, u): the agent then scores the action as unexplored. > 0.
+  std::size_t max_cases = 100000;
   double reach = 0.1;
+};
+
+template <>
+struct ParamTraits<LearnedModelParams> {
+  static constexpr const char* name = "learned_model";
+  static auto fields() {
+    using P = LearnedModelParams;
+    return std::make_tuple(
+        field("k", &P::k).min(1).max(64).doc("neighbours averaged"),
+        field("sigma", &P::sigma).above(0).unit("unit box of (x, u)").doc("kernel width"),
+        field("rho", &P::rho).min(0).unit("unit box of (x, u)")
+            .doc("a transition this close to a remembered one refines it (running mean) instead of being stored"),
+        field("max_cases", &P::max_cases).min(1).max(2147483647.0).doc("remembered transitions at most; further ones only refine"),
+        field("reach", &P::reach).above(0).unit("unit box of (x, u)")
+            .doc("no prediction when the nearest remembered transition is farther than this"));
+  }
 };
 
 /// A model learned from experience with the case memory: remembered transitions (x, u) ->
@@ -117,18 +134,77 @@ class LearnedTransitionModel final : public TransitionModel {
   std::vector<Neighbor> neighbors_;
 };
 
-/// Parameters of the lookahead agent; validated at construction.
+/// Parameters of the lookahead agent; validated at construction. Fields and limits: the table
+/// below. The score of a candidate u is sum_{h<H} gamma^h r_h + gamma^H V(s_H) along the model's
+/// prediction of holding u for H = horizon decisions (truncated at a predicted terminal state,
+/// and bootstrapped from V where a learned model stops predicting). H = 1 is the one-step
+/// lookahead; a larger H lets V's differences show when one decision moves the state less than
+/// V's resolution (the double integrator moves 0.05 s per decision).
 struct LookaheadParams {
-  double alpha = 0.5;        ///< step of the backup V(s) += alpha * step_size_scale * (target - V(s)); (0, 1]
-  double gamma = 1.0;        ///< discount in [0, 1]
-  /// Decisions each candidate is held for in the lookahead, in [1, 1000]: the score of u is
-  ///   sum_{h<H} gamma^h r_h + gamma^H V(s_H)
-  /// along the model's prediction of holding u for H decisions (truncated at a predicted
-  /// terminal state, and bootstrapped from V where a learned model stops predicting). H = 1 is
-  /// the one-step lookahead; a larger H lets V's differences show when one decision moves the
-  /// state less than V's resolution (the double integrator moves 0.05 s per decision).
+  double alpha = 0.5;
+  double gamma = 1.0;
   int horizon = 1;
-  ActionSearchParams search; ///< candidates (exploration applies too, though V's optimism usually suffices)
+  /// Greedy by default: V's optimism usually explores enough.
+  ActionSearchParams search{CandidateKind::Grid, 9, 0, ExplorationKind::Greedy};
+};
+
+template <>
+struct ParamTraits<LookaheadParams> {
+  static constexpr const char* name = "lookahead";
+  static auto fields() {
+    using P = LookaheadParams;
+    return std::make_tuple(
+        field("alpha", &P::alpha).above(0).max(1).doc("step of the backup V(s) += alpha * step_size_scale * (target - V(s))"),
+        field("gamma", &P::gamma).min(0).max(1).doc("discount"),
+        field("horizon", &P::horizon).min(1).max(1000).doc("decisions each candidate is held for in the lookahead"),
+        field("search", &P::search).doc("candidate actions (exploration applies too)"));
+  }
+};
+
+/// Where the lookahead agent's model comes from.
+enum class ModelKind {
+  Known,    ///< a scratch copy of the problem's own simulator and task
+  Learned,  ///< a LearnedTransitionModel of the agent's experience
+};
+template <>
+struct EnumNames<ModelKind> {
+  static constexpr std::array<std::pair<ModelKind, const char*>, 2> values{
+      {{ModelKind::Known, "known"}, {ModelKind::Learned, "learned"}}};
+};
+
+/// The model of a lookahead [agent.model] table.
+struct ModelSpec {
+  ModelKind kind = ModelKind::Known;
+  LearnedModelParams learned;
+};
+
+template <>
+struct ParamTraits<ModelSpec> {
+  static constexpr const char* name = "model";
+  static auto fields() {
+    using P = ModelSpec;
+    return std::make_tuple(field("kind", &P::kind).doc("the simulator itself, or a model learned from experience"),
+                           field("learned", &P::learned).flatten());
+  }
+};
+
+/// The keys of a lookahead [agent] table.
+struct LookaheadAgentParams {
+  LookaheadParams planning;
+  ModelSpec model;
+  ApproximatorSpec approximator;
+};
+
+template <>
+struct ParamTraits<LookaheadAgentParams> {
+  static constexpr const char* name = "lookahead";
+  static auto fields() {
+    using P = LookaheadAgentParams;
+    return std::make_tuple(field("planning", &P::planning).flatten(),
+                           field("model", &P::model).doc("the transition model it looks ahead through"),
+                           field("approximator", &P::approximator)
+                               .doc("V over the observation box: kind, its keys (lara show <kind>) and a [skewing] table"));
+  }
 };
 
 /// A learning agent in the sense of thesis table 2: its knowledge (V and, with a learned
@@ -144,6 +220,8 @@ class LookaheadAgent final : public Agent {
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
   std::string name() const override { return "lookahead"; }
   std::size_t memory_size() const override { return v_->size() + model_->size(); }
+  /// V(z).
+  std::optional<double> state_value(const ConstVectorRef& z) const override { return v_->predict(z); }
   const Approximator& value_function() const noexcept { return *v_; }
   const TransitionModel& model() const noexcept { return *model_; }
   const LookaheadParams& params() const noexcept { return params_; }

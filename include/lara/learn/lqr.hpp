@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 
 #include "lara/core/agent.hpp"
+#include "lara/core/params.hpp"
+#include "lara/core/scenario.hpp"
 
 namespace lara {
 
@@ -22,13 +24,30 @@ class BinaryReader;
 
 /// System x_{t+1} = A x_t + B u_t, cost sum_{t<N} (x_t' Q x_t + u_t' R u_t) + x_N' Qf x_N.
 struct LqrProblem {
-  Eigen::MatrixXd A;   ///< n x n
-  Eigen::MatrixXd B;   ///< n x m
-  Eigen::MatrixXd Q;   ///< n x n, symmetric positive semi-definite
-  Eigen::MatrixXd R;   ///< m x m, symmetric positive definite
-  Eigen::MatrixXd Qf;  ///< n x n terminal weight; empty means zero
-  int horizon = 1;     ///< N >= 1 decisions
+  Eigen::MatrixXd A;
+  Eigen::MatrixXd B;
+  Eigen::MatrixXd Q;
+  Eigen::MatrixXd R;
+  Eigen::MatrixXd Qf;
+  int horizon = 1;
 };
+
+/// The shapes and definiteness are checked by FiniteHorizonLqr.
+template <>
+struct ParamTraits<LqrProblem> {
+  static constexpr const char* name = "lqr";
+  static auto fields() {
+    using P = LqrProblem;
+    return std::make_tuple(field("A", &P::A).doc("n x n state transition"), field("B", &P::B).doc("n x m input"),
+                           field("Q", &P::Q).doc("n x n state cost, symmetric positive semi-definite"),
+                           field("R", &P::R).doc("m x m action cost, symmetric positive definite"),
+                           field("Qf", &P::Qf).doc("n x n terminal weight; empty means zero"),
+                           field("horizon", &P::horizon).min(1).max(100000000).doc("N, decisions"));
+  }
+};
+
+/// The LQR problem of a linear-quadratic view of a problem (Qf = 0).
+LqrProblem lqr_problem(const LinearQuadratic& model);
 
 /// The solved regulator: time-varying gains K_t with u_t = -K_t x_t, and cost-to-go matrices
 /// P_t with optimal cost x' P_t x from time t.
@@ -65,6 +84,9 @@ class LqrAgent final : public Agent {
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
   void end(double, const ConstVectorRef&, Outcome) override {}
   std::string name() const override { return "lqr"; }
+  /// Minus the optimal cost from z over the whole horizon (V_0 of the quadratic task, ignoring
+  /// any box).
+  std::optional<double> state_value(const ConstVectorRef& z) const override { return -lqr_.cost(z); }
   const FiniteHorizonLqr& lqr() const noexcept { return lqr_; }
   /// Decisions taken since the last start() (the gain used next is K_decisions()).
   int decisions() const noexcept { return t_; }

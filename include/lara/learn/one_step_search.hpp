@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "lara/core/check.hpp"
+#include "lara/core/params.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/core/space.hpp"
 
@@ -33,23 +34,53 @@ enum class ExplorationKind {
   Boltzmann,      ///< candidate i with probability proportional to exp(score_i / temperature)
 };
 
+template <>
+struct EnumNames<CandidateKind> {
+  static constexpr std::array<std::pair<CandidateKind, const char*>, 2> values{
+      {{CandidateKind::Grid, "grid"}, {CandidateKind::Random, "random"}}};
+};
+template <>
+struct EnumNames<ExplorationKind> {
+  static constexpr std::array<std::pair<ExplorationKind, const char*>, 3> values{
+      {{ExplorationKind::Greedy, "greedy"}, {ExplorationKind::EpsilonGreedy, "epsilon-greedy"},
+       {ExplorationKind::Boltzmann, "boltzmann"}}};
+};
+
 /// "grid"/"random", "greedy"/"epsilon-greedy"/"boltzmann"; parse_* throw naming `field`.
 const char* to_string(CandidateKind kind) noexcept;
 const char* to_string(ExplorationKind kind) noexcept;
 CandidateKind parse_candidate_kind(const std::string& name, const char* field = "search.candidates");
 ExplorationKind parse_exploration_kind(const std::string& name, const char* field = "search.exploration");
 
-/// Parameters of the search; validated by OneStepSearch's constructor.
+/// Parameters of the search; validated by OneStepSearch's constructor. Fields and limits: the
+/// table below. The refinement (greedy choices only) is a pattern search that tries +-step
+/// along every action dimension, keeps improvements and halves the step after a pass without
+/// one; the step starts at half the candidate spacing.
 struct ActionSearchParams {
   CandidateKind candidates = CandidateKind::Grid;
-  int count = 9;                 ///< K (grid values per dimension, or random samples); >= 2 for grid, >= 1 random
-  /// Passes of local refinement around the best candidate (greedy choices only): a pattern
-  /// search that tries +-step along every action dimension, keeps improvements and halves the
-  /// step after a pass without one; the step starts at half the candidate spacing. 0 = off.
+  int count = 9;
   int refine_iterations = 0;
   ExplorationKind exploration = ExplorationKind::EpsilonGreedy;
-  double epsilon = 0.0;          ///< in [0, 1]
-  double temperature = 1.0;      ///< Boltzmann temperature, in score units; > 0
+  double epsilon = 0.0;
+  double temperature = 1.0;
+};
+
+template <>
+struct ParamTraits<ActionSearchParams> {
+  static constexpr const char* name = "search";
+  static auto fields() {
+    using P = ActionSearchParams;
+    return std::make_tuple(
+        field("candidates", &P::candidates).doc("a grid of count values per action dimension, or count random actions per decision"),
+        field("count", &P::count).min(1).max(100000).doc("K: grid values per dimension (>= 2), or random samples"),
+        field("refine_iterations", &P::refine_iterations).min(0).max(64)
+            .doc("passes of local pattern search around the best candidate (greedy choices); 0 = off"),
+        field("exploration", &P::exploration).doc("how a candidate is chosen from its score"),
+        field("epsilon", &P::epsilon).min(0).max(1).doc("epsilon-greedy: probability of a uniformly random candidate"),
+        field("temperature", &P::temperature).above(0).max(1e12).unit("score").doc("Boltzmann temperature"));
+  }
+  /// A grid needs two values per dimension.
+  static void check(const ActionSearchParams& p);
 };
 
 /// Candidate generation and selection. Holds preallocated scratch, so `select` does not

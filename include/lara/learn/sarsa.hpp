@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "lara/approx/approximator.hpp"
+#include "lara/approx/registry.hpp"
 #include "lara/core/agent.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/core/space.hpp"
@@ -24,18 +25,51 @@
 
 namespace lara {
 
-/// Learning parameters; validated by SarsaAgent's constructor.
+/// Learning parameters; validated by SarsaAgent's constructor. Fields and limits: the table
+/// below. The update adds alpha * step_size_scale() * delta * e_i, so alpha is the fraction of
+/// the error corrected at a visited input (for a CMAC, alpha / T per tiling).
 struct SarsaParams {
-  /// Step size alpha in (0, 1]; the update adds alpha * step_size_scale() * delta * e_i, so
-  /// alpha is the fraction of the error corrected at a visited input (for a CMAC, alpha / T per
-  /// tiling). Default 0.5.
   double alpha = 0.5;
-  double gamma = 1.0;        ///< discount in [0, 1]; 1 for the finite-horizon trials of the thesis
-  double lambda = 0.9;       ///< trace decay in [0, 1]
+  double gamma = 1.0;
+  double lambda = 0.9;
   TraceKind traces = TraceKind::Replacing;
-  double trace_cutoff = 1e-3;  ///< traces below this are dropped; in [0, 1)
-  ActionSearchParams search;   ///< candidates and exploration
+  double trace_cutoff = 1e-3;
+  ActionSearchParams search;
+  /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<SarsaParams> {
+  static constexpr const char* name = "sarsa";
+  static auto fields() {
+    using P = SarsaParams;
+    return std::make_tuple(
+        field("alpha", &P::alpha).above(0).max(1).doc("step size: the fraction of the TD error corrected at a visited input"),
+        field("gamma", &P::gamma).min(0).max(1).doc("discount; 1 for the finite-horizon trials of the thesis"),
+        field("lambda", &P::lambda).min(0).max(1).doc("trace decay"),
+        field("traces", &P::traces).doc("eligibility traces"),
+        field("trace_cutoff", &P::trace_cutoff).min(0).below(1).doc("traces below this are dropped"),
+        field("search", &P::search).doc("candidate actions and exploration"));
+  }
+};
+
+/// The keys of a sarsa [agent] table: the learning parameters and Q's approximator.
+struct SarsaAgentParams {
+  SarsaParams learning;
+  ApproximatorSpec approximator;
+};
+
+template <>
+struct ParamTraits<SarsaAgentParams> {
+  static constexpr const char* name = "sarsa";
+  static auto fields() {
+    using P = SarsaAgentParams;
+    return std::make_tuple(
+        field("learning", &P::learning).flatten(),
+        field("approximator", &P::approximator)
+            .doc("Q over the joint (z, u) box: kind, its keys (lara show <kind>) and a [skewing] table"));
+  }
 };
 
 /// A learning-adaptive agent in the sense of thesis table 2 when learning (its policy changes
@@ -52,6 +86,9 @@ class SarsaAgent final : public Agent {
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
   std::string name() const override { return "sarsa"; }
   std::size_t memory_size() const override { return q_->size(); }
+  /// max_u Q(z, u) over 21 actions per action dimension spaced evenly across the action box,
+  /// ends included (read-only: the agent's state and random streams are untouched).
+  std::optional<double> state_value(const ConstVectorRef& z) const override;
 
   /// Turns learning and exploration on (default) or off.
   void set_learning(bool on) noexcept { learning_ = on; }

@@ -12,10 +12,17 @@
 
 #include "lara/approx/approximator.hpp"
 
+#include "lara/core/params.hpp"
+
 namespace lara {
 
 /// Replacing traces set e_i = w_i for the active parameters; accumulating traces add w_i.
 enum class TraceKind { Replacing, Accumulating };
+template <>
+struct EnumNames<TraceKind> {
+  static constexpr std::array<std::pair<TraceKind, const char*>, 2> values{
+      {{TraceKind::Replacing, "replacing"}, {TraceKind::Accumulating, "accumulating"}}};
+};
 const char* to_string(TraceKind kind) noexcept;
 TraceKind parse_trace_kind(const std::string& name, const char* field = "sarsa.traces");
 

@@ -23,14 +23,10 @@ namespace detail {
 
 /// Empty when `p` is valid, else a message naming the first bad field and its value.
 inline std::string case_memory_params_problem(const CaseMemoryParams& p) {
-  if (p.leaf_size < 2 || p.leaf_size > 1024) {
-    return concat("CaseMemoryParams::leaf_size must lie in [2, 1024], got ", p.leaf_size);
-  }
-  if (!(p.balance > 0.5 && p.balance < 1.0)) {
-    return concat("CaseMemoryParams::balance must lie in (0.5, 1), got ", p.balance);
-  }
-  if (!(std::isfinite(p.rebuild_fraction) && p.rebuild_fraction > 0.0)) {
-    return concat("CaseMemoryParams::rebuild_fraction must be finite and > 0, got ", p.rebuild_fraction);
+  try {
+    validate_params(p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
   }
   return {};
 }

@@ -70,6 +70,7 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/params.hpp"
 #include "lara/detail/kd_build.hpp"
 
 namespace lara {
@@ -96,17 +97,27 @@ struct Neighbor {
 };
 
 /// Tuning of a CaseMemory; validated by its constructor (and by load).
+/// Fields and limits: the table below (leaf_size 32 is the measured choice,
+/// docs/benchmarks-memory.md).
 struct CaseMemoryParams {
-  /// Most points a leaf holds; one more splits it. Balanced (re)builds make leaves of at most
-  /// 3/4 of this (nanoflann's leaf_max_size), leaving room for inserts. In [2, 1024]; default
-  /// 32 (the measured choice, docs/benchmarks-memory.md).
   std::size_t leaf_size = 32;
-  /// Scapegoat balance: a subtree is rebuilt when one of its sides holds more than this
-  /// fraction of its points. In (0.5, 1); default 0.75.
   double balance = 0.75;
-  /// Removals and moves since the last full rebuild, as a fraction of the current size, that
-  /// trigger a full rebuild. Finite, > 0; default 0.5.
   double rebuild_fraction = 0.5;
+};
+
+template <>
+struct ParamTraits<CaseMemoryParams> {
+  static constexpr const char* name = "case_memory";
+  static auto fields() {
+    using P = CaseMemoryParams;
+    return std::make_tuple(
+        field("leaf_size", &P::leaf_size).min(2).max(1024)
+            .doc("most points a leaf holds (balanced builds fill leaves to 3/4 of it)"),
+        field("balance", &P::balance).above(0.5).below(1)
+            .doc("scapegoat balance: a subtree is rebuilt when one side holds more than this fraction"),
+        field("rebuild_fraction", &P::rebuild_fraction).above(0)
+            .doc("removals and moves since the last full rebuild, as a fraction of the size, that trigger one"));
+  }
 };
 
 /// Counters describing a memory's structure, for tests and benchmarks.

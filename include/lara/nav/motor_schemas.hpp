@@ -24,15 +24,30 @@
 namespace lara {
 
 /// The schema parameters (the "output" vector that SINS adapts). Defaults are those of the
-/// fixed baseline, chosen on low-clutter worlds (docs/world.md).
+/// fixed baseline, chosen on low-clutter worlds (docs/world.md). Fields, units and limits: the
+/// table below.
 struct MotorSchemaParams {
-  double goal_gain = 1.0;            ///< move-to-goal magnitude; >= 0
-  double obstacle_gain = 0.5;        ///< avoid-static-obstacle magnitude per ray; >= 0
-  double sphere_of_influence = 1.0;  ///< clearance, metres, within which obstacles repel; > 0
-  double noise_gain = 0.3;           ///< noise magnitude; >= 0
-  int noise_persistence = 20;        ///< decisions a noise direction is held; >= 1
+  double goal_gain = 1.0;
+  double obstacle_gain = 0.5;
+  double sphere_of_influence = 1.0;
+  double noise_gain = 0.3;
+  int noise_persistence = 20;
   /// Throws std::invalid_argument naming the first bad field and value.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<MotorSchemaParams> {
+  static constexpr const char* name = "motor_schemas";
+  static auto fields() {
+    using P = MotorSchemaParams;
+    return std::make_tuple(
+        field("goal_gain", &P::goal_gain).min(0).unit("max speed").doc("move-to-goal magnitude"),
+        field("obstacle_gain", &P::obstacle_gain).min(0).unit("max speed").doc("avoid-static-obstacle magnitude per ray"),
+        field("sphere_of_influence", &P::sphere_of_influence).above(0).unit("m").doc("clearance within which obstacles repel"),
+        field("noise_gain", &P::noise_gain).min(0).unit("max speed").doc("noise magnitude"),
+        field("noise_persistence", &P::noise_persistence).min(1).max(1000000).doc("decisions a noise direction is held"));
+  }
 };
 
 /// Move-to-goal: gain * to_goal / |to_goal| (zero when to_goal is zero).
@@ -100,6 +115,8 @@ class SchemaAgent final : public Agent {
   /// from stream "noise" of `seed`.
   SchemaAgent(const RoverWorld& world, const MotorSchemaParams& params = {},
               std::uint64_t seed = 0);
+  /// The same from the observation layout of the world it will drive.
+  SchemaAgent(const RoverObservationLayout& layout, const MotorSchemaParams& params = {}, std::uint64_t seed = 0);
   /// Restarts the noise persistence and acts on z.
   void start(const ConstVectorRef& z, VectorRef u) override;
   /// Acts on z (the reward is ignored: the parameters are fixed).

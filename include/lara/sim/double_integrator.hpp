@@ -8,22 +8,39 @@
 #include <Eigen/Core>
 
 #include "lara/core/environment.hpp"
+#include "lara/core/scenario.hpp"
 #include "lara/core/task.hpp"
 #include "lara/sim/integrator.hpp"
 
 namespace lara {
 
-/// Physical parameters; defaults are the SPEC's.
+/// Physical parameters; defaults are the SPEC's. Fields, units and limits: the table below.
 struct DoubleIntegratorParams {
-  double mass = 1.0;               ///< m, kg; > 0
-  double position_bound = 1.0;     ///< the box is |p| <= position_bound, m; > 0
-  double velocity_bound = 1.0;     ///< and |v| <= velocity_bound, m/s; > 0
-  double force_bound = 1.0;        ///< |u| <= force_bound, N; > 0
-  double decision_interval = 0.05; ///< Delta, seconds per decision; > 0
-  int substeps = 4;                ///< integrator sub-steps per decision; >= 1
+  double mass = 1.0;
+  double position_bound = 1.0;
+  double velocity_bound = 1.0;
+  double force_bound = 1.0;
+  double decision_interval = 0.05;
+  int substeps = 4;
   IntegratorKind integrator = IntegratorKind::RK4;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<DoubleIntegratorParams> {
+  static constexpr const char* name = "double_integrator";
+  static auto fields() {
+    using P = DoubleIntegratorParams;
+    return std::make_tuple(
+        field("mass", &P::mass).above(0).unit("kg").doc("m in v' = u / m"),
+        field("position_bound", &P::position_bound).above(0).unit("m").doc("the box is |p| <= position_bound"),
+        field("velocity_bound", &P::velocity_bound).above(0).unit("m/s").doc("and |v| <= velocity_bound"),
+        field("force_bound", &P::force_bound).above(0).unit("N").doc("|u| <= force_bound"),
+        field("decision_interval", &P::decision_interval).above(0).max(3600).unit("s").doc("Delta, time per decision"),
+        field("substeps", &P::substeps).min(1).max(1000).doc("integrator sub-steps per decision"),
+        field("integrator", &P::integrator).doc("integration scheme"));
+  }
 };
 
 /// The exact discretisation x_{t+1} = A x_t + B u_t of the double integrator at interval Delta
@@ -58,14 +75,31 @@ class DoubleIntegrator final : public Environment {
   Eigen::VectorXd x_ = Eigen::VectorXd::Zero(2);
 };
 
-/// The regulation task of SPEC section 6.
+/// The regulation task of SPEC section 6. Fields, units and limits: the table below.
 struct DoubleIntegratorTaskParams {
-  Eigen::Vector2d start{1.0, 0.0};  ///< start state (p, v); must lie in the box
-  double exit_reward = -50.0;       ///< reward of the transition that leaves the box (ends the trial)
-  int time_limit = 200;             ///< decisions per trial (10 s at Delta = 0.05); truncation
-  double position_weight = 1.0;     ///< w_p in r = -(w_p p^2 + w_u u^2) Delta; >= 0
-  double action_weight = 1.0;       ///< w_u; >= 0
+  Eigen::Vector2d start{1.0, 0.0};
+  bool random_start = false;
+  double exit_reward = -50.0;
+  int time_limit = 200;
+  double position_weight = 1.0;
+  double action_weight = 1.0;
+  /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<DoubleIntegratorTaskParams> {
+  static constexpr const char* name = "double_integrator_task";
+  static auto fields() {
+    using P = DoubleIntegratorTaskParams;
+    return std::make_tuple(
+        field("start", &P::start).unit("m, m/s").doc("start state (p, v); must lie in the box"),
+        field("random_start", &P::random_start).doc("start uniformly in the box instead (from the trial's stream)"),
+        field("exit_reward", &P::exit_reward).doc("reward of the transition that leaves the box (ends the trial)"),
+        field("time_limit", &P::time_limit).min(1).max(100000000).doc("decisions per trial (truncation)"),
+        field("position_weight", &P::position_weight).min(0).doc("w_p in r = -(w_p p^2 + w_u u^2) Delta"),
+        field("action_weight", &P::action_weight).min(0).doc("w_u"));
+  }
 };
 
 /// Reward r = -(w_p p^2 + w_u u^2) * Delta on the pre-step state (the integral of the quadratic
@@ -92,6 +126,25 @@ class DoubleIntegratorTask final : public Task {
   DoubleIntegratorTaskParams params_;
   double dt_;
   double p_bound_, v_bound_;
+};
+
+/// The exact discrete model and quadratic cost of a double-integrator task (for LQR agents and
+/// linear observers).
+LinearQuadratic linear_quadratic(const DoubleIntegrator& env, const DoubleIntegratorTask& task);
+
+/// The keys of the `double-integrator` problem's [problem] table: the dynamics and the task.
+struct DoubleIntegratorProblem {
+  DoubleIntegratorParams dynamics;
+  DoubleIntegratorTaskParams task;
+};
+
+template <>
+struct ParamTraits<DoubleIntegratorProblem> {
+  static constexpr const char* name = "double_integrator";
+  static auto fields() {
+    using P = DoubleIntegratorProblem;
+    return std::make_tuple(field("dynamics", &P::dynamics).flatten(), field("task", &P::task).flatten());
+  }
 };
 
 }  // namespace lara

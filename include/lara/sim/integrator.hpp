@@ -10,6 +10,8 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/params.hpp"
+
 namespace lara {
 
 /// The integration schemes.
@@ -17,6 +19,13 @@ enum class IntegratorKind {
   RK4,                ///< classical fourth-order Runge–Kutta (default)
   Euler,              ///< explicit (forward) Euler, first order
   SemiImplicitEuler,  ///< symplectic Euler for x = [q; qdot]: qdot first, then q with the new qdot
+};
+
+template <>
+struct EnumNames<IntegratorKind> {
+  static constexpr std::array<std::pair<IntegratorKind, const char*>, 3> values{
+      {{IntegratorKind::RK4, "rk4"}, {IntegratorKind::Euler, "euler"},
+       {IntegratorKind::SemiImplicitEuler, "semi-implicit-euler"}}};
 };
 
 /// "rk4", "euler" or "semi-implicit-euler".

@@ -25,24 +25,31 @@ enum class PendulumReward {
   Cosine,         ///< cos(theta') per decision                        (doya)
 };
 
-/// Physical and task parameters; `preset()` gives the SPEC's three presets.
+template <>
+struct EnumNames<PendulumReward> {
+  static constexpr std::array<std::pair<PendulumReward, const char*>, 3> values{
+      {{PendulumReward::QuadraticCost, "quadratic-cost"}, {PendulumReward::Gymnasium, "gymnasium"},
+       {PendulumReward::Cosine, "cosine"}}};
+};
+
+/// Physical and task parameters; `preset()` gives the SPEC's three presets. Fields, units and
+/// limits: the table below.
 struct PendulumParams {
-  double mass = 1.0;                   ///< m, kg; > 0
-  double length = 1.0;                 ///< l, m; > 0
-  double inertia = 1.0;                ///< I about the pivot, kg m^2 (point mass: m l^2; rod: m l^2 / 3); > 0
-  double com_distance = 1.0;           ///< l_c, pivot to centre of mass, m (point mass: l; rod: l / 2); > 0
-  double gravity = 9.81;               ///< g, m/s^2; >= 0
-  double friction = 0.01;              ///< mu, N m s; >= 0
-  double max_torque = 3.0;             ///< |tau| <= max_torque, N m; > 0
-  double max_speed = 4.0 * 3.14159265358979323846;  ///< |theta_dot| clipped to this, rad/s; > 0
-  double decision_interval = 0.05;     ///< Delta, s; > 0
-  int substeps = 2;                    ///< integrator sub-steps per decision; >= 1
+  double mass = 1.0;
+  double length = 1.0;
+  double inertia = 1.0;
+  double com_distance = 1.0;
+  double gravity = 9.81;
+  double friction = 0.01;
+  double max_torque = 3.0;
+  double max_speed = 4.0 * 3.14159265358979323846;
+  double decision_interval = 0.05;
+  int substeps = 2;
   IntegratorKind integrator = IntegratorKind::RK4;
   PendulumReward reward = PendulumReward::QuadraticCost;
-  double action_weight = 0.01;         ///< tau^2 weight of the quadratic cost; >= 0
-  int time_limit = 400;                ///< decisions per trial; >= 1
-  bool random_start = false;           ///< start uniform in theta in (-pi, pi], theta_dot in [-1, 1]; else hanging at rest
-  /// Observation [cos theta, sin theta, theta_dot] (Gymnasium's) instead of (theta, theta_dot).
+  double action_weight = 0.01;
+  int time_limit = 400;
+  bool random_start = false;
   bool trig_observation = false;
 
   /// Throws std::invalid_argument naming the first bad field.
@@ -50,6 +57,31 @@ struct PendulumParams {
   /// "swingup" (default), "gymnasium-v1" or "doya"; an unknown name throws naming the known ones.
   static PendulumParams preset(std::string_view name);
   static std::vector<std::string> preset_names();
+};
+
+template <>
+struct ParamTraits<PendulumParams> {
+  static constexpr const char* name = "pendulum";
+  static auto fields() {
+    using P = PendulumParams;
+    return std::make_tuple(
+        field("mass", &P::mass).above(0).unit("kg").doc("m"),
+        field("length", &P::length).above(0).unit("m").doc("l"),
+        field("inertia", &P::inertia).above(0).unit("kg m^2").doc("I about the pivot (point mass: m l^2; rod: m l^2 / 3)"),
+        field("com_distance", &P::com_distance).above(0).unit("m").doc("l_c, pivot to centre of mass (point mass: l; rod: l / 2)"),
+        field("gravity", &P::gravity).min(0).unit("m/s^2").doc("g"),
+        field("friction", &P::friction).min(0).unit("N m s").doc("mu"),
+        field("max_torque", &P::max_torque).above(0).unit("N m").doc("|tau| <= max_torque"),
+        field("max_speed", &P::max_speed).above(0).unit("rad/s").doc("|theta_dot| is clipped to this"),
+        field("decision_interval", &P::decision_interval).above(0).max(3600).unit("s").doc("Delta, time per decision"),
+        field("substeps", &P::substeps).min(1).max(1000).doc("integrator sub-steps per decision"),
+        field("integrator", &P::integrator).doc("integration scheme"),
+        field("reward", &P::reward).doc("quadratic-cost: -(theta^2 + action_weight tau^2) Delta; gymnasium: -(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2) on the pre-step state; cosine: cos(theta')"),
+        field("action_weight", &P::action_weight).min(0).doc("tau^2 weight of the quadratic cost"),
+        field("time_limit", &P::time_limit).min(1).max(100000000).doc("decisions per trial (truncation)"),
+        field("random_start", &P::random_start).doc("start uniform in theta in (-pi, pi], theta_dot in [-1, 1]; else hanging at rest"),
+        field("trig_observation", &P::trig_observation).doc("observe [cos theta, sin theta, theta_dot] (Gymnasium's) instead of (theta, theta_dot)"));
+  }
 };
 
 /// theta wrapped to (-pi, pi].

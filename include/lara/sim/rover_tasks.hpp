@@ -7,26 +7,45 @@
 /// (`RoverStateIndex`), so reward and termination are functions of (x, u, x').
 #pragma once
 
+#include <cstdint>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "lara/core/task.hpp"
 #include "lara/sim/rover_world.hpp"
+#include "lara/sim/world.hpp"
 
 namespace lara {
 
-/// Navigation task parameters (SPEC section 7).
+/// Navigation task parameters (SPEC section 7). Fields, units and limits: the table below.
 struct NavigationTaskParams {
-  double goal_radius = 0.5;        ///< the trial ends when |p - goal| <= goal_radius, metres; > 0
-  double progress_weight = 1.0;    ///< reward per metre of progress towards the goal; >= 0
-  double time_penalty = 0.1;       ///< reward -time_penalty per second; >= 0
-  double collision_penalty = 1.0;  ///< reward -collision_penalty per collision; >= 0
-  double goal_reward = 10.0;       ///< added on reaching the goal; finite
-  int time_limit = 600;            ///< decisions per trial (60 s at 0.1 s); truncation; >= 1
-  double start_heading = 0.0;      ///< heading at the start, radians; finite
+  double goal_radius = 0.5;
+  double progress_weight = 1.0;
+  double time_penalty = 0.1;
+  double collision_penalty = 1.0;
+  double goal_reward = 10.0;
+  int time_limit = 600;
+  double start_heading = 0.0;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<NavigationTaskParams> {
+  static constexpr const char* name = "navigation_task";
+  static auto fields() {
+    using P = NavigationTaskParams;
+    return std::make_tuple(
+        field("goal_radius", &P::goal_radius).above(0).unit("m").doc("the trial ends when |p - goal| <= goal_radius"),
+        field("progress_weight", &P::progress_weight).min(0).unit("1/m").doc("reward per metre of progress towards the goal"),
+        field("time_penalty", &P::time_penalty).min(0).unit("1/s").doc("reward -time_penalty per second"),
+        field("collision_penalty", &P::collision_penalty).min(0).doc("reward -collision_penalty per collision"),
+        field("goal_reward", &P::goal_reward).doc("added on reaching the goal"),
+        field("time_limit", &P::time_limit).min(1).max(100000000).doc("decisions per trial (truncation)"),
+        field("start_heading", &P::start_heading).unit("rad").doc("heading at the start"));
+  }
 };
 
 /// From layout().start to layout().goal. Reward of a decision:
@@ -64,20 +83,36 @@ class NavigationTask final : public Task {
   double dt_;
 };
 
-/// Mars-rover mission parameters (SPEC section 9).
+/// Mars-rover mission parameters (SPEC section 9). Fields, units and limits: the table below.
 struct RoverMissionTaskParams {
-  /// The site that holds the rock; -1 (default) draws it at each trial start from the sites'
-  /// priors (the "satellite images"), through the initial-state stream.
   int rock_site = -1;
-  double time_penalty = 0.1;       ///< reward -time_penalty per second; >= 0
-  double energy_weight = 0.1;      ///< reward -energy_weight per metre driven (energy); >= 0
-  double collision_penalty = 1.0;  ///< reward -collision_penalty per collision; >= 0
-  double pickup_reward = 5.0;      ///< added when the rock is picked up; finite
-  double delivery_reward = 20.0;   ///< added when it is unloaded at the base; finite
-  int time_limit = 3000;           ///< decisions per trial (300 s at 0.1 s); truncation; >= 1
-  double start_heading = 0.0;      ///< radians; finite
+  double time_penalty = 0.1;
+  double energy_weight = 0.1;
+  double collision_penalty = 1.0;
+  double pickup_reward = 5.0;
+  double delivery_reward = 20.0;
+  int time_limit = 3000;
+  double start_heading = 0.0;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<RoverMissionTaskParams> {
+  static constexpr const char* name = "mission_task";
+  static auto fields() {
+    using P = RoverMissionTaskParams;
+    return std::make_tuple(
+        field("rock_site", &P::rock_site).min(-1)
+            .doc("the site that holds the rock; -1 draws it at each trial start from the sites' priors"),
+        field("time_penalty", &P::time_penalty).min(0).unit("1/s").doc("reward -time_penalty per second"),
+        field("energy_weight", &P::energy_weight).min(0).unit("1/m").doc("reward -energy_weight per metre driven"),
+        field("collision_penalty", &P::collision_penalty).min(0).doc("reward -collision_penalty per collision"),
+        field("pickup_reward", &P::pickup_reward).doc("added when the rock is picked up"),
+        field("delivery_reward", &P::delivery_reward).doc("added when it is unloaded at the base"),
+        field("time_limit", &P::time_limit).min(1).max(100000000).doc("decisions per trial (truncation)"),
+        field("start_heading", &P::start_heading).unit("rad").doc("heading at the start"));
+  }
 };
 
 /// Find the rock at one of the target sites, pick it up (by touching that site) and carry it to
@@ -112,6 +147,31 @@ class RoverMissionTask final : public Task {
   std::vector<double> priors_;
   Eigen::VectorXd start_;
   double dt_;
+};
+
+/// The keys of the `rover-navigation` problem's [problem] table: the world (generated, or
+/// read from a world file), the rover world's parameters (sub-tables rover, physics, rays,
+/// detector, odometry) and the navigation task.
+struct RoverNavigationProblem {
+  std::string world_file;
+  std::int64_t world_seed = -1;
+  WorldGeneratorParams world;
+  RoverWorldParams rover_world;
+  NavigationTaskParams task;
+};
+
+template <>
+struct ParamTraits<RoverNavigationProblem> {
+  static constexpr const char* name = "rover_navigation";
+  static auto fields() {
+    using P = RoverNavigationProblem;
+    return std::make_tuple(
+        field("world_file", &P::world_file).doc("a JSON world file (relative to the working directory); empty: generate one"),
+        field("world_seed", &P::world_seed).min(-1)
+            .doc("seed of the generated world; -1: drawn from the problem's seed (each replication its own world)"),
+        field("world", &P::world).flatten(), field("rover_world", &P::rover_world).flatten(),
+        field("task", &P::task).flatten());
+  }
 };
 
 }  // namespace lara

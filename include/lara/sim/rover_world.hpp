@@ -59,6 +59,7 @@
 #include <Eigen/Core>
 
 #include "lara/core/environment.hpp"
+#include "lara/core/params.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/core/space.hpp"
 #include "lara/sim/world.hpp"
@@ -84,57 +85,149 @@ enum class RockState {
   Delivered = 2,  ///< unloaded at the base station
 };
 
-/// The rover's body and drive.
+template <>
+struct EnumNames<DriveKind> {
+  static constexpr std::array<std::pair<DriveKind, const char*>, 2> values{
+      {{DriveKind::Holonomic, "holonomic"}, {DriveKind::DifferentialDrive, "differential-drive"}}};
+};
+template <>
+struct EnumNames<RayBackend> {
+  static constexpr std::array<std::pair<RayBackend, const char*>, 2> values{
+      {{RayBackend::Box2D, "box2d"}, {RayBackend::Analytic, "analytic"}}};
+};
+
+/// The rover's body and drive. Fields, units and limits: the tables below (one per struct).
 struct RoverParams {
-  double radius = 0.25;          ///< metres; > 0
-  double mass = 20.0;            ///< kg; > 0
-  double max_speed = 1.0;        ///< bound on |v|, m/s; > 0
-  double max_acceleration = 2.0; ///< bound on |dv/dt| from the drive, m/s^2; > 0
-  double max_turn_rate = 2.0;    ///< differential drive: bound on |omega|, rad/s; > 0
-  double max_angular_acceleration = 8.0;  ///< differential drive, rad/s^2; > 0
-  double friction = 0.2;         ///< Coulomb friction against obstacles and walls; >= 0
-  DriveKind drive = DriveKind::Holonomic;  ///< holonomic (default) or differential drive
+  double radius = 0.25;
+  double mass = 20.0;
+  double max_speed = 1.0;
+  double max_acceleration = 2.0;
+  double max_turn_rate = 2.0;
+  double max_angular_acceleration = 8.0;
+  double friction = 0.2;
+  DriveKind drive = DriveKind::Holonomic;
 };
 
 /// The fixed physics step.
 struct PhysicsParams {
-  double decision_interval = 0.1;  ///< seconds per decision; > 0
-  int substeps = 4;                ///< Box2D steps per decision (h = 0.1 / 4 = 1/40 s); >= 1
-  int velocity_iterations = 8;     ///< Box2D velocity-constraint iterations per step; >= 1
-  int position_iterations = 3;     ///< Box2D position-constraint iterations per step; >= 1
+  double decision_interval = 0.1;
+  int substeps = 4;
+  int velocity_iterations = 8;
+  int position_iterations = 3;
 };
 
 /// The range sensor.
 struct RaySensorParams {
-  int count = 16;                  ///< number of rays; >= 1
-  double field_of_view = 6.283185307179586;  ///< radians, in (0, 2 pi]; default 2 pi
-  double max_range = 5.0;          ///< metres; > 0
-  double noise_stddev = 0.02;      ///< Gaussian noise on each reading, metres; >= 0
-  RayBackend backend = RayBackend::Box2D;  ///< who casts the rays (same readings either way)
+  int count = 16;
+  double field_of_view = 6.283185307179586;
+  double max_range = 5.0;
+  double noise_stddev = 0.02;
+  RayBackend backend = RayBackend::Box2D;
 };
 
 /// The target (rock) detector.
 struct TargetDetectorParams {
-  double horizon = 3.0;            ///< perception horizon, metres; > 0
-  double p0 = 0.9;                 ///< detection probability at distance 0, in [0, 1]
-  double false_positive = 0.0;     ///< per site within the horizon and decision, in [0, 1]
+  double horizon = 3.0;
+  double p0 = 0.9;
+  double false_positive = 0.0;
 };
 
 /// The odometry.
 struct OdometryParams {
-  double scale_stddev = 0.02;          ///< relative error of each displacement; >= 0
-  double heading_drift_stddev = 0.001; ///< heading random-walk step, rad per decision; >= 0
+  double scale_stddev = 0.02;
+  double heading_drift_stddev = 0.001;
 };
 
 /// Everything about the rover world except the layout; validated at construction.
 struct RoverWorldParams {
-  RoverParams rover;               ///< body and drive
-  PhysicsParams physics;           ///< fixed step and sub-steps
-  RaySensorParams rays;            ///< range sensor
-  TargetDetectorParams detector;   ///< rock detector
-  OdometryParams odometry;         ///< position estimate
+  RoverParams rover;
+  PhysicsParams physics;
+  RaySensorParams rays;
+  TargetDetectorParams detector;
+  OdometryParams odometry;
   /// Throws std::invalid_argument naming the first bad field ("rover.radius", ...) and value.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<RoverParams> {
+  static constexpr const char* name = "rover";
+  static auto fields() {
+    using P = RoverParams;
+    return std::make_tuple(
+        field("radius", &P::radius).above(0).unit("m").doc("the rover is a disc of this radius"),
+        field("mass", &P::mass).above(0).unit("kg").doc("mass"),
+        field("max_speed", &P::max_speed).above(0).unit("m/s").doc("bound on |v|"),
+        field("max_acceleration", &P::max_acceleration).above(0).unit("m/s^2").doc("bound on |dv/dt| from the drive"),
+        field("max_turn_rate", &P::max_turn_rate).above(0).unit("rad/s").doc("differential drive: bound on |omega|"),
+        field("max_angular_acceleration", &P::max_angular_acceleration).above(0).unit("rad/s^2").doc("differential drive"),
+        field("friction", &P::friction).min(0).doc("Coulomb friction against obstacles and walls"),
+        field("drive", &P::drive).doc("holonomic: u = (v_x, v_y); differential-drive: u = (forward speed, turn rate)"));
+  }
+};
+
+template <>
+struct ParamTraits<PhysicsParams> {
+  static constexpr const char* name = "physics";
+  static auto fields() {
+    using P = PhysicsParams;
+    return std::make_tuple(
+        field("decision_interval", &P::decision_interval).above(0).max(3600).unit("s").doc("time per decision"),
+        field("substeps", &P::substeps).min(1).max(1000).doc("Box2D steps per decision"),
+        field("velocity_iterations", &P::velocity_iterations).min(1).max(1000).doc("Box2D velocity-constraint iterations per step"),
+        field("position_iterations", &P::position_iterations).min(1).max(1000).doc("Box2D position-constraint iterations per step"));
+  }
+};
+
+template <>
+struct ParamTraits<RaySensorParams> {
+  static constexpr const char* name = "rays";
+  static auto fields() {
+    using P = RaySensorParams;
+    return std::make_tuple(
+        field("count", &P::count).min(1).max(4096).doc("number of range rays"),
+        field("field_of_view", &P::field_of_view).above(0).max(6.283185307179586).unit("rad").doc("spanned by the rays (2 pi: evenly around)"),
+        field("max_range", &P::max_range).above(0).unit("m").doc("readings are capped here"),
+        field("noise_stddev", &P::noise_stddev).min(0).unit("m").doc("Gaussian noise on each reading"),
+        field("backend", &P::backend).doc("who casts the rays (the same readings either way)"));
+  }
+};
+
+template <>
+struct ParamTraits<TargetDetectorParams> {
+  static constexpr const char* name = "detector";
+  static auto fields() {
+    using P = TargetDetectorParams;
+    return std::make_tuple(
+        field("horizon", &P::horizon).above(0).unit("m").doc("perception horizon: nothing is detected beyond it"),
+        field("p0", &P::p0).min(0).max(1).doc("detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2))"),
+        field("false_positive", &P::false_positive).min(0).max(1).doc("false report per site within the horizon and decision"));
+  }
+};
+
+template <>
+struct ParamTraits<OdometryParams> {
+  static constexpr const char* name = "odometry";
+  static auto fields() {
+    using P = OdometryParams;
+    return std::make_tuple(
+        field("scale_stddev", &P::scale_stddev).min(0).doc("relative error of each measured displacement"),
+        field("heading_drift_stddev", &P::heading_drift_stddev).min(0).unit("rad per decision").doc("heading random-walk step"));
+  }
+};
+
+template <>
+struct ParamTraits<RoverWorldParams> {
+  static constexpr const char* name = "rover_world";
+  static auto fields() {
+    using P = RoverWorldParams;
+    return std::make_tuple(field("rover", &P::rover).doc("body and drive"),
+                           field("physics", &P::physics).doc("fixed step and sub-steps"),
+                           field("rays", &P::rays).doc("range sensor"), field("detector", &P::detector).doc("rock detector"),
+                           field("odometry", &P::odometry).doc("position estimate"));
+  }
+  /// Box2D moves a body at most 2 m per step.
+  static void check(const RoverWorldParams& p);
 };
 
 /// Indices into the state vector.

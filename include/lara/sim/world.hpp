@@ -30,6 +30,8 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/params.hpp"
+
 namespace lara {
 
 /// A disc: an obstacle or the base station.
@@ -82,31 +84,47 @@ struct WorldLayout {
 };
 
 /// Parameters of the seeded world generator. Defaults: a 20 m x 20 m terrain at clutter 0.1
-/// (about 12 obstacles), three target sites.
+/// (about 12 obstacles), three target sites. Fields, units and limits: the table below.
+/// Obstacles are added until their area reaches clutter * terrain area, so the achieved density
+/// exceeds it by at most one obstacle; exceeding max_attempts for one object throws
+/// std::runtime_error (the clutter is too high for the terrain).
 struct WorldGeneratorParams {
-  Eigen::Vector2d size{20.0, 20.0};  ///< terrain size, metres (lower corner at the origin); > 0
-  /// Clutter level: the obstacle area density (total obstacle area / terrain area) to reach,
-  /// in [0, 0.5]; default 0.1. Obstacles are added until their area reaches
-  /// clutter * terrain area, so the achieved density exceeds it by at most one obstacle.
+  Eigen::Vector2d size{20.0, 20.0};
   double clutter = 0.1;
-  double min_obstacle_radius = 0.5;  ///< obstacle radii are uniform in [min, max], metres; > 0
-  double max_obstacle_radius = 1.5;  ///< metres; >= min_obstacle_radius
-  /// Smallest gap between two obstacles, metres; >= 0; default 0 (they may touch, never
-  /// overlap).
+  double min_obstacle_radius = 0.5;
+  double max_obstacle_radius = 1.5;
   double obstacle_gap = 0.0;
-  int sites = 3;                   ///< number of target sites; >= 0
-  double site_radius = 0.5;        ///< metres; > 0
-  double base_radius = 1.0;        ///< metres; > 0; the base is centred on the start
-  /// Smallest distance between start and goal, metres; >= 0; default 14.
+  int sites = 3;
+  double site_radius = 0.5;
+  double base_radius = 1.0;
   double start_goal_separation = 14.0;
-  /// Free radius around start, goal and every site centre: no obstacle and no wall within
-  /// it, metres; default 0.75 = rover radius 0.25 + margin 0.5. Must be positive.
   double free_radius = 0.75;
-  /// Rejection-sampling budget per placed object; exceeding it throws std::runtime_error
-  /// (the clutter is too high for the terrain). >= 1; default 2000.
   int max_attempts = 2000;
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
+};
+
+template <>
+struct ParamTraits<WorldGeneratorParams> {
+  static constexpr const char* name = "world_generator";
+  static auto fields() {
+    using P = WorldGeneratorParams;
+    return std::make_tuple(
+        field("size", &P::size).above(0).unit("m").doc("terrain size (lower corner at the origin)"),
+        field("clutter", &P::clutter).min(0).max(0.5).doc("obstacle area density to reach (total obstacle area / terrain area)"),
+        field("min_obstacle_radius", &P::min_obstacle_radius).above(0).unit("m").doc("obstacle radii are uniform in [min, max]"),
+        field("max_obstacle_radius", &P::max_obstacle_radius).above(0).unit("m").doc(">= min_obstacle_radius"),
+        field("obstacle_gap", &P::obstacle_gap).min(0).unit("m").doc("smallest gap between two obstacles (0: they may touch)"),
+        field("sites", &P::sites).min(0).max(1000).doc("number of target sites"),
+        field("site_radius", &P::site_radius).above(0).unit("m").doc("radius of a target site"),
+        field("base_radius", &P::base_radius).above(0).unit("m").doc("radius of the base station, centred on the start"),
+        field("start_goal_separation", &P::start_goal_separation).min(0).unit("m").doc("smallest distance between start and goal"),
+        field("free_radius", &P::free_radius).above(0).unit("m")
+            .doc("no obstacle and no wall within this of start, goal and every site centre (rover radius + margin)"),
+        field("max_attempts", &P::max_attempts).min(1).max(100000000).doc("rejection-sampling budget per placed object"));
+  }
+  /// The radii and free space must fit the terrain.
+  static void check(const WorldGeneratorParams& p);
 };
 
 /// Generates a world from `seed`: the same parameters and seed give the same layout, bit for

@@ -29,11 +29,22 @@ struct WorldScene {
   int rock_site = -1;                       ///< site drawn as holding the rock, -1 for none
 };
 
-/// Drawing options.
+/// Drawing options. Fields, units and limits: the table below.
 struct SvgOptions {
-  double pixels_per_metre = 30.0;  ///< scale; > 0
-  double margin = 10.0;            ///< pixels around the bounds; >= 0
-  std::string title;               ///< optional <title>, escaped
+  double pixels_per_metre = 30.0;
+  double margin = 10.0;
+  std::string title;
+};
+
+template <>
+struct ParamTraits<SvgOptions> {
+  static constexpr const char* name = "svg";
+  static auto fields() {
+    using P = SvgOptions;
+    return std::make_tuple(field("pixels_per_metre", &P::pixels_per_metre).above(0).max(1e6).doc("scale"),
+                           field("margin", &P::margin).min(0).max(1e6).unit("px").doc("space around the bounds"),
+                           field("title", &P::title).doc("optional <title> (escaped)"));
+  }
 };
 
 /// The layout and scene as a standalone SVG document. Options are validated.

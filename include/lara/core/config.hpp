@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
 /// \file
-/// Validated experiment configuration read from TOML files (SPEC section 11).
+/// Validated configuration read from TOML (experiment files, SPEC section 11; also the
+/// parameters given to `make_problem`/`make_agent` from the command line and Python).
 ///
 /// A `Config` is a view of one table of a parsed file. Components read the keys they
 /// understand through the typed getters, each with its default and its range; every read is
@@ -10,7 +11,12 @@
 ///    starts, and
 ///  * `resolved_json()` returns the fully resolved configuration for the results manifest.
 /// Every error is a `ConfigError` whose message starts with "<file>:<line>:" and names the
-/// dotted key, e.g. `experiments/di.toml:7: agent.alpha must be in (0, 1], got 3`.
+/// dotted key, e.g. `experiments/di.toml:7: agent.alpha must be in (0, 1], got 3`. Text parsed
+/// with an empty source name (parameters from the command line or Python) has no location:
+/// `agent.alpha must be in (0, 1], got 3`.
+///
+/// A Config is not thread-safe: reading records what was read. Read it once, into typed
+/// parameters (params.hpp), and share those.
 #pragma once
 
 #include <cstdint>
@@ -54,21 +60,33 @@ class Config {
   /// An integer in [lo, hi].
   std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t lo,
                        std::int64_t hi) const;
+  /// Any integer.
+  std::int64_t integer(const std::string& key, std::int64_t fallback) const;
   /// A required integer in [lo, hi].
   std::int64_t required_integer(const std::string& key, std::int64_t lo, std::int64_t hi) const;
   /// A finite number in [lo, hi] (integers are accepted as numbers).
   double number(const std::string& key, double fallback, double lo, double hi) const;
+  /// Any finite number.
+  double number(const std::string& key, double fallback) const;
   bool boolean(const std::string& key, bool fallback) const;
   /// A string; when `allowed` is not empty, one of its entries.
   std::string string(const std::string& key, const std::string& fallback,
                      const std::vector<std::string>& allowed = {}) const;
   std::string required_string(const std::string& key, const std::vector<std::string>& allowed = {}) const;
-  /// An array of integers, each in [lo, hi].
+  /// An array of integers, each in [lo, hi]; a single integer reads as an array of one.
   std::vector<std::int64_t> integers(const std::string& key, const std::vector<std::int64_t>& fallback,
                                      std::int64_t lo, std::int64_t hi) const;
-  /// An array of finite numbers, each in [lo, hi].
+  /// An array of any integers (or a single one).
+  std::vector<std::int64_t> integers(const std::string& key, const std::vector<std::int64_t>& fallback) const;
+  /// An array of finite numbers, each in [lo, hi]; a single number reads as an array of one.
   std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback, double lo,
                               double hi) const;
+  /// An array of any finite numbers (or a single one).
+  std::vector<double> numbers(const std::string& key, const std::vector<double>& fallback) const;
+  /// An array of rows, each an array of finite numbers (rows may differ in length; the caller
+  /// checks the shape).
+  std::vector<std::vector<double>> matrix(const std::string& key,
+                                          const std::vector<std::vector<double>>& fallback) const;
 
   /// Records `value` as the value used for the dotted key (a command-line override), replacing
   /// what the getter recorded.
@@ -86,6 +104,9 @@ class Config {
 
   /// Throws ConfigError "<source>:<line of key>: <full key> <message>".
   [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  /// Throws ConfigError "<source>:<line of the table>: [<table>] <message>" (a rule over
+  /// several keys of this table).
+  [[noreturn]] void fail_table(const std::string& message) const;
 
   struct Document;
 

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/experiment/config.hpp"
+#include "lara/core/config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <set>
@@ -66,12 +68,17 @@ std::string list(const std::vector<std::string>& items) {
   return out;
 }
 
+// "<source>:<line>: ", or nothing for text without a source (command line, Python).
+std::string where(const std::string& source, std::size_t line) {
+  return source.empty() ? std::string() : source + ":" + std::to_string(line ? line : 1) + ": ";
+}
+
 }  // namespace
 
 Config::Config(std::shared_ptr<Document> doc, const void* table, std::string path)
     : doc_(std::move(doc)), table_(table), path_(std::move(path)) {}
 
-Config::Config() : Config(parse_string("", "<empty>")) {}
+Config::Config() : Config(parse_string("", "")) {}
 
 Config Config::parse_string(const std::string& text, const std::string& source) {
   auto doc = std::make_shared<Document>();
@@ -79,8 +86,7 @@ Config Config::parse_string(const std::string& text, const std::string& source) 
   try {
     doc->root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
-    throw ConfigError(source + ":" + std::to_string(e.source().begin.line) + ": " +
-                      std::string(e.description()));
+    throw ConfigError(where(source, e.source().begin.line) + std::string(e.description()));
   }
   const void* root = &doc->root;
   return Config(std::move(doc), root, "");
@@ -111,7 +117,12 @@ void Config::fail(const std::string& key, const std::string& message) const {
   const toml::table& t = as_table(table_);
   std::size_t line = t.source().begin.line;
   if (const toml::node* n = t.get(key)) line = n->source().begin.line;
-  throw ConfigError(doc_->source + ":" + std::to_string(line ? line : 1) + ": " + full(key) + " " + message);
+  throw ConfigError(where(doc_->source, line) + full(key) + " " + message);
+}
+
+void Config::fail_table(const std::string& message) const {
+  const std::size_t line = as_table(table_).source().begin.line;
+  throw ConfigError(where(doc_->source, line) + (path_.empty() ? "" : "[" + path_ + "] ") + message);
 }
 
 Config Config::table(const std::string& key) const {
@@ -140,6 +151,10 @@ std::int64_t Config::integer(const std::string& key, std::int64_t fallback, std:
   return v;
 }
 
+std::int64_t Config::integer(const std::string& key, std::int64_t fallback) const {
+  return integer(key, fallback, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+}
+
 std::int64_t Config::required_integer(const std::string& key, std::int64_t lo, std::int64_t hi) const {
   if (!has(key)) fail(key, "is required (an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "])");
   return integer(key, 0, lo, hi);
@@ -160,6 +175,10 @@ double Config::number(const std::string& key, double fallback, double lo, double
   }
   doc_->record(full(key), v);
   return v;
+}
+
+double Config::number(const std::string& key, double fallback) const {
+  return number(key, fallback, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
 }
 
 bool Config::boolean(const std::string& key, bool fallback) const {
@@ -191,15 +210,30 @@ std::string Config::required_string(const std::string& key, const std::vector<st
   return string(key, "", allowed);
 }
 
+namespace {
+
+// The entries of an array node, or the node itself when it is a single value.
+std::vector<const toml::node*> entries_of(const toml::node& n) {
+  std::vector<const toml::node*> out;
+  if (const toml::array* a = n.as_array()) {
+    for (const toml::node& e : *a) out.push_back(&e);
+  } else {
+    out.push_back(&n);
+  }
+  return out;
+}
+
+}  // namespace
+
 std::vector<std::int64_t> Config::integers(const std::string& key, const std::vector<std::int64_t>& fallback,
                                            std::int64_t lo, std::int64_t hi) const {
   std::vector<std::int64_t> v = fallback;
   if (const toml::node* n = as_table(table_).get(key)) {
-    if (!n->is_array()) fail(key, "must be an array of integers, got " + type_name(*n));
+    if (!n->is_array() && !n->is_integer()) fail(key, "must be an integer or an array of integers, got " + type_name(*n));
     v.clear();
-    for (const toml::node& e : *n->as_array()) {
-      if (!e.is_integer()) fail(key, "must hold integers only, found " + type_name(e));
-      const std::int64_t x = e.as_integer()->get();
+    for (const toml::node* e : entries_of(*n)) {
+      if (!e->is_integer()) fail(key, "must hold integers only, found " + type_name(*e));
+      const std::int64_t x = e->as_integer()->get();
       if (x < lo || x > hi) {
         fail(key, "entries must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(x));
       }
@@ -210,21 +244,51 @@ std::vector<std::int64_t> Config::integers(const std::string& key, const std::ve
   return v;
 }
 
+std::vector<std::int64_t> Config::integers(const std::string& key, const std::vector<std::int64_t>& fallback) const {
+  return integers(key, fallback, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+}
+
 std::vector<double> Config::numbers(const std::string& key, const std::vector<double>& fallback, double lo,
                                     double hi) const {
   std::vector<double> v = fallback;
   if (const toml::node* n = as_table(table_).get(key)) {
-    if (!n->is_array()) fail(key, "must be an array of numbers, got " + type_name(*n));
+    if (!n->is_array() && !n->is_number()) fail(key, "must be a number or an array of numbers, got " + type_name(*n));
     v.clear();
-    for (const toml::node& e : *n->as_array()) {
-      double x;
-      if (e.is_integer()) x = static_cast<double>(e.as_integer()->get());
-      else if (e.is_floating_point()) x = e.as_floating_point()->get();
-      else fail(key, "must hold numbers only, found " + type_name(e));
-      if (!std::isfinite(x) || x < lo || x > hi) {
-        fail(key, "entries must be finite and in [" + show(lo) + ", " + show(hi) + "], got " + show(x));
-      }
+    for (const toml::node* e : entries_of(*n)) {
+      double x = 0.0;
+      if (e->is_integer()) x = static_cast<double>(e->as_integer()->get());
+      else if (e->is_floating_point()) x = e->as_floating_point()->get();
+      else fail(key, "must hold numbers only, found " + type_name(*e));
+      if (!std::isfinite(x)) fail(key, "entries must be finite, got " + show(x));
+      if (x < lo || x > hi) fail(key, "entries must be in [" + show(lo) + ", " + show(hi) + "], got " + show(x));
       v.push_back(x);
+    }
+  }
+  doc_->record(full(key), v);
+  return v;
+}
+
+std::vector<double> Config::numbers(const std::string& key, const std::vector<double>& fallback) const {
+  return numbers(key, fallback, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+}
+
+std::vector<std::vector<double>> Config::matrix(const std::string& key,
+                                                const std::vector<std::vector<double>>& fallback) const {
+  std::vector<std::vector<double>> v = fallback;
+  if (const toml::node* n = as_table(table_).get(key)) {
+    if (!n->is_array()) fail(key, "must be an array of rows (arrays of numbers), got " + type_name(*n));
+    v.clear();
+    for (const toml::node& row : *n->as_array()) {
+      if (!row.is_array()) fail(key, "must hold rows (arrays of numbers) only, found " + type_name(row));
+      v.emplace_back();
+      for (const toml::node& e : *row.as_array()) {
+        double x = 0.0;
+        if (e.is_integer()) x = static_cast<double>(e.as_integer()->get());
+        else if (e.is_floating_point()) x = e.as_floating_point()->get();
+        else fail(key, "rows must hold numbers only, found " + type_name(e));
+        if (!std::isfinite(x)) fail(key, "entries must be finite, got " + show(x));
+        v.back().push_back(x);
+      }
     }
   }
   doc_->record(full(key), v);
@@ -247,11 +311,11 @@ void Config::finish() const {
         const std::string key = prefix.empty() ? entry.first : prefix + "." + entry.first;
         if (entry.second->is_table()) {
           if (!doc.tables.count(key)) {
-            throw ConfigError(doc.source + ":" + std::to_string(line) + ": unknown table [" + key + "]");
+            throw ConfigError(where(doc.source, line) + "unknown table [" + key + "]");
           }
           walk(*entry.second->as_table(), key);
         } else if (!doc.read_keys.count(key)) {
-          throw ConfigError(doc.source + ":" + std::to_string(line) + ": unknown key '" + key + "'");
+          throw ConfigError(where(doc.source, line) + "unknown key '" + key + "'");
         }
       }
     }

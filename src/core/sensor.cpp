@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/sim/sensor.hpp"
+#include "lara/core/sensor.hpp"
 
 #include <cmath>
 #include <string>

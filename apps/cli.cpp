@@ -1,0 +1,506 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+// The `lara` command line: run experiment files or single trials, list the registries, show a
+// registered entry's parameters or a results folder's summary.
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdarg>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "lara/lara.hpp"
+
+namespace lara::cli {
+namespace {
+
+constexpr int kExitUsage = 2;
+constexpr int kExitFailure = 1;
+constexpr int kExitInterrupted = 130;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted = true; }
+
+struct RunArgs {
+  std::string target;  // an experiment file or a problem name
+  std::string agent = "lqr";
+  std::int64_t seed = -1;
+  std::string preset;
+  std::string integrator;
+  int substeps = 0;
+  std::string trajectory;
+  // Experiment files only.
+  int trials = 0, replications = 0, jobs = 0;
+  std::string out;
+  bool resume = false, quiet = false;
+};
+
+bool is_experiment_file(const std::string& target) {
+  return target.size() > 5 && target.compare(target.size() - 5, 5, ".toml") == 0;
+}
+
+std::string format_duration(double s) {
+  const long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
+}
+
+std::string printf_line(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string printf_line(const char* format, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buf, sizeof buf, format, args);
+  va_end(args);
+  return buf;
+}
+
+void print_summary(std::ostream& out, const std::vector<SummaryRow>& rows) {
+  // Long runs print the first trial, about ten evenly spaced ones and the last.
+  const std::size_t n = rows.size();
+  const std::size_t stride = n > 12 ? (n + 9) / 10 : 1;
+  out << printf_line("%6s %4s %12s %10s %12s %10s %6s\n", "trial", "n", "steps", "+-95%", "cost", "+-95%", "term");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i != 0 && i + 1 != n && (i + 1) % stride != 0) continue;
+    const auto& r = rows[i];
+    out << printf_line("%6d %4d %12.2f %10.2f %12.4f %10.4f %6.2f\n", r.trial, r.n, r.steps_mean, r.steps_ci95,
+                       r.cost_mean, r.cost_ci95, r.terminated_fraction);
+  }
+}
+
+// ---- registry listings ------------------------------------------------------------------------
+
+std::string join(const std::vector<std::string>& items, const char* separator = ", ") {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : separator) + i;
+  return out;
+}
+
+// "key = default unit  range" lines, aligned on the key.
+void print_params_compact(std::ostream& out, const std::vector<ParamDoc>& rows, const std::string& indent) {
+  if (rows.empty()) {
+    out << indent << "(no parameters)\n";
+    return;
+  }
+  std::size_t key = 0, value = 0;
+  for (const auto& r : rows) {
+    key = std::max(key, r.key.size());
+    value = std::max(value, r.default_value.size() + (r.unit.empty() ? 0 : r.unit.size() + 1));
+  }
+  for (const auto& r : rows) {
+    const std::string v = r.default_value + (r.unit.empty() ? "" : " " + r.unit);
+    out << indent << std::left << std::setw(static_cast<int>(key)) << r.key << " = " << std::setw(static_cast<int>(value))
+        << v;
+    if (!r.range.empty()) out << "  " << r.range;
+    out << std::right << "\n";
+    out.flags(std::ios::fmtflags{});
+  }
+}
+
+// The full table: key, type, default, range, unit and doc.
+void print_params_table(std::ostream& out, const std::vector<ParamDoc>& rows) {
+  if (rows.empty()) {
+    out << "  (no parameters)\n";
+    return;
+  }
+  std::size_t w[5] = {3, 4, 7, 5, 4};
+  for (const auto& r : rows) {
+    w[0] = std::max(w[0], r.key.size());
+    w[1] = std::max(w[1], r.type.size());
+    w[2] = std::max(w[2], r.default_value.size());
+    w[3] = std::max(w[3], r.range.size());
+    w[4] = std::max(w[4], r.unit.size());
+  }
+  auto line = [&](const std::string& a, const std::string& b, const std::string& c, const std::string& d,
+                  const std::string& e, const std::string& f) {
+    out << "  " << std::left << std::setw(static_cast<int>(w[0])) << a << "  " << std::setw(static_cast<int>(w[1])) << b
+        << "  " << std::setw(static_cast<int>(w[2])) << c << "  " << std::setw(static_cast<int>(w[3])) << d << "  "
+        << std::setw(static_cast<int>(w[4])) << e << "  " << f << std::right << "\n";
+    out.flags(std::ios::fmtflags{});
+  };
+  line("key", "type", "default", "range", "unit", "description");
+  for (const auto& r : rows) line(r.key, r.type, r.default_value, r.range, r.unit, r.doc);
+}
+
+std::string markdown_cell(std::string s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+void print_params_markdown(std::ostream& out, const std::vector<ParamDoc>& rows) {
+  if (rows.empty()) {
+    out << "No parameters.\n\n";
+    return;
+  }
+  out << "| key | type | default | range | unit | description |\n|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out << "| `" << r.key << "` | " << markdown_cell(r.type) << " | `" << markdown_cell(r.default_value) << "` | "
+        << markdown_cell(r.range) << " | " << markdown_cell(r.unit) << " | " << markdown_cell(r.doc) << " |\n";
+  }
+  out << "\n";
+}
+
+// The rows of a preset that differ from the default preset's.
+std::vector<std::string> preset_changes(const ParamSchema& schema, std::size_t preset) {
+  std::vector<std::string> changes;
+  const auto base = schema.rows(0);
+  const auto rows = schema.rows(preset);
+  for (std::size_t i = 0; i < rows.size() && i < base.size(); ++i) {
+    if (rows[i].default_value != base[i].default_value) changes.push_back(rows[i].key + " = " + rows[i].default_value);
+  }
+  return changes;
+}
+
+// The parameters every problem has besides its own: the sensor.
+std::vector<ParamDoc> problem_rows(const ProblemEntry& p) {
+  std::vector<ParamDoc> rows = p.params.rows();
+  for (const auto& r : describe_params(SensorParams{}, "sensor")) rows.push_back(r);
+  return rows;
+}
+
+// What a problem's default instance offers: the agents that act in it and its reference.
+struct ProblemFacts {
+  std::vector<std::string> agents;
+  std::string reference;
+};
+ProblemFacts problem_facts(const ProblemEntry& p) {
+  const Scenario s = make_problem(p.name);
+  return {agent_names(s), s.reference};
+}
+
+// The problems whose default instance an agent can act in.
+std::vector<std::string> problems_for(const AgentEntry& a) {
+  std::vector<std::string> out;
+  for (const ProblemEntry* p : problems().entries()) {
+    const Scenario s = make_problem(p->name);
+    if (!a.requirement || a.requirement(s).empty()) out.push_back(p->name);
+  }
+  return out;
+}
+
+enum class Format { Text, Markdown };
+
+void list_problems(std::ostream& out, Format format) {
+  if (format == Format::Markdown) out << "## Problems\n\n";
+  else out << "problems ([problem] name = ...):\n";
+  for (const ProblemEntry* p : problems().entries()) {
+    const ProblemFacts facts = problem_facts(*p);
+    const std::string metrics = p->metric_names.empty() ? "none" : join(p->metric_names);
+    const std::string reference = facts.reference.empty() ? "none" : facts.reference;
+    if (format == Format::Markdown) {
+      out << "### `" << p->name << "`\n\n" << p->description << ".\n\n";
+      out << "Agents: " << join(facts.agents) << ". Reference (default instance): " << reference
+          << ". Per-trial metrics: " << metrics << ".";
+      if (!p->params.presets.empty()) out << " Presets: " << join(p->params.presets) << ".";
+      out << "\n\n";
+      print_params_markdown(out, problem_rows(*p));
+      continue;
+    }
+    out << "  " << p->name << ": " << p->description << "\n";
+    out << "    agents: " << join(facts.agents) << "\n";
+    out << "    reference: " << reference << "  metrics: " << metrics << "\n";
+    if (!p->params.presets.empty()) out << "    presets: " << join(p->params.presets, " ") << "\n";
+    print_params_compact(out, problem_rows(*p), "      ");
+  }
+}
+
+void list_agents(std::ostream& out, Format format) {
+  if (format == Format::Markdown) out << "## Agents\n\n";
+  else out << "agents ([agent] name = ...; every agent also takes perception = { kind = ... }):\n";
+  for (const AgentEntry* a : agents().entries()) {
+    if (format == Format::Markdown) {
+      out << "### `" << a->name << "`\n\n" << a->description << ". Acts in: " << join(problems_for(*a)) << ".\n\n";
+      print_params_markdown(out, a->params.rows());
+      continue;
+    }
+    out << "  " << a->name << ": " << a->description << "\n";
+    print_params_compact(out, a->params.rows(), "      ");
+  }
+}
+
+void list_approximators(std::ostream& out, Format format) {
+  if (format == Format::Markdown) out << "## Approximators\n\n";
+  else out << "approximators ([agent.approximator] kind = ...; each also takes a [skewing] table):\n";
+  for (const ApproximatorEntry* a : approximators().entries()) {
+    if (format == Format::Markdown) {
+      out << "### `" << a->name << "`\n\n" << a->description << ".\n\n";
+      print_params_markdown(out, a->params.rows());
+      continue;
+    }
+    out << "  " << a->name << ": " << a->description << "\n";
+    print_params_compact(out, a->params.rows(), "      ");
+  }
+  if (format == Format::Markdown) {
+    out << "### `skewing` (every approximator)\n\n";
+    print_params_markdown(out, describe_params(SkewingSpec{}));
+  } else {
+    out << "  skewing (every kind):\n";
+    print_params_compact(out, describe_params(SkewingSpec{}), "      ");
+  }
+}
+
+void list_perceptions(std::ostream& out, Format format) {
+  if (format == Format::Markdown) out << "## Perception functions\n\n";
+  else out << "perception functions ([agent] perception = { kind = ... }):\n";
+  for (const PerceptionEntry* p : perceptions().entries()) {
+    if (format == Format::Markdown) {
+      out << "### `" << p->name << "`\n\n" << p->description << ".\n\n";
+      print_params_markdown(out, p->params.rows());
+      continue;
+    }
+    out << "  " << p->name << ": " << p->description << "\n";
+    print_params_compact(out, p->params.rows(), "      ");
+  }
+}
+
+int list(std::ostream& out, const std::string& what, Format format) {
+  const bool all = what.empty();
+  if (format == Format::Markdown) {
+    out << "# lara's registries\n\nGenerated by `lara list --markdown` from the registries (do not edit by hand; "
+           "tests/cli/test_cli.cpp checks that this file is current).\n\n";
+  }
+  if (all || what == "problems") list_problems(out, format);
+  if (all || what == "agents") list_agents(out, format);
+  if (all || what == "approximators") list_approximators(out, format);
+  if (all || what == "perceptions") list_perceptions(out, format);
+  if (all && format == Format::Text) {
+    namespace fs = std::filesystem;
+    std::vector<std::string> files;
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator("experiments", ec)) {
+      if (entry.path().extension() == ".toml") files.push_back(entry.path().string());
+    }
+    std::sort(files.begin(), files.end());
+    out << "experiment files in ./experiments:" << (files.empty() ? " (none)" : "") << "\n";
+    for (const auto& f : files) out << "  " << f << "\n";
+  }
+  return 0;
+}
+
+// ---- show ---------------------------------------------------------------------------------------
+
+int show_entry(std::ostream& out, const std::string& name) {
+  int found = 0;
+  if (const ProblemEntry* p = problems().find(name)) {
+    ++found;
+    const ProblemFacts facts = problem_facts(*p);
+    out << "problem " << p->name << ": " << p->description << "\n";
+    out << "agents: " << join(facts.agents) << "\n";
+    out << "reference (default instance): " << (facts.reference.empty() ? "none" : facts.reference) << "\n";
+    out << "per-trial metrics: " << (p->metric_names.empty() ? "none" : join(p->metric_names)) << "\n";
+    for (std::size_t i = 1; i < p->params.presets.size(); ++i) {
+      const auto changes = preset_changes(p->params, i);
+      out << "preset " << p->params.presets[i] << ": " << (changes.empty() ? "(the defaults)" : join(changes)) << "\n";
+    }
+    out << "parameters ([problem] table):\n";
+    print_params_table(out, problem_rows(*p));
+  }
+  if (const AgentEntry* a = agents().find(name)) {
+    ++found;
+    out << "agent " << a->name << ": " << a->description << "\n";
+    out << "acts in: " << join(problems_for(*a)) << "\n";
+    out << "parameters ([agent] table; every agent also takes perception = { kind = ... }):\n";
+    print_params_table(out, a->params.rows());
+  }
+  if (const ApproximatorEntry* a = approximators().find(name)) {
+    ++found;
+    out << "approximator " << a->name << ": " << a->description << "\n";
+    out << "parameters ([agent.approximator] table, kind = \"" << a->name << "\"):\n";
+    print_params_table(out, a->params.rows());
+    out << "skewing ([agent.approximator.skewing] table):\n";
+    print_params_table(out, describe_params(SkewingSpec{}));
+  }
+  if (const PerceptionEntry* p = perceptions().find(name)) {
+    ++found;
+    out << "perception function " << p->name << ": " << p->description << "\n";
+    out << "parameters (perception = { kind = \"" << p->name << "\", ... }):\n";
+    print_params_table(out, p->params.rows());
+  }
+  return found;
+}
+
+int show(std::ostream& out, const std::string& target) {
+  namespace fs = std::filesystem;
+  const bool path_like = target.find('/') != std::string::npos || fs::exists(fs::path(target) / "summary.csv");
+  if (!path_like && show_entry(out, target) > 0) return 0;
+  LARA_CHECK(path_like || fs::is_directory(target), "'", target,
+             "' is neither a results folder nor a registered problem, agent, approximator or perception function "
+             "(see lara list)");
+  print_summary(out, read_summary(target));
+  return 0;
+}
+
+// ---- run ----------------------------------------------------------------------------------------
+
+int run_experiment_file(const RunArgs& args, std::ostream& out, std::ostream& err) {
+  ExperimentOverrides overrides;
+  overrides.trials = args.trials;
+  overrides.replications = args.replications;
+  overrides.seed = args.seed;
+  overrides.output_dir = args.out;
+  const ExperimentSpec spec = load_experiment_file(args.target, overrides);
+
+  g_interrupted = false;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  RunOptions options;
+  options.jobs = args.jobs;
+  options.resume = args.resume;
+  options.cancel = &g_interrupted;
+  const bool show_progress = !args.quiet && &err == &std::cerr && ::isatty(STDERR_FILENO);
+  bool progress_shown = false;
+  if (show_progress) {
+    options.on_progress = [&](const RunProgress& p) {
+      if (p.elapsed_s < 2.0 && p.replications_done < p.replications_total) return;
+      const double rate = p.elapsed_s > 0 ? p.trials_done / p.elapsed_s : 0.0;
+      const double eta = rate > 0 ? (p.trials_total - p.trials_done) / rate : 0.0;
+      err << printf_line("\r[lara] %d/%d replications, %lld/%lld trials, %.1f trials/s, ETA %s   ",
+                         p.replications_done, p.replications_total, p.trials_done, p.trials_total, rate,
+                         format_duration(eta).c_str())
+          << std::flush;
+      progress_shown = true;
+    };
+  }
+  if (!args.quiet) {
+    out << "experiment: " << spec.name << "  problem: " << spec.problem_name() << "  agent: " << spec.agent_name() << "  "
+        << spec.replications << " replications x " << spec.trials << " trials  seed: " << spec.seed << "\n"
+        << std::flush;
+  }
+  const RunSummary result = run_experiment(spec, options);
+  if (progress_shown) err << "\n";
+  if (!result.complete) {
+    err << "lara: interrupted: " << result.replications_done << " of " << spec.replications
+        << " replications are complete in " << spec.output_dir << "; finish with --resume\n";
+    return kExitInterrupted;
+  }
+  if (!args.quiet) {
+    if (result.replications_resumed > 0) {
+      out << "resumed: " << result.replications_resumed << " replications kept from the earlier run\n";
+    }
+    const auto rows = read_summary(spec.output_dir);
+    print_summary(out, rows);
+    if (auto optimum = reference_cost(make_problem(spec.problem, 0))) {
+      out << printf_line("optimal cost (reference): %.4f  last-trial cost / optimum: %.3f\n", *optimum,
+                         rows.back().cost_mean / *optimum);
+    }
+    out << "results: " << spec.output_dir << "\n";
+  }
+  return 0;
+}
+
+// The [problem] table of a single-trial run, from the command-line options.
+std::string problem_table(const RunArgs& args) {
+  std::string text;
+  if (!args.preset.empty()) text += "preset = \"" + args.preset + "\"\n";
+  if (!args.integrator.empty()) {
+    parse_integrator(args.integrator, "--integrator");  // names the option in the message
+    text += "integrator = \"" + args.integrator + "\"\n";
+  }
+  if (args.substeps != 0) text += "substeps = " + std::to_string(args.substeps) + "\n";
+  return text;
+}
+
+int run(const RunArgs& args, std::ostream& out, std::ostream& err) {
+  if (is_experiment_file(args.target)) return run_experiment_file(args, out, err);
+  // A problem name: one trial, the quick way to try a problem and an agent.
+  const Scenario scenario = make_problem(args.target, Config::parse_string(problem_table(args), ""));
+  auto agent = make_agent(args.agent, scenario);
+  const std::uint64_t seed = args.seed < 0 ? 0 : static_cast<std::uint64_t>(args.seed);
+  Rng rng(seed);
+  TrajectoryRecorder recorder;
+  EpisodeOptions episode;
+  if (!args.trajectory.empty()) episode.recorder = &recorder;
+  const EpisodeResult result = run_episode(*scenario.environment, *scenario.task, *agent, rng, episode);
+  if (!args.trajectory.empty()) recorder.write_csv(args.trajectory);
+
+  out << "problem: " << scenario.problem << "  agent: " << agent->name() << "  seed: " << seed << "\n";
+  out << "steps: " << result.steps << "  outcome: " << to_string(result.outcome) << "\n";
+  out << printf_line("cost: %.6f\n", result.cost());
+  if (auto optimum = reference_cost(scenario)) {
+    out << printf_line("optimal cost (reference): %.6f  ratio: %.4f\n", *optimum, result.cost() / *optimum);
+  }
+  if (!args.trajectory.empty()) out << "trajectory: " << args.trajectory << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err) {
+  CLI::App app{"lara: learning adaptive reactive agents (version " + std::string(kVersion) + ")"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string(kVersion));
+  app.footer("Exit codes: 0 success, 1 a run failed, 2 bad usage or input, 130 interrupted.");
+
+  RunArgs args;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "Run an experiment file (replications x trials, results folder) or one trial of a problem");
+  run_cmd->add_option("target", args.target, "An experiments/*.toml file, or a problem name (see `lara list`)")
+      ->required();
+  run_cmd->add_option("--seed,-s", args.seed, "Base seed (default: the file's, or 0)")->check(CLI::NonNegativeNumber);
+  run_cmd->add_option("--trials", args.trials, "Override the file's trials per replication")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--replications", args.replications, "Override the file's replications")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--jobs,-j", args.jobs, "Replications run in parallel (default: the number of cores)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--out,-o", args.out, "Results folder (default: the file's, or results/<name>)");
+  run_cmd->add_flag("--resume", args.resume, "Finish an interrupted run in the results folder");
+  run_cmd->add_flag("--quiet,-q", args.quiet, "Print nothing but errors");
+  run_cmd->add_option("--agent,-a", args.agent, "Agent name, for a problem name (see `lara list agents`)")
+      ->capture_default_str();
+  run_cmd->add_option("--preset", args.preset, "The problem's preset, for a problem name (see `lara show <problem>`)");
+  run_cmd->add_option("--integrator", args.integrator, "rk4, euler or semi-implicit-euler (default: the problem's)");
+  run_cmd->add_option("--substeps", args.substeps, "Integrator sub-steps per decision (default: the problem's)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--trajectory", args.trajectory, "Write the trial's trajectory to this CSV file");
+
+  std::string what;
+  bool markdown = false;
+  CLI::App* list_cmd =
+      app.add_subcommand("list", "List the problems, agents, approximators and perception functions with their "
+                                 "parameters, and the experiment files");
+  list_cmd->add_option("what", what, "Only one registry")
+      ->check(CLI::IsMember({"problems", "agents", "approximators", "perceptions"}));
+  list_cmd->add_flag("--markdown", markdown, "Print the registries as Markdown (docs/registry.md)");
+  std::string target;
+  CLI::App* show_cmd = app.add_subcommand(
+      "show", "Print a registered entry's parameters (defaults, ranges, units) or a results folder's summary");
+  show_cmd->add_option("target", target, "A problem, agent, approximator or perception name, or a results folder")
+      ->required();
+
+  std::vector<std::string> reversed(arguments.rbegin(), arguments.rend() - 1);
+  try {
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version arrive as "errors" with exit code 0.
+    if (e.get_exit_code() == 0) return app.exit(e, out, err);
+    err << "lara: error: " << e.what() << " (see lara --help)\n";
+    return kExitUsage;
+  }
+  try {
+    if (run_cmd->parsed()) return run(args, out, err);
+    if (show_cmd->parsed()) return show(out, target);
+    return list(out, what, markdown ? Format::Markdown : Format::Text);
+  } catch (const std::invalid_argument& e) {
+    err << "lara: error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    err << "lara: failed: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace lara::cli

@@ -1,0 +1,64 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// Experiment files (SPEC section 11): an experiment is one problem and one agent
+/// configuration run for replications x trials from a base seed. `load_experiment` reads and
+/// validates a whole file — every key typed and range-checked with file:line, unknown keys
+/// rejected, one problem instance and one agent built — before anything runs, and keeps the
+/// result as immutable, typed configurations that the runner's threads share.
+///
+/// File layout: `[experiment]` name, trials, replications, seed; `[problem]` name, the
+/// problem's keys (`lara show <problem>`) and `sensor`; `[agent]` name, the agent's keys
+/// (`lara show <agent>`) and `perception`; `[output]` directory, record, value_map.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lara/core/config.hpp"
+#include "lara/core/scenario.hpp"
+#include "lara/learn/registry.hpp"
+
+namespace lara {
+
+/// A validated experiment.
+struct ExperimentSpec {
+  std::string name;                              ///< [experiment] name; default: the file's stem
+  std::shared_ptr<const ProblemConfig> problem;  ///< [problem]
+  std::shared_ptr<const AgentConfig> agent;      ///< [agent]
+  int trials = 1;                                ///< [experiment] trials per replication, >= 1
+  int replications = 1;                          ///< [experiment] replications, >= 1
+  std::uint64_t seed = 0;                        ///< [experiment] base seed
+  std::vector<int> record_trials;  ///< [output] record = [1, 50]: trials whose trajectories are saved
+                                   ///< (those beyond a --trials override are dropped)
+  std::vector<int> value_map;      ///< [output] value_map = [n0, n1]: value-function grid written after
+                                   ///< recorded trials (empty: none)
+  std::string output_dir;          ///< [output] directory; default "results/<name>"
+  std::string resolved_json;       ///< every key read, with the value used (defaults included)
+  std::uint64_t config_hash = 0;   ///< a stable hash of resolved_json (guards --resume)
+
+  /// The problem's registry name.
+  const std::string& problem_name() const { return problem->entry->name; }
+  /// The agent's registry name.
+  const std::string& agent_name() const { return agent->entry->name; }
+};
+
+/// Command-line replacements of the file's values, applied when set (> 0, >= 0 or non-empty).
+struct ExperimentOverrides {
+  int trials = 0;
+  int replications = 0;
+  std::int64_t seed = -1;
+  std::string output_dir;
+};
+
+/// Reads and validates an experiment: every key is checked (type, range, unknown keys) and one
+/// problem instance and agent are built, all before any run starts. `default_name` names the
+/// experiment when [experiment] has no name.
+ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& overrides = {},
+                               const std::string& default_name = "experiment");
+/// load_experiment(Config::parse_file(path)); the default name is the file's stem.
+ExperimentSpec load_experiment_file(const std::string& path, const ExperimentOverrides& overrides = {});
+
+}  // namespace lara
