@@ -4,7 +4,7 @@
 # common templates, and everything that touches Box2D or nanoflann. Each area lists its own
 # sources in src/<area>/sources.cmake so that areas can grow independently.
 
-add_library(lara)
+add_library(lara STATIC)
 add_library(lara::lara ALIAS lara)
 lara_target_defaults(lara)
 set_target_properties(lara PROPERTIES
