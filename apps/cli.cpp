@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cstdarg>
 #include <csignal>
@@ -194,56 +195,68 @@ std::vector<std::string> problems_for(const AgentEntry& a) {
 
 enum class Format { Text, Markdown };
 
-void list_problems(std::ostream& out, Format format) {
-  if (format == Format::Markdown) out << "## Problems\n\n";
-  else out << "problems ([problem] name = ...):\n";
-  for (const ProblemEntry* p : problems().entries()) {
-    const ProblemFacts facts = problem_facts(*p);
-    const std::string metrics = p->metric_names.empty() ? "none" : join(p->metric_names);
-    const std::string reference = facts.reference.empty() ? "none" : facts.reference;
+std::string capitalised(std::string s) {
+  if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+// One registry's section: a heading, then per entry its name, description, the lines `facts`
+// gives (text) or its sentence (Markdown), and its parameters.
+template <class Entry, class Facts>
+void list_entries(std::ostream& out, Format format, const std::string& heading, const std::string& intro,
+                  const std::vector<const Entry*>& entries, const Facts& facts,
+                  std::vector<ParamDoc> (*rows)(const Entry&)) {
+  if (format == Format::Markdown) out << "## " << heading << "\n\n";
+  else out << intro << ":\n";
+  for (const Entry* e : entries) {
+    const std::vector<std::pair<std::string, std::string>> lines = facts(*e);
     if (format == Format::Markdown) {
-      out << "### `" << p->name << "`\n\n" << p->description << ".\n\n";
-      out << "Agents: " << join(facts.agents) << ". Reference (default instance): " << reference
-          << ". Per-trial metrics: " << metrics << ".";
-      if (!p->params.presets.empty()) out << " Presets: " << join(p->params.presets) << ".";
+      out << "### `" << e->name << "`\n\n" << capitalised(e->description) << ".";
+      for (const auto& [what, value] : lines) out << " " << capitalised(what) << ": " << value << ".";
       out << "\n\n";
-      print_params_markdown(out, problem_rows(*p));
+      print_params_markdown(out, rows(*e));
       continue;
     }
-    out << "  " << p->name << ": " << p->description << "\n";
-    out << "    agents: " << join(facts.agents) << "\n";
-    out << "    reference: " << reference << "  metrics: " << metrics << "\n";
-    if (!p->params.presets.empty()) out << "    presets: " << join(p->params.presets, " ") << "\n";
-    print_params_compact(out, problem_rows(*p), "      ");
+    out << "  " << e->name << ": " << e->description << "\n";
+    for (const auto& [what, value] : lines) out << "    " << what << ": " << value << "\n";
+    print_params_compact(out, rows(*e), "      ");
   }
+}
+
+template <class Entry>
+std::vector<ParamDoc> own_rows(const Entry& e) {
+  return e.params.rows();
+}
+
+std::vector<std::pair<std::string, std::string>> no_facts(const void*) { return {}; }
+
+void list_problems(std::ostream& out, Format format) {
+  list_entries<ProblemEntry>(
+      out, format, "Problems", "problems ([problem] name = ...)", problems().entries(),
+      [](const ProblemEntry& p) {
+        const ProblemFacts facts = problem_facts(p);
+        std::vector<std::pair<std::string, std::string>> lines = {
+            {"agents", join(facts.agents)},
+            {"reference", facts.reference.empty() ? "none" : facts.reference},
+            {"metrics", p.metric_names.empty() ? "none" : join(p.metric_names)}};
+        if (!p.params.presets.empty()) lines.emplace_back("presets", join(p.params.presets));
+        return lines;
+      },
+      problem_rows);
 }
 
 void list_agents(std::ostream& out, Format format) {
-  if (format == Format::Markdown) out << "## Agents\n\n";
-  else out << "agents ([agent] name = ...; every agent also takes perception = { kind = ... }):\n";
-  for (const AgentEntry* a : agents().entries()) {
-    if (format == Format::Markdown) {
-      out << "### `" << a->name << "`\n\n" << a->description << ". Acts in: " << join(problems_for(*a)) << ".\n\n";
-      print_params_markdown(out, a->params.rows());
-      continue;
-    }
-    out << "  " << a->name << ": " << a->description << "\n";
-    print_params_compact(out, a->params.rows(), "      ");
-  }
+  list_entries<AgentEntry>(
+      out, format, "Agents", "agents ([agent] name = ...; every agent also takes perception = { kind = ... })",
+      agents().entries(),
+      [](const AgentEntry& a) { return std::vector<std::pair<std::string, std::string>>{{"acts in", join(problems_for(a))}}; },
+      own_rows<AgentEntry>);
 }
 
 void list_approximators(std::ostream& out, Format format) {
-  if (format == Format::Markdown) out << "## Approximators\n\n";
-  else out << "approximators ([agent.approximator] kind = ...; each also takes a [skewing] table):\n";
-  for (const ApproximatorEntry* a : approximators().entries()) {
-    if (format == Format::Markdown) {
-      out << "### `" << a->name << "`\n\n" << a->description << ".\n\n";
-      print_params_markdown(out, a->params.rows());
-      continue;
-    }
-    out << "  " << a->name << ": " << a->description << "\n";
-    print_params_compact(out, a->params.rows(), "      ");
-  }
+  list_entries<ApproximatorEntry>(
+      out, format, "Approximators", "approximators ([agent.approximator] kind = ...; each also takes a [skewing] table)",
+      approximators().entries(), [](const ApproximatorEntry&) { return no_facts(nullptr); }, own_rows<ApproximatorEntry>);
   if (format == Format::Markdown) {
     out << "### `skewing` (every approximator)\n\n";
     print_params_markdown(out, describe_params(SkewingSpec{}));
@@ -254,17 +267,9 @@ void list_approximators(std::ostream& out, Format format) {
 }
 
 void list_perceptions(std::ostream& out, Format format) {
-  if (format == Format::Markdown) out << "## Perception functions\n\n";
-  else out << "perception functions ([agent] perception = { kind = ... }):\n";
-  for (const PerceptionEntry* p : perceptions().entries()) {
-    if (format == Format::Markdown) {
-      out << "### `" << p->name << "`\n\n" << p->description << ".\n\n";
-      print_params_markdown(out, p->params.rows());
-      continue;
-    }
-    out << "  " << p->name << ": " << p->description << "\n";
-    print_params_compact(out, p->params.rows(), "      ");
-  }
+  list_entries<PerceptionEntry>(
+      out, format, "Perception functions", "perception functions ([agent] perception = { kind = ... })",
+      perceptions().entries(), [](const PerceptionEntry&) { return no_facts(nullptr); }, own_rows<PerceptionEntry>);
 }
 
 int list(std::ostream& out, const std::string& what, Format format) {

@@ -38,7 +38,7 @@ if(TARGET lara_cli)
   endfunction()
   lara_cli_test(run_lqr 0 "steps: 200  outcome: truncated\ncost: 1\\.4394" run double-integrator --agent lqr)
   lara_cli_test(run_zero 0 "cost: 10\\.000000" run double-integrator --agent zero)
-  lara_cli_test(list 0 "  double-integrator: [^\n]*\n    agents: lookahead, lqr, sarsa, value-iteration, zero\n.*      mass              = 1 kg +> 0\n.*  pendulum: [^\n]*\n.*    presets: swingup gymnasium-v1 doya\n" list)
+  lara_cli_test(list 0 "  double-integrator: [^\n]*\n    agents: lookahead, lqr, sarsa, value-iteration, zero\n.*      mass              = 1 kg +> 0\n.*  pendulum: [^\n]*\n.*    presets: swingup, gymnasium-v1, doya\n" list)
   lara_cli_test(show_problem 0 "^problem pendulum: [^\n]*\n.*preset doya: gravity = 9.8, max_torque = 5, [^\n]*\n.*  max_torque +number +3 +> 0 +N m +[|]tau[|] <= max_torque\n"
                 show pendulum)
   lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, pendulum[^\n]*\n$"

@@ -14,6 +14,10 @@ __all__ = ["run_experiment", "to_toml", "load_results"]
 
 
 def _value(v: Any, key: str) -> str:
+    if hasattr(v, "tolist") and not isinstance(v, (str, bytes)):  # numpy arrays and scalars
+        v = v.tolist()
+    if hasattr(type(v), "__members__") and hasattr(v, "name"):  # a lara enum: its file spelling
+        v = v.name.lower().replace("_", "-")
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):

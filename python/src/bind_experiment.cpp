@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "contracts.hpp"
+#include "params.hpp"
 #include "lara/approx/registry.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
@@ -19,27 +20,12 @@ namespace py = pybind11;
 namespace lara::python {
 namespace {
 
-py::list rows_of(const std::vector<ParamDoc>& rows) {
-  py::list out;
-  for (const auto& r : rows) {
-    py::dict d;
-    d["key"] = r.key;
-    d["type"] = r.type;
-    d["default"] = r.default_value;
-    d["range"] = r.range;
-    d["unit"] = r.unit;
-    d["doc"] = r.doc;
-    out.append(d);
-  }
-  return out;
-}
-
 template <class Entry>
 py::dict entry_dict(const Entry& e) {
   py::dict d;
   d["name"] = e.name;
   d["description"] = e.description;
-  d["params"] = rows_of(e.params.rows());
+  d["params"] = rows_to_python(e.params.rows());
   return d;
 }
 
@@ -96,8 +82,8 @@ void bind_experiment(py::module_& m) {
     out["agents"] = agent_list;
     out["approximators"] = approximator_list;
     out["perceptions"] = perception_list;
-    out["sensor"] = rows_of(describe_params(SensorParams{}, "sensor"));
-    out["skewing"] = rows_of(describe_params(SkewingSpec{}));
+    out["sensor"] = rows_to_python(describe_params(SensorParams{}, "sensor"));
+    out["skewing"] = rows_to_python(describe_params(SkewingSpec{}));
     return out;
   }, "Every registered problem, agent, approximator and perception function, with their parameters "
      "(key, type, default, range, unit, doc), as plain dicts and lists.");

@@ -61,11 +61,10 @@ void assign_fields(T& t, const py::dict& values, const std::vector<std::string>&
 
 }  // namespace detail
 
-/// The rows of T's description as a list of dicts (key, type, default, range, unit, doc).
-template <class T>
-py::list describe_rows(const T& values = T{}) {
+/// Description rows as a list of dicts (key, type, default, range, unit, doc).
+inline py::list rows_to_python(const std::vector<ParamDoc>& rows) {
   py::list out;
-  for (const auto& r : describe_params(values)) {
+  for (const auto& r : rows) {
     py::dict d;
     d["key"] = r.key;
     d["type"] = r.type;
@@ -76,6 +75,12 @@ py::list describe_rows(const T& values = T{}) {
     out.append(d);
   }
   return out;
+}
+
+/// The rows of T's description (with the defaults of `values`) as a list of dicts.
+template <class T>
+py::list describe_rows(const T& values = T{}) {
+  return rows_to_python(describe_params(values));
 }
 
 /// Binds every field of T's table (ParamTraits<T>) on `cls`, which must be a class of T alone,

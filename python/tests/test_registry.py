@@ -66,6 +66,10 @@ def test_problems_and_agents_by_name_with_keyword_parameters():
     assert isinstance(agent, lara.SarsaAgent) and agent.params.alpha == 0.3
     r = lara.run_episode(s.environment, s.task, agent, seed=1)
     assert r.steps == 2000
+    assert lara.make_problem("pendulum", integrator=lara.Integrator.SEMI_IMPLICIT_EULER).environment.params.integrator \
+        == lara.Integrator.SEMI_IMPLICIT_EULER
+    d = lara.make_problem("double-integrator", start=np.array([0.5, 0.0]))
+    assert d.task.initial_state(lara.Rng(0), 2).tolist() == [0.5, 0.0]
     with pytest.raises(ValueError, match="unknown key 'gravit'"):
         lara.make_problem("pendulum", gravit=3.0)
     with pytest.raises(ValueError, match=r"max_torque must be > 0, got -1"):
