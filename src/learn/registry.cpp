@@ -105,8 +105,8 @@ std::vector<std::string> agent_names(std::string_view problem) { return agent_na
 std::string needs_full_state(const Scenario& scenario) {
   if (scenario.perfect_perception()) return "";
   const Environment& env = *scenario.environment;
-  return detail::concat("needs the full state; the agent senses ", env.observation_space().dim(), " entries of ",
-                        env.state_space().dim(), ": add a perception function that estimates it");
+  return detail::concat("needs the full state: it senses a ", env.observation_space().dim(), "-entry sensation of a ",
+                        env.state_space().dim(), "-entry state; add a perception function that estimates the state");
 }
 
 std::optional<double> reference_cost(const Scenario& scenario) {

@@ -121,8 +121,8 @@ std::vector<std::string> agent_names(const Scenario& scenario);
 std::vector<std::string> agent_names(std::string_view problem);
 
 /// The requirement of agents that read the sensation as the state: "" when the scenario's
-/// perception is perfect, else why not ("needs the full state; the sensor keeps 1 of 2 entries:
-/// add a perception function that estimates it").
+/// perception is perfect, else why not ("needs the full state: it senses a 1-entry sensation of
+/// a 2-entry state; add a perception function that estimates the state").
 std::string needs_full_state(const Scenario& scenario);
 
 /// The optimal cost of a trial of the scenario, when the problem names an exact reference for
