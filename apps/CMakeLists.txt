@@ -17,3 +17,7 @@ target_link_libraries(lara_cli PRIVATE lara_cli_lib)
 if(LARA_INSTALL)
   install(TARGETS lara_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
+# In a Python wheel the runner lives inside the package; the `lara` console script runs it.
+if(SKBUILD)
+  install(TARGETS lara_cli RUNTIME DESTINATION lara/bin)
+endif()

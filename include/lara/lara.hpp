@@ -21,6 +21,7 @@
 #include "lara/core/scenario.hpp"
 #include "lara/core/sensor.hpp"
 #include "lara/core/space.hpp"
+#include "lara/core/stepper.hpp"
 #include "lara/core/task.hpp"
 #include "lara/core/trajectory.hpp"
 

@@ -87,12 +87,11 @@ from lara._core import (
     product,
     reference_cost,
     run_episode,
-    run_trial,
     stream_id,
     value_iteration,
     __version__,
 )
-from lara.experiment import load_results, run_experiment
+from lara.experiment import ExperimentResult, TrialResult, load_results, run_experiment, run_trial
 from lara import registry
 from lara.registry import describe, make_agent, make_problem
 from lara import _core as _core_module
@@ -199,6 +198,8 @@ __all__ = [
     "__version__",
     "run_experiment",
     "load_results",
+    "ExperimentResult",
+    "TrialResult",
     "make_problem",
     "make_agent",
     "describe",

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'generate_world', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'run_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'generate_world', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -4645,6 +4645,59 @@ class WorldScene:
     @trajectory.setter
     def trajectory(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
+class _GymCore:
+    """
+    One Gymnasium step per call over a scenario (lara.envs.LaraEnv).
+    """
+    def __init__(self, scenario: Scenario) -> None:
+        ...
+    def reset(self, start_seed: typing.SupportsInt | typing.SupportsIndex, noise_seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Start at the task's start state from Rng(start_seed); returns the float32 observation.
+        """
+    def reset_to(self, state: typing.Any, noise_seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Start at `state`.
+        """
+    def set_max_steps(self, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        Truncate after this many decisions (0: the task's time limit).
+        """
+    def step(self, action: typing.Any) -> tuple:
+        """
+        (observation, reward, terminated, truncated) of one decision under `action` (clipped).
+        """
+    @property
+    def steps(self) -> int:
+        """
+        Decisions since the last reset.
+        """
+class _VectorCore:
+    """
+    N scenarios stepped in one call (lara.envs.VectorEnv).
+    """
+    def __init__(self, scenarios: list) -> None:
+        ...
+    def autoreset(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        """
+        Sub-environments the next step resets.
+        """
+    def replace(self, index: typing.SupportsInt | typing.SupportsIndex, scenario: Scenario, owner: typing.Any) -> None:
+        ...
+    def reset(self, seeds: typing.Annotated[numpy.typing.ArrayLike, numpy.uint64], mask: typing.Any = None) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
+        ...
+    def set_max_steps(self, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def step(self, actions: typing.Any, seeds: typing.Any = None) -> tuple:
+        ...
+    @property
+    def num_envs(self) -> int:
+        ...
+    @property
+    def pending(self) -> int:
+        """
+        How many sub-environments the next step resets.
+        """
 def _make_agent(name: str, scenario: Scenario, params: str, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Any:
     """
     Build a registered agent for a scenario from its parameters as TOML text (see lara.make_agent).
@@ -4664,6 +4717,10 @@ def _noop_arrays(u: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArr
 def _run_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex = 0, replications: typing.SupportsInt | typing.SupportsIndex = 0, seed: typing.SupportsInt | typing.SupportsIndex = -1, out: str = '', jobs: typing.SupportsInt | typing.SupportsIndex = 0, resume: bool = False) -> dict:
     """
     Validate and run an experiment given as TOML text (see lara.run_experiment).
+    """
+def _run_trial(problem: str, problem_params: str, agent: str, agent_params: str, seed: typing.SupportsInt | typing.SupportsIndex, record: bool) -> dict:
+    """
+    One trial from the problem's and the agent's parameters as TOML text (see lara.run_trial).
     """
 @typing.overload
 def agent_names(problem: str) -> list[str]:
@@ -4740,10 +4797,6 @@ def run_episode(env: typing.Any, task: typing.Any, agent: typing.Any, seed: typi
 def run_navigation_trial(world: RoverWorld, task: NavigationTask, params: MotorSchemaParams = ..., agent_seed: typing.SupportsInt | typing.SupportsIndex = 0, seed: typing.SupportsInt | typing.SupportsIndex = 0, record: bool = False) -> dict:
     """
     One navigation trial of the fixed motor-schema agent; returns a dict.
-    """
-def run_trial(problem: str, agent: str = 'lqr', seed: typing.SupportsInt | typing.SupportsIndex = 0, integrator: str | None = None, substeps: typing.SupportsInt | typing.SupportsIndex | None = None, record: bool = False) -> dict:
-    """
-    Run one trial, as `lara run PROBLEM --agent AGENT --seed SEED` does; returns a dict with steps, cost, total_reward, outcome and, with record=True, the states and actions arrays.
     """
 def stream_id(name: str) -> int:
     """

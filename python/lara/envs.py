@@ -3,9 +3,13 @@
 """lara's problems as Gymnasium environments.
 
 ``import lara.envs`` registers every problem of lara's registry as ``lara/<Name>-v0``
-(``double-integrator`` -> ``lara/DoubleIntegrator-v0``); keyword arguments of
-``gymnasium.make`` are the problem's parameters (``lara show <problem>``), e.g.
-``gymnasium.make("lara/Pendulum-v0", preset="gymnasium-v1")``. Dynamics, start states, rewards,
+(``double-integrator`` -> ``lara/DoubleIntegrator-v0``) and every other preset of it as
+``lara/<Name><Preset>-v0`` (``lara/PendulumGymnasiumV1-v0``: space-, dtype- and
+transition-identical to Gymnasium's Pendulum-v1); each spec's ``max_episode_steps`` is its
+instance's time limit. Keyword arguments of ``gymnasium.make`` are the problem's parameters
+(``lara show <problem>``); one that changes the time limit wants a matching
+``max_episode_steps`` (the spec's applies otherwise). ``gymnasium.make_vec(id, num_envs=N)``
+steps N copies in one C++ call (``VectorEnv``). Dynamics, start states, rewards,
 termination and time limits are the C++ problem's own; seeding goes through
 ``reset(seed=...)``. Problems whose instance depends on the seed (a generated world) get a new
 instance at every seeded reset unless their parameters fix it. ``render_mode="rgb_array"``
@@ -17,19 +21,24 @@ from __future__ import annotations
 import math
 from typing import Any, Callable, Dict, Optional, Tuple
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from lara import _core
+from lara._optional import require
+
+gymnasium = require("gymnasium", "lara.envs")
+from gymnasium import spaces  # noqa: E402  (after the check that names the extra)
+
 from lara.registry import make_problem
 
-__all__ = ["LaraEnv", "environment_id"]
+__all__ = ["LaraEnv", "VectorEnv", "environment_id"]
 
 
-def environment_id(problem: str) -> str:
-    """The Gymnasium id of a lara problem: ``double-integrator`` -> ``lara/DoubleIntegrator-v0``."""
-    return "lara/" + "".join(part.capitalize() for part in problem.split("-")) + "-v0"
+def environment_id(problem: str, preset: str = "") -> str:
+    """The Gymnasium id of a lara problem: ``double-integrator`` -> ``lara/DoubleIntegrator-v0``;
+    with a preset, the CamelCase of its name follows (``lara/PendulumGymnasiumV1-v0``)."""
+    camel = "".join(part.capitalize() for part in problem.split("-"))
+    return f"lara/{camel}{preset}-v0"
 
 
 def _canvas(height: int, width: int) -> np.ndarray:
@@ -89,12 +98,18 @@ _DRAWINGS: Dict[str, Callable[["LaraEnv"], np.ndarray]] = {
 }
 
 
+def _box(low, high, dtype) -> "spaces.Box":
+    return spaces.Box(np.asarray(low, dtype=dtype), np.asarray(high, dtype=dtype), dtype=dtype)
+
+
 class LaraEnv(gymnasium.Env):
     """A registered lara problem as a Gymnasium environment (see the module docstring).
 
-    Observation: the problem's sensation, in a Box of the bounds no observation leaves; action:
-    the action box (float32, clipped as lara's episode loop clips it). ``info["state"]`` holds
-    the true state. ``reset(options={"state": x})`` starts at x.
+    Observation: the problem's sensation as float32, in a Box of the bounds no observation
+    leaves; action: the action box (float32), clipped into it as lara's episode loop clips.
+    Each step is one C++ call: the simulator, and the task's reward, termination and
+    truncation. ``reset(options={"state": x})`` starts at x. The true state is
+    ``env.unwrapped.environment.state``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
@@ -106,17 +121,14 @@ class LaraEnv(gymnasium.Env):
         self.problem = problem
         self._params = params
         self._build(0)
-        low, high = self._env.action_space.low, self._env.action_space.high
-        self.action_space = spaces.Box(low=low.astype(np.float32), high=high.astype(np.float32), dtype=np.float32)
-        self.observation_space = spaces.Box(np.asarray(self._scenario.observation_low, dtype=np.float64),
-                                            np.asarray(self._scenario.observation_high, dtype=np.float64),
-                                            dtype=np.float64)
+        actions = self._scenario.environment.action_space
+        self.action_space = _box(actions.low, actions.high, np.float32)
+        self.observation_space = _box(self._scenario.observation_low, self._scenario.observation_high, np.float32)
         self.render_mode = render_mode
-        self._steps = 0
 
     def _build(self, seed: int) -> None:
         self._scenario = make_problem(self.problem, seed=seed, **self._params)
-        self._env, self._task = self._scenario.environment, self._scenario.task
+        self._core = _core._GymCore(self._scenario)
 
     @property
     def scenario(self) -> "_core.Scenario":
@@ -126,10 +138,7 @@ class LaraEnv(gymnasium.Env):
     @property
     def environment(self) -> "_core.Environment":
         """The lara environment (e.g. the RoverWorld, with its layout)."""
-        return self._env
-
-    def _observation(self) -> np.ndarray:
-        return np.asarray(self._env.observe(), dtype=np.float64)
+        return self._scenario.environment
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         super().reset(seed=seed)
@@ -137,28 +146,17 @@ class LaraEnv(gymnasium.Env):
         unknown = set(options) - {"state"}
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)}; the only option is 'state'")
+        draw = self.np_random.integers
         if self._scenario.seeded:
-            self._build(int(self.np_random.integers(0, 2**62)))
+            self._build(int(draw(0, 2**62)))
+        start, noise = int(draw(0, 2**62)), int(draw(0, 2**62))
         if "state" in options:
-            state = np.asarray(options["state"], dtype=np.float64)
-        else:
-            rng = _core.Rng(int(self.np_random.integers(0, 2**62)))
-            state = self._task.initial_state(rng, self._env.state_space.dim)
-        self._env.reset(state, int(self.np_random.integers(0, 2**62)))
-        self._steps = 0
-        return self._observation(), {"state": np.array(self._env.state)}
+            return self._core.reset_to(np.asarray(options["state"], dtype=np.float64), noise), {}
+        return self._core.reset(start, noise), {}
 
     def step(self, action) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        u = np.asarray(action, dtype=np.float64).reshape(-1)
-        low, high = self._env.action_space.low, self._env.action_space.high
-        applied = np.clip(u, low, high) if u.shape == low.shape else u  # the C++ side names a bad shape
-        x = np.array(self._env.state)
-        x_next = self._env.step(applied)
-        reward = float(self._task.reward(x, applied, x_next))
-        self._steps += 1
-        terminated = bool(self._task.is_terminal(x_next))
-        truncated = not terminated and self._steps >= self._task.time_limit
-        return self._observation(), reward, terminated, truncated, {"state": np.array(x_next)}
+        obs, reward, terminated, truncated = self._core.step(action)
+        return obs, reward, terminated, truncated, {}
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -166,6 +164,96 @@ class LaraEnv(gymnasium.Env):
         return _DRAWINGS[self.problem](self)
 
 
-for _problem in _core.problem_names():
-    gymnasium.register(id=environment_id(_problem), entry_point="lara.envs:LaraEnv", kwargs={"problem": _problem})
-del _problem
+class VectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` copies of a registered lara problem stepped in one C++ call (the GIL
+    released), with Gymnasium's next-step autoreset: a sub-environment that terminated or was
+    truncated is reset by the following ``step`` (its action ignored, reward 0, both flags
+    false). It gives the same numbers as ``SyncVectorEnv`` over ``LaraEnv`` copies with the
+    same seeds (sub-environment i draws from its own generator, seeded ``seed + i``).
+    ``gymnasium.make_vec("lara/<Name>-v0", num_envs=N)`` makes one.
+    """
+
+    metadata = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, problem: str, num_envs: int = 1, max_episode_steps: Optional[int] = None, **params: Any):
+        if int(num_envs) < 1:
+            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
+        self.problem = problem
+        self.num_envs = int(num_envs)
+        self._params = params
+        self._scenarios = [make_problem(problem, seed=0, **params) for _ in range(self.num_envs)]
+        self._core = _core._VectorCore(list(self._scenarios))
+        if max_episode_steps is not None:
+            self._core.set_max_steps(int(max_episode_steps))
+        first = self._scenarios[0]
+        actions = first.environment.action_space
+        self.single_action_space = _box(actions.low, actions.high, np.float32)
+        self.single_observation_space = _box(first.observation_low, first.observation_high, np.float32)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self._generators = [gymnasium.utils.seeding.np_random(None)[0] for _ in range(self.num_envs)]
+
+    def _seeds(self, which) -> np.ndarray:
+        """(start, noise) seeds of the sub-environments in `which` (zeros elsewhere), drawn as
+        LaraEnv.reset draws them (rebuilding problems whose instance depends on the seed)."""
+        seeds = np.zeros((self.num_envs, 2), dtype=np.uint64)
+        if len(which):
+            for i in which:
+                draw = self._generators[i].integers
+                if self._scenarios[i].seeded:
+                    self._scenarios[i] = make_problem(self.problem, seed=int(draw(0, 2**62)), **self._params)
+                    self._core.replace(int(i), self._scenarios[i], self._scenarios[i])
+                seeds[i, 0], seeds[i, 1] = int(draw(0, 2**62)), int(draw(0, 2**62))
+        return seeds
+
+    def reset(self, *, seed=None, options: Optional[Dict[str, Any]] = None):
+        if seed is None:
+            seeds = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or a list of {self.num_envs} seeds, got {len(seeds)}")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; the only option is 'reset_mask'")
+        which = range(self.num_envs) if mask is None else np.flatnonzero(mask)
+        for i in which:
+            if seeds[i] is not None:  # as Env.reset(seed=s): a new generator; None keeps the current one
+                self._generators[i] = gymnasium.utils.seeding.np_random(seeds[i])[0]
+        return self._core.reset(self._seeds(which), mask), {}
+
+    def step(self, actions):
+        core = self._core
+        if core.pending:
+            obs, rewards, terminated, truncated = core.step(actions, self._seeds(np.flatnonzero(core.autoreset())))
+        else:
+            obs, rewards, terminated, truncated = core.step(actions)
+        return obs, rewards, terminated, truncated, {}
+
+
+def _register() -> None:
+    """One id per problem (its default preset) and one per other preset, each with the time limit
+    of its instance as max_episode_steps and, where an exact optimum is known analytically (the
+    LQR), 1.5 times its cost as the reward threshold (the thesis's target for learners)."""
+    for entry in _core.registry()["problems"]:
+        name = entry["name"]
+        presets = entry["presets"] or [None]
+        for i, preset in enumerate(presets):
+            kwargs: Dict[str, Any] = {"problem": name}
+            suffix = ""
+            if i > 0:
+                kwargs["preset"] = preset
+                suffix = "".join(part.capitalize() for part in preset.split("-"))
+            scenario = make_problem(name, **{k: v for k, v in kwargs.items() if k != "problem"})
+            threshold = None
+            if scenario.reference == "lqr":
+                threshold = -1.5 * _core.reference_cost(scenario)
+            gymnasium.register(id=environment_id(name, suffix), entry_point="lara.envs:LaraEnv",
+                               vector_entry_point="lara.envs:VectorEnv", kwargs=kwargs,
+                               max_episode_steps=scenario.task.time_limit, reward_threshold=threshold)
+
+
+_register()

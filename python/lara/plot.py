@@ -32,6 +32,8 @@ import pathlib
 import sys
 from typing import Dict, List, Optional, Sequence
 
+from lara._optional import MissingDependency, require
+
 __all__ = ["read_summary", "plot_learning_curves", "read_trajectory", "plot_trajectories", "read_value_map",
            "plot_value_maps", "main"]
 
@@ -65,8 +67,7 @@ def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pa
                          labels: Optional[Sequence[str]] = None, optimum: Optional[float] = None,
                          title: Optional[str] = None, left: str = "steps") -> pathlib.Path:
     """Writes the two-panel learning-curve figure for one or more results folders to ``out``."""
-    import matplotlib
-
+    matplotlib = require("matplotlib", "lara.plot")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -108,8 +109,7 @@ def plot_learning_curves(results: Sequence["str | pathlib.Path"], out: "str | pa
 def _start_figure(out: "str | pathlib.Path", files: Sequence[object], labels: Optional[Sequence[str]],
                   what: str) -> "tuple[object, pathlib.Path, List[str]]":
     """pyplot on the Agg backend, the checked output path and one label per input file."""
-    import matplotlib
-
+    matplotlib = require("matplotlib", "lara.plot")
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -231,6 +231,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("--left", default="steps",
                         help="summary column drawn on the left panel (default steps; e.g. upright_steps)")
     args = parser.parse_args(argv)
+    try:
+        require("matplotlib", "lara.plot")
+    except MissingDependency as e:
+        print(f"lara.plot: error: {e}", file=sys.stderr)
+        return 2
     out = args.out or str(pathlib.Path(args.results[0]) / "learning-curves.png")
     if (args.trajectories or args.values) and not args.out:
         out = str(pathlib.Path(args.results[0]).with_suffix(".png"))

@@ -13,7 +13,6 @@
 #include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
 #include "lara/learn/registry.hpp"
-#include "lara/sim/integrator.hpp"
 
 namespace py = pybind11;
 
@@ -105,14 +104,11 @@ void bind_experiment(py::module_& m) {
         "Build a registered agent for a scenario from its parameters as TOML text (see lara.make_agent).");
 
   m.def(
-      "run_trial",
-      [](const std::string& problem, const std::string& agent, std::uint64_t seed,
-         std::optional<std::string> integrator, std::optional<int> substeps, bool record) {
-        std::string toml;
-        if (integrator) toml += "integrator = \"" + std::string(to_string(parse_integrator(*integrator))) + "\"\n";
-        if (substeps) toml += "substeps = " + std::to_string(*substeps) + "\n";
-        Scenario scenario = make_problem(problem, params_of(toml));
-        auto a = make_agent(agent, scenario);
+      "_run_trial",
+      [](const std::string& problem, const std::string& problem_params, const std::string& agent,
+         const std::string& agent_params, std::uint64_t seed, bool record) {
+        Scenario scenario = make_problem(problem, params_of(problem_params));
+        auto a = make_agent(agent, scenario, params_of(agent_params));
         TrajectoryRecorder recorder;
         EpisodeOptions episode;
         if (record) episode.recorder = &recorder;
@@ -127,20 +123,16 @@ void bind_experiment(py::module_& m) {
         out["agent"] = a->name();
         out["seed"] = seed;
         out["steps"] = result.steps;
-        out["cost"] = result.cost();
-        out["total_reward"] = result.total_reward;
         out["outcome"] = std::string(to_string(result.outcome));
-        if (record) {
-          out["states"] = recorder.states();
-          out["actions"] = recorder.actions();
-        }
+        out["total_reward"] = result.total_reward;
+        out["cost"] = result.cost();
+        out["criterion"] = result.criterion_value;
+        out["states"] = record ? py::cast(recorder.states()) : py::none();
+        out["actions"] = record ? py::cast(recorder.actions()) : py::none();
         return out;
       },
-      py::arg("problem"), py::arg("agent") = "lqr", py::arg("seed") = 0,
-      py::arg("integrator") = py::none(), py::arg("substeps") = py::none(),
-      py::arg("record") = false,
-      "Run one trial, as `lara run PROBLEM --agent AGENT --seed SEED` does; returns a dict with "
-      "steps, cost, total_reward, outcome and, with record=True, the states and actions arrays.");
+      py::arg("problem"), py::arg("problem_params"), py::arg("agent"), py::arg("agent_params"), py::arg("seed"),
+      py::arg("record"), "One trial from the problem's and the agent's parameters as TOML text (see lara.run_trial).");
 
   m.def(
       "_run_experiment",

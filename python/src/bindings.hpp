@@ -15,5 +15,6 @@ void bind_world(pybind11::module_& m);
 void bind_approx(pybind11::module_& m);
 void bind_memory(pybind11::module_& m);
 void bind_learn(pybind11::module_& m);
+void bind_gym(pybind11::module_& m);
 
 }  // namespace lara::python

@@ -17,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_learn(m);
   lara::python::bind_experiment(m);
   lara::python::bind_world(m);
+  lara::python::bind_gym(m);
 }

@@ -14,16 +14,16 @@ def test_lqr_trial_matches_the_riccati_optimum():
     result = lara.run_trial("double-integrator", agent="lqr", seed=0, record=True)
     optimum = lara.reference_cost("double-integrator")
     assert optimum == pytest.approx(1.4394, abs=5e-5)
-    assert result["cost"] == pytest.approx(optimum, rel=1e-12)
-    assert result["steps"] == 200
-    assert result["outcome"] == "truncated"
-    assert result["states"].shape == (201, 2)
-    assert result["actions"].shape == (200, 1)
-    assert np.abs(result["actions"]).max() < 1.0
+    assert result.cost == pytest.approx(optimum, rel=1e-12)
+    assert result.steps == 200
+    assert result.outcome == "truncated"
+    assert result.states.shape == (201, 2)
+    assert result.actions.shape == (200, 1)
+    assert np.abs(result.actions).max() < 1.0
 
 
 def test_doing_nothing_costs_ten():
-    assert lara.run_trial("double-integrator", agent="zero")["cost"] == pytest.approx(10.0)
+    assert lara.run_trial("double-integrator", agent="zero").cost == pytest.approx(10.0)
 
 
 def test_bad_names_raise_value_error():
@@ -58,5 +58,5 @@ def test_python_and_cli_give_the_same_numbers():
     cli_cost = float(re.search(r"^cost: ([0-9.]+)$", out, re.M).group(1))
     cli_steps = int(re.search(r"^steps: (\d+)", out, re.M).group(1))
     result = lara.run_trial("double-integrator", agent="lqr", seed=3)
-    assert cli_steps == result["steps"]
-    assert cli_cost == pytest.approx(result["cost"], abs=5e-7)  # the CLI prints 6 decimals
+    assert cli_steps == result.steps
+    assert cli_cost == pytest.approx(result.cost, abs=5e-7)  # the CLI prints 6 decimals

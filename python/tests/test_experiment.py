@@ -22,9 +22,9 @@ SMALL = {
 
 def test_a_dict_runs_and_returns_dataframes(tmp_path):
     r = lara.run_experiment(SMALL, out=tmp_path / "small", jobs=2)
-    assert r["complete"] and r["replications_done"] == 3
-    assert len(r["trials"]) == 15
-    assert list(r["summary"]["trial"]) == [1, 2, 3, 4, 5]
+    assert r.complete and r.replications_done == 3
+    assert len(r.trials) == 15
+    assert list(r.summary["trial"]) == [1, 2, 3, 4, 5]
 
 
 @pytest.mark.skipif(CLI is None, reason="set LARA_CLI to the lara program")

@@ -34,7 +34,7 @@ def runner_seeds(seed, replication):
 
 def test_sarsa_built_in_python_gives_the_runners_numbers(tmp_path):
     result = lara.run_experiment(SMALL, out=tmp_path / "small", jobs=1)
-    trials = result["trials"]
+    trials = result.trials
     for r in range(2):
         env, task = lara.DoubleIntegrator(), lara.DoubleIntegratorTask()
         s_r, agent_seed = runner_seeds(4, r)

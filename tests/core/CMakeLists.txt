@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # SPDX-FileCopyrightText: lara contributors
 lara_add_test_area(core test_space.cpp test_rng.cpp test_criterion.cpp test_episode.cpp
-                   test_trajectory.cpp test_binary_io.cpp test_umbrella.cpp)
+                   test_trajectory.cpp test_binary_io.cpp test_umbrella.cpp test_stepper.cpp)
 
 # Every public header is reachable from the umbrella (GCC and Clang list includes with -MM).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
