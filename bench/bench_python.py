@@ -3,7 +3,7 @@
 # SPDX-FileCopyrightText: lara contributors
 """Benchmarks of the Python bindings, each against a baseline measured in the same run.
 
-    .venv/bin/python bench/bench_python.py [step] [knn] [run] [--cli build/release/apps/lara]
+    .venv/bin/python bench/bench_python.py [step] [knn] [run] [gym] [vector] [loop] [--cli build/release/apps/lara]
 
 * step: per-call cost of DoubleIntegrator.step_into(u, out) (the raw _core simulator writing
   into the caller's buffer) and of .step(u), against a pybind11 call that does nothing and one
@@ -14,6 +14,16 @@
   workers; goal: lara faster than both.
 * run: experiments/double-integrator-case-skewed.toml through lara.run_experiment and through
   the CLI (lara run), both with --jobs 1; goal: Python within 5% of the CLI.
+* gym: gymnasium.make("lara/PendulumGymnasiumV1-v0").step against gymnasium.make("Pendulum-v1")
+  .step (both with Gymnasium's wrappers), per step; goal: lara at least 5x faster.
+* vector: gymnasium.make_vec("lara/PendulumGymnasiumV1-v0", num_envs=64) against SyncVectorEnv of
+  the same 64 lara environments, per environment-step; goal: at least 20x faster.
+* loop: a Python-driven trial loop (env.step_into + task.reward + task.is_terminal +
+  agent.step_into, SARSA over a CMAC on the double integrator) against the same trials in
+  lara's C++ loop (run_episode), per decision; goal: within 3x.
+
+The gym, vector and loop figures are interleaved (contenders alternate within each repeat) and
+reported as min and median over the repeats, with the ratio of the medians.
 
 Times are the best of several repeats (the machine is shared; the minimum is the least
 disturbed figure).
@@ -193,15 +203,125 @@ def bench_run(cli, repeats=5):
         shutil.rmtree(work, ignore_errors=True)
 
 
+def interleaved(contenders, repeats=7):
+    """{name: (min, median)} of each contender's per-unit seconds over `repeats` rounds, the
+    contenders alternating within each round (a busy spell hits them all)."""
+    times = {name: [] for name in contenders}
+    for _ in range(repeats):
+        for name, fn in contenders.items():
+            times[name].append(fn())
+    return {name: (min(ts), float(np.median(ts))) for name, ts in times.items()}
+
+
+def report(title, results, baseline, goal_text, goal):
+    print(title)
+    print(f"  {'':44s} {'min':>10s} {'median':>10s} {'baseline/this (median)':>24s}")
+    base = results[baseline][1]
+    for name, (lo, med) in results.items():
+        print(f"  {name:44s} {lo * 1e6:8.3f}us {med * 1e6:8.3f}us {base / med:22.2f}x")
+    print(f"  goal, {goal_text}: {'met' if goal else 'MISSED'}")
+
+
+def bench_gym(steps=20_000):
+    import gymnasium
+    import lara.envs  # noqa: F401  (registers the environments)
+
+    def per_step(env):
+        def run():
+            env.reset(seed=0)
+            action = env.action_space.sample()
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    env.reset()
+            return (time.perf_counter() - t0) / steps
+        return run
+
+    results = interleaved({"Pendulum-v1 (Gymnasium, pure Python)": per_step(gymnasium.make("Pendulum-v1")),
+                           "lara/PendulumGymnasiumV1-v0": per_step(gymnasium.make("lara/PendulumGymnasiumV1-v0"))})
+    ratio = results["Pendulum-v1 (Gymnasium, pure Python)"][1] / results["lara/PendulumGymnasiumV1-v0"][1]
+    report(f"Gymnasium step, seconds per step ({steps} steps a repeat, wrappers of gymnasium.make included)",
+           results, "Pendulum-v1 (Gymnasium, pure Python)", "lara at least 5x faster (median)", ratio >= 5)
+
+
+def bench_vector(num_envs=64, steps=500):
+    import gymnasium
+    import lara.envs  # noqa: F401
+
+    def per_env_step(env):
+        def run():
+            env.reset(seed=0)
+            actions = env.action_space.sample()
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                env.step(actions)
+            return (time.perf_counter() - t0) / (steps * num_envs)
+        return run
+
+    env_id = "lara/PendulumGymnasiumV1-v0"
+    sync = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync")
+    ours = gymnasium.make_vec(env_id, num_envs=num_envs)
+    results = interleaved({f"SyncVectorEnv of {num_envs} lara environments": per_env_step(sync),
+                           f"lara.envs.VectorEnv, {num_envs} copies": per_env_step(ours)})
+    names = list(results)
+    ratio = results[names[0]][1] / results[names[1]][1]
+    report(f"vector environments, seconds per environment-step ({env_id}, {steps} steps a repeat)",
+           results, names[0], "lara's vector env at least 20x faster (median)", ratio >= 20)
+
+
+def bench_loop(trials=100):
+    s = lara.make_problem("double-integrator")
+    params = dict(approximator={"kind": "cmac", "resolution": [8, 8, 4]}, search={"count": 9, "exploration": "greedy"})
+    env, task = s.environment, s.task
+    python_agent = lara.make_agent("sarsa", s, seed=1, **params)
+    cpp_agent = lara.make_agent("sarsa", s, seed=1, **params)
+    limit = task.time_limit
+
+    def python_loop():
+        x, xn, u = np.empty(2), np.empty(2), np.empty(1)
+        decisions, t0 = 0, time.perf_counter()
+        for t in range(trials):
+            x[:] = task.initial_state(lara.Rng(t), 2)
+            env.reset(x)
+            python_agent.start_into(x, u)
+            for k in range(1, limit + 1):
+                env.step_into(u, xn)
+                r = task.reward(x, u, xn)
+                decisions += 1
+                if task.is_terminal(xn):
+                    python_agent.end(r, xn, lara.Outcome.TERMINATED)
+                    break
+                if k == limit:
+                    python_agent.end(r, xn, lara.Outcome.TRUNCATED)
+                    break
+                python_agent.step_into(r, xn, u)
+                x, xn = xn, x
+        return (time.perf_counter() - t0) / decisions
+
+    def cpp_loop():
+        decisions, t0 = 0, time.perf_counter()
+        for t in range(trials):
+            decisions += lara.run_episode(env, task, cpp_agent, seed=t).steps
+        return (time.perf_counter() - t0) / decisions
+
+    results = interleaved({"C++ loop (run_episode)": cpp_loop, "Python loop (step_into, reward, ...)": python_loop})
+    ratio = results["Python loop (step_into, reward, ...)"][1] / results["C++ loop (run_episode)"][1]
+    report(f"a trial loop driven from Python against lara's C++ loop, seconds per decision (SARSA over a CMAC on the "
+           f"double integrator, {trials} trials a repeat)", results, "C++ loop (run_episode)",
+           f"Python within 3x of C++ (median ratio {ratio:.2f}x)", ratio <= 3)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("which", nargs="*", help="benchmarks to run: step, knn, run (default: all)")
+    parser.add_argument("which", nargs="*", help="benchmarks to run: step, knn, run, gym, vector, loop (default: all)")
     parser.add_argument("--cli", default=os.environ.get("LARA_CLI", str(ROOT / "build" / "release" / "apps" / "lara")))
     args = parser.parse_args()
-    args.which = args.which or ["step", "knn", "run"]
-    unknown = set(args.which) - {"step", "knn", "run"}
+    every = ["step", "knn", "run", "gym", "vector", "loop"]
+    args.which = args.which or every
+    unknown = set(args.which) - set(every)
     if unknown:
-        parser.error(f"unknown benchmarks {sorted(unknown)}; choose from step, knn, run")
+        parser.error(f"unknown benchmarks {sorted(unknown)}; choose from {', '.join(every)}")
     print(f"lara {lara.__version__}, Python {sys.version.split()[0]}, numpy {np.__version__}, "
           f"{os.cpu_count()} cores")
     if "step" in args.which:
@@ -210,6 +330,9 @@ def main():
         bench_knn()
     if "run" in args.which:
         bench_run(args.cli)
+    for name, fn in (("gym", bench_gym), ("vector", bench_vector), ("loop", bench_loop)):
+        if name in args.which:
+            fn()
 
 
 if __name__ == "__main__":

@@ -116,9 +116,17 @@ class Agent:
         """
         A trial begins with sensation z; returns the first action.
         """
+    def start_into(self, z: typing.Any, u: typing.Any) -> None:
+        """
+        start(z) writing the first action into the caller's float64 array u (no allocation: the fast path of Python loops).
+        """
     def step(self, reward: typing.SupportsFloat | typing.SupportsIndex, z: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         Reward r arrived with sensation z; returns the next action.
+        """
+    def step_into(self, reward: typing.SupportsFloat | typing.SupportsIndex, z: typing.Any, u: typing.Any) -> None:
+        """
+        step(reward, z) writing the next action into the caller's float64 array u (no allocation).
         """
     @property
     def action_space(self) -> BoxSpace:
@@ -918,16 +926,24 @@ class DoubleIntegratorTask(Task):
     """
     def __init__(self, env: DoubleIntegratorParams = ..., task: DoubleIntegratorTaskParams = ...) -> None:
         ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
+    def is_terminal(self, x_next: typing.Any) -> bool:
+        """
+        Whether the trial ends in x_next.
+        """
+    def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
+        """
+        The reward of the transition x -> x_next under u (float64 arrays are read in place).
+        """
     @property
     def params(self) -> DoubleIntegratorTaskParams:
-        ...
+        """
+        The task's parameters.
+        """
     @property
     def time_limit(self) -> int:
-        ...
+        """
+        Decisions per trial.
+        """
 class DoubleIntegratorTaskParams:
     """
     The regulation task (SPEC section 6).
@@ -2043,15 +2059,24 @@ class MotorSchemaParams:
     def sphere_of_influence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class NavigationTask(Task):
+    """
+    From the world's start to its goal (SPEC section 7).
+    """
     def __init__(self, world: RoverWorld, params: NavigationTaskParams = ...) -> None:
         ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
+    def is_terminal(self, x_next: typing.Any) -> bool:
+        """
+        Whether the trial ends in x_next.
+        """
+    def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
+        """
+        The reward of the transition x -> x_next under u (float64 arrays are read in place).
+        """
     @property
     def time_limit(self) -> int:
-        ...
+        """
+        Decisions per trial.
+        """
 class NavigationTaskParams:
     """
     Navigation from start to goal (SPEC section 7).
@@ -2525,13 +2550,19 @@ class PendulumTask(Task):
     """
     def __init__(self, params: PendulumParams = ...) -> None:
         ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
+    def is_terminal(self, x_next: typing.Any) -> bool:
+        """
+        Whether the trial ends in x_next.
+        """
+    def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
+        """
+        The reward of the transition x -> x_next under u (float64 arrays are read in place).
+        """
     @property
     def time_limit(self) -> int:
-        ...
+        """
+        Decisions per trial.
+        """
 class PhysicsParams:
     """
     The fixed physics step of the rover world.
@@ -2993,18 +3024,29 @@ class RockState:
     def value(self) -> int:
         ...
 class RoverMissionTask(Task):
+    """
+    Find the rock at a target site and bring it to the base (SPEC section 9).
+    """
     def __init__(self, world: RoverWorld, params: RoverMissionTaskParams = ...) -> None:
         ...
-    def is_terminal(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
-        ...
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
-        ...
+    def is_terminal(self, x_next: typing.Any) -> bool:
+        """
+        Whether the trial ends in x_next.
+        """
+    def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
+        """
+        The reward of the transition x -> x_next under u (float64 arrays are read in place).
+        """
     @property
     def site_priors(self) -> list[float]:
-        ...
+        """
+        The normalised prior over the sites.
+        """
     @property
     def time_limit(self) -> int:
-        ...
+        """
+        Decisions per trial.
+        """
 class RoverMissionTaskParams:
     """
     The Mars-rover mission: find the rock, bring it to the base (SPEC section 9).
@@ -3993,13 +4035,13 @@ class Task:
         """
         The start state (of `dim` entries) drawn from a copy of `rng`.
         """
-    def is_terminal(self, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
+    def is_terminal(self, x_next: typing.Any) -> bool:
         """
         Whether the trial ends in x_next.
         """
-    def reward(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+    def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
         """
-        The reward of a transition.
+        The reward of a transition (float64 arrays are read in place).
         """
     @property
     def time_limit(self) -> int:

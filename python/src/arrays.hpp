@@ -15,7 +15,11 @@
 #include <vector>
 
 #include <pybind11/numpy.h>
+
+#include <Eigen/Core>
 #include <pybind11/pybind11.h>
+
+#include "lara/core/check.hpp"
 
 namespace lara::python {
 
@@ -120,6 +124,54 @@ inline F64Array as_vector(py::handle obj, py::ssize_t n, const char* name) {
   }
   check_all_finite(a.data(), 1, n, name, false);
   return a;
+}
+
+// A read-only view of a 1-D float64 array of n entries (no copy), or the validated, converting
+// path (into `keep`) for anything else; ValueError naming `name` for a wrong length.
+inline Eigen::Map<const Eigen::VectorXd> read_view(py::handle h, Eigen::Index n, const char* name, py::object& keep) {
+  double* d = nullptr;
+  py::ssize_t size = 0;
+  if (f64_vector_view(h, d, size, false)) {
+    if (size != n) throw py::value_error(std::string(name) + " must have shape (" + std::to_string(n) + ",), got (" +
+                                         std::to_string(size) + ",)");
+    const Eigen::Map<const Eigen::VectorXd> v(d, n);
+    check_vector(v, n, name);  // finiteness (a few ns for the vectors of a step)
+    return v;
+  }
+  F64Array a = as_vector(h, n, name);
+  const double* data = a.data();
+  keep = std::move(a);
+  return Eigen::Map<const Eigen::VectorXd>(data, n);
+}
+
+// A writeable view of the caller's 1-D float64 array of n entries; TypeError/ValueError
+// naming `name` otherwise (an output must be written in place).
+inline Eigen::Map<Eigen::VectorXd> write_view(py::handle h, Eigen::Index n, const char* name) {
+  double* d = nullptr;
+  py::ssize_t size = 0;
+  if (!f64_vector_view(h, d, size, true)) {
+    throw py::type_error(std::string(name) + " must be a writeable, C-contiguous 1-D numpy array of float64");
+  }
+  if (size != n) throw py::value_error(std::string(name) + " must have shape (" + std::to_string(n) + ",), got (" +
+                                       std::to_string(size) + ",)");
+  return Eigen::Map<Eigen::VectorXd>(d, n);
+}
+
+
+/// reward(x, u, x_next) and is_terminal(x_next) of a task class whose states have `state_dim`
+/// entries and actions `action_dim`, reading float64 arrays in place (checked: shape, finite).
+template <class T, class Cls>
+void def_task_calls(Cls& cls, Eigen::Index state_dim, Eigen::Index action_dim) {
+  cls.def("reward", [state_dim, action_dim](const T& t, py::handle x, py::handle u, py::handle x_next) {
+    py::object kx, ku, kn;
+    return t.reward(read_view(x, state_dim, "x", kx), read_view(u, action_dim, "u", ku),
+                    read_view(x_next, state_dim, "x_next", kn));
+  }, py::arg("x"), py::arg("u"), py::arg("x_next"),
+     "The reward of the transition x -> x_next under u (float64 arrays are read in place).");
+  cls.def("is_terminal", [state_dim](const T& t, py::handle x) {
+    py::object keep;
+    return t.is_terminal(read_view(x, state_dim, "x_next", keep));
+  }, py::arg("x_next"), "Whether the trial ends in x_next.");
 }
 
 /// Validates `obj` as a 1-D array of integers in [0, limit) and returns them as uint32.

@@ -265,11 +265,19 @@ void bind_episode(py::module_& m) {
         t.initial_state(r, x);
         return x;
       }, py::arg("rng"), py::arg("dim"), "The start state (of `dim` entries) drawn from a copy of `rng`.")
-      .def("reward", [](const Task& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u, const Eigen::VectorXd& xn) {
-        return t.reward(x, u, xn);
-      }, py::arg("x"), py::arg("u"), py::arg("x_next"), "The reward of a transition.")
-      .def("is_terminal", [](const Task& t, const Eigen::VectorXd& x) { return t.is_terminal(x); }, py::arg("x_next"),
-           "Whether the trial ends in x_next.")
+      .def("reward", [](const Task& t, py::handle x, py::handle u, py::handle xn) {
+        // float64 arrays are read in place (no copy): the fast path of Python loops.
+        py::object kx, ku, kn;
+        const auto xv = read_view(x, py::len(x), "x", kx);
+        const auto uv = read_view(u, py::len(u), "u", ku);
+        const auto nv = read_view(xn, py::len(xn), "x_next", kn);
+        if (nv.size() != xv.size()) throw py::value_error("x and x_next must have the same length");
+        return t.reward(xv, uv, nv);
+      }, py::arg("x"), py::arg("u"), py::arg("x_next"), "The reward of a transition (float64 arrays are read in place).")
+      .def("is_terminal", [](const Task& t, py::handle x) {
+        py::object keep;
+        return t.is_terminal(read_view(x, py::len(x), "x_next", keep));
+      }, py::arg("x_next"), "Whether the trial ends in x_next.")
       .def_property_readonly("time_limit", &Task::time_limit, "Decisions per trial.");
 
   py::class_<PythonTask, Task>(
@@ -296,6 +304,23 @@ void bind_episode(py::module_& m) {
         b.agent->step(reward, Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), u);
         return u;
       }, py::arg("reward"), py::arg("z"), "Reward r arrived with sensation z; returns the next action.")
+      .def("start_into", [](AgentBox& b, py::handle z, py::handle u) {
+        py::object keep;
+        const auto zv = read_view(z, b.observations.dim(), "z", keep);
+        auto uv = write_view(u, b.actions.dim(), "u");
+        uv.setZero();
+        b.agent->start(zv, uv);
+      }, py::arg("z"), py::arg("u"),
+           "start(z) writing the first action into the caller's float64 array u (no allocation: the fast "
+           "path of Python loops).")
+      .def("step_into", [](AgentBox& b, double reward, py::handle z, py::handle u) {
+        lara::check_finite(reward, "reward");
+        py::object keep;
+        const auto zv = read_view(z, b.observations.dim(), "z", keep);
+        auto uv = write_view(u, b.actions.dim(), "u");
+        b.agent->step(reward, zv, uv);
+      }, py::arg("reward"), py::arg("z"), py::arg("u"),
+           "step(reward, z) writing the next action into the caller's float64 array u (no allocation).")
       .def("end", [](AgentBox& b, double reward, py::handle z, Outcome outcome) {
         lara::check_finite(reward, "reward");
         F64Array v = as_vector(z, b.observations.dim(), "z");

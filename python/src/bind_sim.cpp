@@ -3,6 +3,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
 #include "lara/core/check.hpp"
@@ -62,22 +63,13 @@ void bind_sim(py::module_& m) {
   py::class_<DoubleIntegratorTaskParams> p_double_integrator_task_params(m, "DoubleIntegratorTaskParams");
   def_params(p_double_integrator_task_params, "The regulation task (SPEC section 6).");
 
-  py::class_<DoubleIntegratorTask, Task>(m, "DoubleIntegratorTask", "Reward -(p^2 + u^2) dt; leaving the box ends the trial.")
-      .def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
-           py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
-      .def("reward", [](const DoubleIntegratorTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
-                        const Eigen::VectorXd& x_next) {
-        check_vector(x, 2, "x");
-        check_vector(u, 1, "u");
-        check_vector(x_next, 2, "x_next");
-        return t.reward(x, u, x_next);
-      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
-      .def("is_terminal", [](const DoubleIntegratorTask& t, const Eigen::VectorXd& x) {
-        check_vector(x, 2, "x");
-        return t.is_terminal(x);
-      }, py::arg("x"))
-      .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit)
-      .def_property_readonly("params", &DoubleIntegratorTask::params);
+  py::class_<DoubleIntegratorTask, Task> di_task(m, "DoubleIntegratorTask",
+                                                 "Reward -(p^2 + u^2) dt; leaving the box ends the trial.");
+  di_task.def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
+              py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
+      .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit, "Decisions per trial.")
+      .def_property_readonly("params", &DoubleIntegratorTask::params, "The task's parameters.");
+  def_task_calls<DoubleIntegratorTask>(di_task, 2, 1);
 
   py::class_<PendulumParams> p_pendulum_params(m, "PendulumParams");
   def_params(p_pendulum_params, "Pendulum parameters; PendulumParams.preset(name) gives a preset.");
@@ -106,17 +98,11 @@ void bind_sim(py::module_& m) {
         return z;
       }, "The observation of the current state.");
 
-  py::class_<PendulumTask, Task>(m, "PendulumTask", "The swing-up task of a preset: start, reward, time limit.")
-      .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
-      .def("is_terminal", [](const PendulumTask&, const Eigen::VectorXd&) { return false; }, py::arg("x"))
-      .def("reward", [](const PendulumTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
-                        const Eigen::VectorXd& x_next) {
-        check_vector(x, 2, "x");
-        check_vector(u, 1, "u");
-        check_vector(x_next, 2, "x_next");
-        return t.reward(x, u, x_next);
-      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
-      .def_property_readonly("time_limit", &PendulumTask::time_limit);
+  py::class_<PendulumTask, Task> pendulum_task(m, "PendulumTask",
+                                               "The swing-up task of a preset: start, reward, time limit.");
+  pendulum_task.def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
+      .def_property_readonly("time_limit", &PendulumTask::time_limit, "Decisions per trial.");
+  def_task_calls<PendulumTask>(pendulum_task, 2, 1);
 }
 
 }  // namespace lara::python

@@ -9,6 +9,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
 #include "lara/core/check.hpp"
@@ -23,17 +24,6 @@
 namespace py = pybind11;
 
 namespace lara::python {
-namespace {
-
-// The rover's state has RoverStateIndex::size entries and its actions two.
-void check_transition(const Eigen::VectorXd& x, const Eigen::VectorXd& u, const Eigen::VectorXd& x_next) {
-  check_vector(x, RoverStateIndex::size, "x");
-  check_vector(u, 2, "u");
-  check_vector(x_next, RoverStateIndex::size, "x_next");
-}
-
-}  // namespace
-
 
 void bind_world(py::module_& m) {
   // --- Layout, generator, world file ---------------------------------------------------------
@@ -166,35 +156,20 @@ void bind_world(py::module_& m) {
   // --- Tasks --------------------------------------------------------------------------------
   py::class_<NavigationTaskParams> p_navigation_task_params(m, "NavigationTaskParams");
   def_params(p_navigation_task_params, "Navigation from start to goal (SPEC section 7).");
-  py::class_<NavigationTask, Task>(m, "NavigationTask")
-      .def(py::init<const RoverWorld&, const NavigationTaskParams&>(), py::arg("world"),
-           py::arg("params") = NavigationTaskParams{}, py::keep_alive<1, 2>())
-      .def("reward", [](const NavigationTask& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u,
-                        const Eigen::VectorXd& x1) {
-        check_transition(x, u, x1);
-        return t.reward(x, u, x1);
-      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
-      .def("is_terminal", [](const NavigationTask& t, const Eigen::VectorXd& x) {
-        check_vector(x, RoverStateIndex::size, "x");
-        return t.is_terminal(x);
-      }, py::arg("x"))
-      .def_property_readonly("time_limit", &NavigationTask::time_limit);
+  py::class_<NavigationTask, Task> navigation(m, "NavigationTask", "From the world's start to its goal (SPEC section 7).");
+  navigation.def(py::init<const RoverWorld&, const NavigationTaskParams&>(), py::arg("world"),
+                 py::arg("params") = NavigationTaskParams{}, py::keep_alive<1, 2>())
+      .def_property_readonly("time_limit", &NavigationTask::time_limit, "Decisions per trial.");
+  def_task_calls<NavigationTask>(navigation, RoverStateIndex::size, 2);
   py::class_<RoverMissionTaskParams> p_rover_mission_task_params(m, "RoverMissionTaskParams");
   def_params(p_rover_mission_task_params, "The Mars-rover mission: find the rock, bring it to the base (SPEC section 9).");
-  py::class_<RoverMissionTask, Task>(m, "RoverMissionTask")
-      .def(py::init<const RoverWorld&, const RoverMissionTaskParams&>(), py::arg("world"),
-           py::arg("params") = RoverMissionTaskParams{}, py::keep_alive<1, 2>())
-      .def("reward", [](const RoverMissionTask& t, const Eigen::VectorXd& x,
-                        const Eigen::VectorXd& u, const Eigen::VectorXd& x1) {
-        check_transition(x, u, x1);
-        return t.reward(x, u, x1);
-      }, py::arg("x"), py::arg("u"), py::arg("x_next"))
-      .def("is_terminal", [](const RoverMissionTask& t, const Eigen::VectorXd& x) {
-        check_vector(x, RoverStateIndex::size, "x");
-        return t.is_terminal(x);
-      }, py::arg("x"))
-      .def_property_readonly("site_priors", &RoverMissionTask::site_priors)
-      .def_property_readonly("time_limit", &RoverMissionTask::time_limit);
+  py::class_<RoverMissionTask, Task> mission(m, "RoverMissionTask",
+                                             "Find the rock at a target site and bring it to the base (SPEC section 9).");
+  mission.def(py::init<const RoverWorld&, const RoverMissionTaskParams&>(), py::arg("world"),
+              py::arg("params") = RoverMissionTaskParams{}, py::keep_alive<1, 2>())
+      .def_property_readonly("site_priors", &RoverMissionTask::site_priors, "The normalised prior over the sites.")
+      .def_property_readonly("time_limit", &RoverMissionTask::time_limit, "Decisions per trial.");
+  def_task_calls<RoverMissionTask>(mission, RoverStateIndex::size, 2);
 
   // --- Motor schemas ----------------------------------------------------------------------------
   py::class_<MotorSchemaParams> p_motor_schema_params(m, "MotorSchemaParams");

@@ -38,7 +38,7 @@ def test_tasks_check_vector_sizes_and_keep_their_world_alive():
     rover = world.RoverWorld(low_clutter(5))
     task = world.NavigationTask(rover)
     del rover  # the task holds the world
-    with pytest.raises(ValueError, match="x must have 9 entries, got 3"):
+    with pytest.raises(ValueError, match=r"x_next must have shape \(9,\), got \(3,\)"):
         task.is_terminal(np.zeros(3))
-    with pytest.raises(ValueError, match="u must have 2 entries"):
+    with pytest.raises(ValueError, match=r"u must have shape \(2,\)"):
         task.reward(np.zeros(9), np.zeros(3), np.zeros(9))
