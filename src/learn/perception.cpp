@@ -87,7 +87,7 @@ struct ParamTraits<ObserverParams> {
   static auto fields() {
     return std::make_tuple(field("gain", &ObserverParams::gain)
                                .size(1, 10000)
-                               .doc("the observer gain L, row by row (states x sensed entries); (I - L C) A must be stable"));
+                               .doc("required: the observer gain L, row by row (states x sensed entries); (I - L C) A must be stable"));
   }
 };
 
