@@ -108,6 +108,8 @@ class Agent:
     """
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def end(self, reward: typing.SupportsFloat | typing.SupportsIndex, z: typing.Any, outcome: Outcome) -> None:
         """
         The trial ended (TERMINATED or TRUNCATED).
@@ -130,7 +132,9 @@ class Agent:
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The box of the actions it returns (a copy).
+        """
     @property
     def memory_size(self) -> int:
         """
@@ -143,7 +147,9 @@ class Agent:
         """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The box of the sensations z that start and step take (a copy).
+        """
 class AnalyticRayCaster:
     """
     Box2D-identical ray casting against circles and walls.
@@ -284,11 +290,17 @@ class BoxSpace:
         The point clamped into the box.
         """
     def contains(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> bool:
-        ...
+        """
+        True when x has dim finite entries, each within its bounds (bounds included).
+        """
     def from_unit(self, y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The inverse of to_unit: x_i = low_i + y_i (high_i - low_i) (no clamping).
+        """
     def sample(self, rng: Rng) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        A point drawn uniformly from the box (advances `rng`).
+        """
     def to_unit(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         Affine map of the box onto the unit box (no clamping).
@@ -299,16 +311,24 @@ class BoxSpace:
         """
     @property
     def dim(self) -> int:
-        ...
+        """
+        Number of dimensions n.
+        """
     @property
     def high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The upper bounds, one per dimension (a read-only array).
+        """
     @property
     def low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The lower bounds, one per dimension (a read-only array).
+        """
     @property
     def names(self) -> list[str]:
-        ...
+        """
+        The name of each dimension ('x[i]' where none was given).
+        """
 class CandidateKind:
     """
     How one-step search generates candidate actions.
@@ -1137,6 +1157,8 @@ class Environment:
     """
     An environment (SPEC section 1): state x, actions in a box, dynamics x' = F(x, u), sensation z = H(x). Base of the simulators and of PythonEnvironment.
     """
+    def __repr__(self) -> str:
+        ...
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The sensation z of the current state.
@@ -1171,7 +1193,7 @@ class Environment:
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        A copy of the current state x.
+        The current state x: a read-only view that follows the environment (copy it to keep it).
         """
     @property
     def state_space(self) -> BoxSpace:
@@ -1182,21 +1204,33 @@ class EpisodeResult:
     """
     The summary of one trial.
     """
+    def __repr__(self) -> str:
+        ...
     @property
     def cost(self) -> float:
-        ...
+        """
+        The cost the thesis reports: minus total_reward.
+        """
     @property
     def criterion_value(self) -> float:
-        ...
+        """
+        The task's performance criterion applied to the rewards.
+        """
     @property
     def outcome(self) -> Outcome:
-        ...
+        """
+        TERMINATED (the trial reached a terminal state) or TRUNCATED (the time limit).
+        """
     @property
     def steps(self) -> int:
-        ...
+        """
+        Decisions taken.
+        """
     @property
     def total_reward(self) -> float:
-        ...
+        """
+        The sum of the rewards (the finite-horizon criterion).
+        """
 class ExplorationKind:
     """
     How a candidate is chosen from its score.
@@ -2726,6 +2760,8 @@ class PythonEnvironment(Environment):
     """
     def __init__(self, env: typing.Any) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def object(self) -> typing.Any:
         """
@@ -2736,6 +2772,8 @@ class PythonTask(Task):
     A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).
     """
     def __init__(self, task: typing.Any) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def object(self) -> typing.Any:
@@ -2937,6 +2975,8 @@ class Rng:
         ...
     def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def below(self, n: typing.SupportsInt | typing.SupportsIndex) -> int:
         """
         Uniform integer in [0, n).
@@ -2966,13 +3006,19 @@ class Rng:
         """
     @typing.overload
     def uniform(self, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
+        """
+        Uniform in [low, high).
+        """
     @property
     def seed(self) -> int:
-        ...
+        """
+        The seed it was made from (what split() derives from).
+        """
     @property
     def stream(self) -> int:
-        ...
+        """
+        The stream of the seed it was made from.
+        """
 class RockState:
     """
     Members:
@@ -4031,6 +4077,8 @@ class Task:
     """
     A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.
     """
+    def __repr__(self) -> str:
+        ...
     def initial_state(self, rng: Rng, dim: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The start state (of `dim` entries) drawn from a copy of `rng`.

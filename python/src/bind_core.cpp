@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "repr.hpp"
 #include "lara/core/criterion.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/core/rng.hpp"
@@ -17,31 +18,34 @@ namespace lara::python {
 void bind_core(py::module_& m) {
   py::class_<Rng>(m, "Rng", "Seeded xoshiro256** generator with independent named streams.")
       .def(py::init<std::uint64_t, std::uint64_t>(), py::arg("seed") = 0, py::arg("stream") = 0)
-      .def_property_readonly("seed", &Rng::seed)
-      .def_property_readonly("stream", &Rng::stream)
+      .def_property_readonly("seed", &Rng::seed, "The seed it was made from (what split() derives from).")
+      .def_property_readonly("stream", &Rng::stream, "The stream of the seed it was made from.")
       .def("split", py::overload_cast<std::uint64_t>(&Rng::split, py::const_), py::arg("stream"),
            "An independent generator for a numbered sub-stream (does not advance this one).")
       .def("split", py::overload_cast<std::string_view>(&Rng::split, py::const_), py::arg("name"),
            "An independent generator for a named sub-stream.")
       .def("next_u64", [](Rng& r) { return r(); }, "The next 64 random bits.")
       .def("uniform", py::overload_cast<>(&Rng::uniform), "Uniform in [0, 1).")
-      .def("uniform", py::overload_cast<double, double>(&Rng::uniform), py::arg("low"), py::arg("high"))
+      .def("uniform", py::overload_cast<double, double>(&Rng::uniform), py::arg("low"), py::arg("high"),
+           "Uniform in [low, high).")
       .def("normal", py::overload_cast<>(&Rng::normal), "Standard normal deviate.")
       .def("below", &Rng::below, py::arg("n"), "Uniform integer in [0, n).")
-      .def(py::self == py::self);
+      .def(py::self == py::self)
+      .def("__repr__", attrs_repr({"seed", "stream"}));
 
   py::class_<BoxSpace>(m, "BoxSpace", "A box [low, high] in R^n with optional dimension names.")
       .def(py::init<Eigen::VectorXd, Eigen::VectorXd, std::vector<std::string>>(), py::arg("low"),
            py::arg("high"), py::arg("names") = std::vector<std::string>{})
-      .def_property_readonly("dim", &BoxSpace::dim)
-      .def_property_readonly("low", &BoxSpace::low)
-      .def_property_readonly("high", &BoxSpace::high)
+      .def_property_readonly("dim", &BoxSpace::dim, "Number of dimensions n.")
+      .def_property_readonly("low", &BoxSpace::low, "The lower bounds, one per dimension (a read-only array).")
+      .def_property_readonly("high", &BoxSpace::high, "The upper bounds, one per dimension (a read-only array).")
       .def_property_readonly("names", [](const BoxSpace& b) {
         std::vector<std::string> names;
         for (Eigen::Index i = 0; i < b.dim(); ++i) names.push_back(b.name(i));
         return names;
-      })
-      .def("contains", &BoxSpace::contains, py::arg("x"))
+      }, "The name of each dimension ('x[i]' where none was given).")
+      .def("contains", &BoxSpace::contains, py::arg("x"),
+           "True when x has dim finite entries, each within its bounds (bounds included).")
       .def("validate", [](const BoxSpace& b, const Eigen::VectorXd& x,
                           const std::string& field) { b.validate(x, field.c_str()); },
            py::arg("x"), py::arg("field") = "x",
@@ -61,8 +65,8 @@ void bind_core(py::module_& m) {
         Eigen::VectorXd x(b.dim());
         b.from_unit(y, x);
         return x;
-      }, py::arg("y"))
-      .def("sample", &BoxSpace::sample, py::arg("rng"))
+      }, py::arg("y"), "The inverse of to_unit: x_i = low_i + y_i (high_i - low_i) (no clamping).")
+      .def("sample", &BoxSpace::sample, py::arg("rng"), "A point drawn uniformly from the box (advances `rng`).")
       .def(py::self == py::self)
       .def("__repr__", [](const BoxSpace& b) { return "BoxSpace(dim=" + std::to_string(b.dim()) + ")"; })
       .def(py::pickle(
@@ -86,11 +90,15 @@ void bind_core(py::module_& m) {
       .value("AVERAGE_REWARD", CriterionKind::AverageReward);
 
   py::class_<EpisodeResult>(m, "EpisodeResult", "The summary of one trial.")
-      .def_readonly("steps", &EpisodeResult::steps)
-      .def_readonly("total_reward", &EpisodeResult::total_reward)
-      .def_readonly("criterion_value", &EpisodeResult::criterion_value)
-      .def_readonly("outcome", &EpisodeResult::outcome)
-      .def_property_readonly("cost", &EpisodeResult::cost);
+      .def_readonly("steps", &EpisodeResult::steps, "Decisions taken.")
+      .def_readonly("total_reward", &EpisodeResult::total_reward,
+                    "The sum of the rewards (the finite-horizon criterion).")
+      .def_readonly("criterion_value", &EpisodeResult::criterion_value,
+                    "The task's performance criterion applied to the rewards.")
+      .def_readonly("outcome", &EpisodeResult::outcome,
+                    "TERMINATED (the trial reached a terminal state) or TRUNCATED (the time limit).")
+      .def_property_readonly("cost", &EpisodeResult::cost, "The cost the thesis reports: minus total_reward.")
+      .def("__repr__", attrs_repr({"steps", "outcome", "total_reward", "criterion_value", "cost"}));
 }
 
 }  // namespace lara::python

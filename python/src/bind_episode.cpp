@@ -14,6 +14,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
+#include "repr.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/core/rng.hpp"
@@ -198,7 +199,8 @@ void bind_episode(py::module_& m) {
       .def_property_readonly("action_space", &Environment::action_space, "The action box (step clamps into it).")
       .def_property_readonly("observation_space", &Environment::observation_space, "The range of z.")
       .def_property_readonly("decision_interval", &Environment::decision_interval, "Seconds per decision.")
-      .def_property_readonly("state", &Environment::state, "A copy of the current state x.")
+      .def_property_readonly("state", &Environment::state,
+                             "The current state x: a read-only view that follows the environment (copy it to keep it).")
       .def("reset", [](Environment& e, py::handle x, std::uint64_t seed) {
         F64Array v = as_vector(x, e.state_space().dim(), "state");
         Rng rng(seed);
@@ -242,7 +244,8 @@ void bind_episode(py::module_& m) {
         Eigen::VectorXd z(e.observation_space().dim());
         e.observe(z);
         return z;
-      }, "The sensation z of the current state.");
+      }, "The sensation z of the current state.")
+      .def("__repr__", attrs_repr({"state_space", "action_space", "decision_interval"}));
 
   py::class_<PythonEnvironment, Environment>(
       m, "PythonEnvironment",
@@ -255,7 +258,14 @@ void bind_episode(py::module_& m) {
       "* optionally observe() -> z (default: z = the state).\n\n"
       "Results are validated (shape, finiteness) and errors raised in Python propagate unchanged.")
       .def(py::init<py::object>(), py::arg("env"))
-      .def_property_readonly("object", &PythonEnvironment::object, "The wrapped Python object.");
+      .def_property_readonly("object", &PythonEnvironment::object, "The wrapped Python object.")
+      .def("__repr__", [](py::object self) {
+        const auto& e = self.cast<const PythonEnvironment&>();
+        return format_repr(self, {{"object", type_tag(e.object())},
+                                  {"state_space", short_repr(py::cast(e.state_space()))},
+                                  {"action_space", short_repr(py::cast(e.action_space()))},
+                                  {"decision_interval", short_repr(py::float_(e.decision_interval()))}});
+      });
 
   py::class_<Task>(m, "Task",
                    "A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.")
@@ -278,14 +288,19 @@ void bind_episode(py::module_& m) {
         py::object keep;
         return t.is_terminal(read_view(x, py::len(x), "x_next", keep));
       }, py::arg("x_next"), "Whether the trial ends in x_next.")
-      .def_property_readonly("time_limit", &Task::time_limit, "Decisions per trial.");
+      .def_property_readonly("time_limit", &Task::time_limit, "Decisions per trial.")
+      .def("__repr__", attrs_repr({"time_limit"}));
 
   py::class_<PythonTask, Task>(
       m, "PythonTask",
       "A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, "
       "reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).")
       .def(py::init<py::object>(), py::arg("task"))
-      .def_property_readonly("object", &PythonTask::object, "The wrapped Python object.");
+      .def_property_readonly("object", &PythonTask::object, "The wrapped Python object.")
+      .def("__repr__", [](py::object self) {
+        const auto& t = self.cast<const PythonTask&>();
+        return format_repr(self, {{"object", type_tag(t.object())}, {"time_limit", std::to_string(t.time_limit())}});
+      });
 
   py::class_<AgentBox>(m, "Agent",
                        "A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with "
@@ -329,8 +344,11 @@ void bind_episode(py::module_& m) {
       .def_property_readonly("name", [](const AgentBox& b) { return b.agent->name(); }, "A short name.")
       .def_property_readonly("memory_size", [](const AgentBox& b) { return b.agent->memory_size(); },
                              "Parameters or cases in use by what the agent learned.")
-      .def_property_readonly("observation_space", [](const AgentBox& b) { return b.observations; })
-      .def_property_readonly("action_space", [](const AgentBox& b) { return b.actions; })
+      .def_property_readonly("observation_space", [](const AgentBox& b) { return b.observations; },
+                             "The box of the sensations z that start and step take (a copy).")
+      .def_property_readonly("action_space", [](const AgentBox& b) { return b.actions; },
+                             "The box of the actions it returns (a copy).")
+      .def("__repr__", attrs_repr({"name", "observation_space", "action_space", "memory_size"}))
       .def("__reduce_ex__", [](py::object self, int) -> py::object {
         throw py::type_error("cannot pickle '" + py::str(py::type::handle_of(self).attr("__name__")).cast<std::string>() +
                              "': this agent has no serialisation (SarsaAgent, LookaheadAgent and LqrAgent "
