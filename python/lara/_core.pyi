@@ -394,6 +394,8 @@ class CaseBased(Approximator):
         """
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def gradient(self, i: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -702,6 +704,8 @@ class Cmac(Approximator):
         """
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def tiles(self, q: typing.Any) -> numpy.typing.NDArray[numpy.uint32]:
@@ -810,12 +814,16 @@ class DoubleIntegrator(Environment):
     """
     def __init__(self, params: DoubleIntegratorParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def discrete_model(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
         """
         (A, B) of the exact zero-order-hold discretisation.
         """
     def exact_flow(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], u: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The exact state after holding force u (N) for t seconds from x (the analytic solution).
+        """
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation (perfect perception: the state).
@@ -830,19 +838,29 @@ class DoubleIntegrator(Environment):
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The force box |u| <= force_bound, N.
+        """
     @property
     def decision_interval(self) -> float:
-        ...
+        """
+        Seconds per decision (params.decision_interval).
+        """
     @property
     def params(self) -> DoubleIntegratorParams:
-        ...
+        """
+        The physical parameters.
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state (p, v), m and m/s: a read-only view that follows the simulator.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        The box |p| <= position_bound (m), |v| <= velocity_bound (m/s).
+        """
 class DoubleIntegratorParams:
     """
     Physical parameters of the double integrator (SPEC section 6).
@@ -945,6 +963,8 @@ class DoubleIntegratorTask(Task):
     Reward -(p^2 + u^2) dt; leaving the box ends the trial.
     """
     def __init__(self, env: DoubleIntegratorParams = ..., task: DoubleIntegratorTaskParams = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def is_terminal(self, x_next: typing.Any) -> bool:
         """
@@ -1056,28 +1076,42 @@ class DpConvergence:
     """
     How a solve ended.
     """
+    def __repr__(self) -> str:
+        ...
     @property
     def converged(self) -> bool:
-        ...
+        """
+        Whether the stopping rule was met within the iteration limits.
+        """
     @property
     def evaluation_sweeps(self) -> int:
-        ...
+        """
+        Policy iteration: policy-evaluation sweeps over all evaluations (0 otherwise).
+        """
     @property
     def iterations(self) -> int:
-        ...
+        """
+        Value iteration: sweeps (N for a finite horizon); policy iteration: improvement steps.
+        """
     @property
     def residual(self) -> float:
-        ...
+        """
+        The Bellman residual max_s |(T V)(s) - V(s)| (0 for a finite horizon), in units of reward.
+        """
 class DpSolution:
     """
     Values and greedy policy on the state grid (per stage for a finite horizon).
     """
+    def __repr__(self) -> str:
+        ...
     def policy(self, t: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.int32]:
         """
         Greedy action index per node at decision t (an int array into action_grid).
         """
     def policy_action(self, node: typing.SupportsInt | typing.SupportsIndex, t: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The greedy grid action of state node `node` at decision t.
+        """
     def value(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
         """
         V_t(x) by interpolation.
@@ -1088,16 +1122,24 @@ class DpSolution:
         """
     @property
     def action_grid(self) -> RegularGrid:
-        ...
+        """
+        The candidate actions the policy indexes.
+        """
     @property
     def convergence(self) -> DpConvergence:
-        ...
+        """
+        How the solve ended.
+        """
     @property
     def finite_horizon(self) -> bool:
-        ...
+        """
+        True for a finite-horizon solution.
+        """
     @property
     def gamma(self) -> float:
-        ...
+        """
+        The discount per decision used in the backups.
+        """
     @property
     def horizon(self) -> int:
         """
@@ -1105,7 +1147,9 @@ class DpSolution:
         """
     @property
     def state_grid(self) -> RegularGrid:
-        ...
+        """
+        The state grid the values live on.
+        """
 class DriveKind:
     """
     Members:
@@ -1291,6 +1335,8 @@ class FiniteHorizonLqr:
         """
         Solves the problem; ValueError for inconsistent dimensions.
         """
+    def __repr__(self) -> str:
+        ...
     def action(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The optimal action -K_t x.
@@ -1309,16 +1355,24 @@ class FiniteHorizonLqr:
         """
     @property
     def action_dim(self) -> int:
-        ...
+        """
+        Dimension m of u.
+        """
     @property
     def horizon(self) -> int:
-        ...
+        """
+        N, the number of decisions.
+        """
     @property
     def problem(self) -> LqrProblem:
-        ...
+        """
+        The problem it solves (A, B, Q, R, Qf, horizon).
+        """
     @property
     def state_dim(self) -> int:
-        ...
+        """
+        Dimension n of x.
+        """
 class FiniteHorizonParams:
     """
     Finite-horizon value iteration.
@@ -1386,6 +1440,8 @@ class InstanceBased(Approximator):
         An empty memory over `bounds`; ValueError names the field of `params` out of range.
         """
     def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
@@ -1491,6 +1547,8 @@ class InstanceBasedParams:
         ...
 class Integrator:
     """
+    The integration scheme of a simulator's sub-steps.
+    
     Members:
     
       RK4
@@ -1544,6 +1602,8 @@ class KnownModel:
     A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The simulator is its scratch space: use an instance that is not running a trial.
     """
     def __init__(self, simulator: Environment, task: Task) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def transition(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, bool]:
         """
@@ -1646,6 +1706,8 @@ class LearnedTransitionModel(TransitionModel):
         ...
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -1666,13 +1728,19 @@ class LearnedTransitionModel(TransitionModel):
         """
     @property
     def actions(self) -> BoxSpace:
-        ...
+        """
+        The action box.
+        """
     @property
     def params(self) -> LearnedModelParams:
-        ...
+        """
+        The model's parameters.
+        """
     @property
     def states(self) -> BoxSpace:
-        ...
+        """
+        The box of the states x (with `actions`, it spans the unit box of (x, u)).
+        """
 class LookaheadAgent(Agent):
     """
     Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
@@ -1686,6 +1754,8 @@ class LookaheadAgent(Agent):
     def __reduce__(self):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
@@ -1717,7 +1787,9 @@ class LookaheadAgent(Agent):
         """
     @property
     def params(self) -> LookaheadParams:
-        ...
+        """
+        The lookahead parameters (a copy).
+        """
     @property
     def value_function(self) -> Approximator:
         """
@@ -1809,6 +1881,8 @@ class LookupTable(Approximator):
         """
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def cell(self, q: typing.Any) -> int:
@@ -1889,6 +1963,8 @@ class LqrAgent(Agent):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -1914,7 +1990,9 @@ class LqrAgent(Agent):
         """
     @property
     def lqr(self) -> FiniteHorizonLqr:
-        ...
+        """
+        The LQR it applies (a copy).
+        """
 class LqrProblem:
     """
     x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.
@@ -2007,12 +2085,18 @@ class ModelOutcome:
     """
     Reward and terminal flag of one model transition.
     """
+    def __repr__(self) -> str:
+        ...
     @property
     def reward(self) -> float:
-        ...
+        """
+        r = task.reward(x, u, x'), any terminal reward included.
+        """
     @property
     def terminal(self) -> bool:
-        ...
+        """
+        task.is_terminal(x'): the value beyond x' is 0.
+        """
 class MotorSchemaParams:
     """
     The motor-schema parameters (the output vector that SINS adapts).
@@ -2313,6 +2397,8 @@ class Pendulum(Environment):
     """
     def __init__(self, params: PendulumParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation of the current state.
@@ -2327,19 +2413,29 @@ class Pendulum(Environment):
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The torque box |tau| <= max_torque, N m.
+        """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The range of z: (theta, theta_dot), or (cos theta, sin theta, theta_dot) with trig_observation.
+        """
     @property
     def params(self) -> PendulumParams:
-        ...
+        """
+        The parameters (physics, reward and task).
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state (theta, theta_dot), rad and rad/s: a read-only view that follows the simulator.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        The box of (theta, theta_dot): [-pi, pi] rad, |theta_dot| <= max_speed rad/s.
+        """
 class PendulumParams:
     """
     Pendulum parameters; PendulumParams.preset(name) gives a preset.
@@ -2375,7 +2471,9 @@ class PendulumParams:
         """
     @staticmethod
     def preset_names() -> list[str]:
-        ...
+        """
+        The names preset() takes.
+        """
     def __eq__(self, arg0: typing.Any) -> bool:
         ...
     def __getstate__(self) -> dict:
@@ -2934,14 +3032,20 @@ class RegularGrid:
         ...
     def __len__(self) -> int:
         ...
-    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
+    def __repr__(self) -> str:
         ...
+    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
+        """
+        The flat index of a multi-index of d entries with 0 <= k_i < node_counts[i] (ValueError otherwise).
+        """
     def interpolate(self, values: typing.Any, x: typing.Any) -> typing.Any:
         """
         Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).
         """
     def multi_index(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
-        ...
+        """
+        The multi-index (k_0, ..., k_{d-1}) of node `flat`; ValueError unless 0 <= flat < size.
+        """
     def node(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The coordinates of node `flat`.
@@ -2951,16 +3055,24 @@ class RegularGrid:
         Every node's coordinates, an (size, dim) array in flat order.
         """
     def spacing(self, i: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
+        """
+        The distance between neighbouring nodes along dimension i, in the box's units.
+        """
     @property
     def box(self) -> BoxSpace:
-        ...
+        """
+        The box the grid spans (its corners are nodes).
+        """
     @property
     def dim(self) -> int:
-        ...
+        """
+        Number of dimensions d.
+        """
     @property
     def node_counts(self) -> list[int]:
-        ...
+        """
+        Nodes along each dimension.
+        """
     @property
     def size(self) -> int:
         """
@@ -3496,6 +3608,8 @@ class SarsaAgent(Agent):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -3537,7 +3651,9 @@ class SarsaAgent(Agent):
         ...
     @property
     def params(self) -> SarsaParams:
-        ...
+        """
+        The SARSA(lambda) parameters (a copy).
+        """
     @property
     def q(self) -> Approximator:
         """
@@ -3902,6 +4018,8 @@ class Skewing:
     def __len__(self) -> int:
         ...
     def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: list) -> None:
         ...
@@ -4335,6 +4453,8 @@ class TransitionModel:
     """
     What the lookahead agent plans with.
     """
+    def __repr__(self) -> str:
+        ...
     def observe(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], reward: typing.SupportsFloat | typing.SupportsIndex, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], terminal: bool) -> None:
         """
         Learn from one transition (a known model ignores it).
@@ -4354,16 +4474,26 @@ class TransitionTable:
     """
     def __init__(self, model: KnownModel, states: RegularGrid, actions: RegularGrid) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def reward(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
+        """
+        r(s, a) of state node s under action a; IndexError when out of range.
+        """
     def terminal(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> bool:
-        ...
+        """
+        Whether the transition from node s under action a ends the trial.
+        """
     @property
     def action_count(self) -> int:
-        ...
+        """
+        Number of candidate actions.
+        """
     @property
     def actions(self) -> RegularGrid:
-        ...
+        """
+        The candidate actions: the nodes of this grid, in flat order.
+        """
     @property
     def clamped_count(self) -> int:
         """
@@ -4371,13 +4501,19 @@ class TransitionTable:
         """
     @property
     def memory_bytes(self) -> int:
-        ...
+        """
+        Bytes held by the table (the grids not counted).
+        """
     @property
     def state_count(self) -> int:
-        ...
+        """
+        Number of state nodes.
+        """
     @property
     def states(self) -> RegularGrid:
-        ...
+        """
+        The state grid S.
+        """
 class ValueGreedyAgent(Agent):
     """
     Acts greedily on a DP solution by one-step lookahead through a KnownModel.

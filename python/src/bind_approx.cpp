@@ -14,6 +14,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
+#include "repr.hpp"
 #include "lara/approx/approximator.hpp"
 #include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
@@ -174,6 +175,17 @@ void bind_approx(py::module_& m) {
       }, py::arg("y"), "The inverse maps applied to a point or points.")
       .def(py::self == py::self)
       .def("__len__", &Skewing::dim)
+      .def("__repr__", [](py::object self) {
+        // Skewing() is the identity of any dimension; otherwise Skewing([maps]), as the constructor takes them
+        // (every map, however many: they are what a skewing is).
+        const auto& s = self.cast<const Skewing&>();
+        if (s.dim() == 0) return format_repr(self, {});
+        std::string maps;
+        for (const SkewMap& map : s.maps()) {
+          maps += (maps.empty() ? "" : ", ") + py::repr(py::cast(map)).cast<std::string>();
+        }
+        return format_repr(self, {{"", "[" + maps + "]"}});
+      })
       .def(py::pickle([](const Skewing& s) { return skewing_state(s); },
                       [](const py::list& maps) { return skewing_from_state(maps); }));
 
@@ -258,7 +270,8 @@ void bind_approx(py::module_& m) {
       }, py::arg("q"), "The flat index of the cell holding q.")
       .def_property_readonly("values", [](const LookupTable& t) {
         return py::array_t<double>(static_cast<py::ssize_t>(t.values().size()), t.values().data());
-      }, "A copy of every cell value, by flat index (dimension 0 fastest).");
+      }, "A copy of every cell value, by flat index (dimension 0 fastest).")
+      .def("__repr__", attrs_repr({"bounds", "params.resolution", "size"}));
   def_approx_pickle<LookupTable>(lt);
 
   // ---- CMAC -----------------------------------------------------------------------------------
@@ -286,7 +299,8 @@ void bind_approx(py::module_& m) {
         py::array_t<std::uint32_t> out(c.tilings());
         c.tiles(Eigen::Map<const Eigen::VectorXd>(v.data(), c.input_dim()), out.mutable_data());
         return out;
-      }, py::arg("q"), "The T parameter indices of q's tiles.");
+      }, py::arg("q"), "The T parameter indices of q's tiles.")
+      .def("__repr__", attrs_repr({"bounds", "tilings", "params.resolution", "size"}));
   def_approx_pickle<Cmac>(cmac);
 
   // ---- instance-based -------------------------------------------------------------------------
@@ -303,7 +317,8 @@ void bind_approx(py::module_& m) {
       .def("position", &InstanceBased::position, py::arg("slot"), "The instance's position in input units.")
       .def("unit_position", &InstanceBased::unit_position, py::arg("slot"), "The position in the skewed unit box.")
       .def("value", &InstanceBased::value, py::arg("slot"), "The instance's value.")
-      .def("usage_order", &InstanceBased::usage_order, "Slots from most to least recently used.");
+      .def("usage_order", &InstanceBased::usage_order, "Slots from most to least recently used.")
+      .def("__repr__", attrs_repr({"bounds", "params.k", "size", "capacity"}));
   def_approx_pickle<InstanceBased>(ib);
 
   // ---- case-based -----------------------------------------------------------------------------
@@ -333,7 +348,8 @@ void bind_approx(py::module_& m) {
           for (Eigen::Index d = 0; d < p.size(); ++d) out.mutable_at(static_cast<py::ssize_t>(i), d) = p(d);
         }
         return out;
-      }, "Every case's position in input units, an (N, n) array.");
+      }, "Every case's position in input units, an (N, n) array.")
+      .def("__repr__", attrs_repr({"bounds", "params.cases", "params.k", "params.placement"}));
   def_approx_pickle<CaseBased>(cb);
 }
 

@@ -15,6 +15,7 @@
 #include "bindings.hpp"
 #include "contracts.hpp"
 #include "params.hpp"
+#include "repr.hpp"
 #include "lara/sim/double_integrator.hpp"
 #include "lara/learn/registry.hpp"
 #include "lara/learn/dynamic_programming.hpp"
@@ -157,7 +158,8 @@ void bind_learn(py::module_& m) {
       .def_property("learning", [](const SarsaBox& b) { return b.get().learning(); },
                     [](SarsaBox& b, bool on) { b.get().set_learning(on); },
                     "Learning and exploration on (default) or off (greedy on a frozen Q).")
-      .def_property_readonly("params", [](const SarsaBox& b) { return b.get().params(); })
+      .def_property_readonly("params", [](const SarsaBox& b) { return b.get().params(); },
+                             "The SARSA(lambda) parameters (a copy).")
       .def("value", [](const SarsaBox& b, py::handle z, py::handle u) {
         return b.get().value(vec(z, b.observations.dim(), "z"), vec(u, b.actions.dim(), "u"));
       }, py::arg("z"), py::arg("u"), "Q(z, u) of the current estimate.")
@@ -170,6 +172,7 @@ void bind_learn(py::module_& m) {
                              "Live eligibility traces.")
       .def_property_readonly("in_trial", [](const SarsaBox& b) { return b.get().in_trial(); },
                              "True between start() and end() (to_bytes and pickling refuse then).")
+      .def("__repr__", attrs_repr({"params.alpha", "params.lambda_", "q", "learning", "memory_size"}))
       .def(py::pickle(
           [](const SarsaBox& b) {
             return py::make_tuple(py::cast(b.get().q().clone()), b.observations, b.actions, b.get().params(),
@@ -192,8 +195,9 @@ void bind_learn(py::module_& m) {
 
   // ---- lookahead ------------------------------------------------------------------------------
   py::class_<ModelOutcome>(m, "ModelOutcome", "Reward and terminal flag of one model transition.")
-      .def_readonly("reward", &ModelOutcome::reward)
-      .def_readonly("terminal", &ModelOutcome::terminal);
+      .def_readonly("reward", &ModelOutcome::reward, "r = task.reward(x, u, x'), any terminal reward included.")
+      .def_readonly("terminal", &ModelOutcome::terminal, "task.is_terminal(x'): the value beyond x' is 0.")
+      .def("__repr__", attrs_repr({"reward", "terminal"}));
 
   py::class_<TransitionModel>(m, "TransitionModel", "What the lookahead agent plans with.")
       .def("predict", [](TransitionModel& t, const Eigen::VectorXd& x, const Eigen::VectorXd& u) -> py::object {
@@ -208,7 +212,8 @@ void bind_learn(py::module_& m) {
                          const Eigen::VectorXd& x_next, bool terminal) { t.observe(x, u, r, x_next, terminal); },
            py::arg("x"), py::arg("u"), py::arg("reward"), py::arg("x_next"), py::arg("terminal"),
            "Learn from one transition (a known model ignores it).")
-      .def_property_readonly("size", &TransitionModel::size, "Transitions remembered.");
+      .def_property_readonly("size", &TransitionModel::size, "Transitions remembered.")
+      .def("__repr__", attrs_repr({"size"}));
 
   py::class_<KnownTransitionModel, TransitionModel>(m, "KnownTransitionModel",
                                                     "The exact model of a deterministic simulator and task.")
@@ -223,9 +228,11 @@ void bind_learn(py::module_& m) {
                                                       "A model learned from experience in the case memory.")
       .def(py::init<BoxSpace, BoxSpace, const LearnedModelParams&>(), py::arg("states"), py::arg("actions"),
            py::arg("params") = LearnedModelParams{})
-      .def_property_readonly("states", &LearnedTransitionModel::states)
-      .def_property_readonly("actions", &LearnedTransitionModel::actions)
-      .def_property_readonly("params", &LearnedTransitionModel::params)
+      .def_property_readonly("states", &LearnedTransitionModel::states,
+                             "The box of the states x (with `actions`, it spans the unit box of (x, u)).")
+      .def_property_readonly("actions", &LearnedTransitionModel::actions, "The action box.")
+      .def_property_readonly("params", &LearnedTransitionModel::params, "The model's parameters.")
+      .def("__repr__", attrs_repr({"states", "actions", "params.k", "size"}))
       .def("to_bytes", [](const LearnedTransitionModel& t) { return py::bytes(t.to_bytes()); },
            "The remembered transitions as a lara binary container (kind 'learned-transition-model').")
       .def("from_bytes", [](LearnedTransitionModel& t, const py::bytes& data) { t.from_bytes(data.cast<std::string>()); },
@@ -262,9 +269,11 @@ void bind_learn(py::module_& m) {
                              py::return_value_policy::reference_internal, "The agent's own V approximator.")
       .def_property_readonly("model_size", [](const LookaheadBox& b) { return b.get().model().size(); },
                              "Transitions its model remembers.")
-      .def_property_readonly("params", [](const LookaheadBox& b) { return b.get().params(); })
+      .def_property_readonly("params", [](const LookaheadBox& b) { return b.get().params(); },
+                             "The lookahead parameters (a copy).")
       .def_property_readonly("in_trial", [](const LookaheadBox& b) { return b.get().in_trial(); },
                              "True between start() and end() (to_bytes and pickling refuse then).")
+      .def("__repr__", attrs_repr({"params.alpha", "params.horizon", "value_function", "model_size"}))
       .def(py::pickle(
           [](const LookaheadBox& b) {
             const auto* learned = dynamic_cast<const LearnedTransitionModel*>(&b.get().model());
@@ -299,16 +308,17 @@ void bind_learn(py::module_& m) {
 
   py::class_<FiniteHorizonLqr>(m, "FiniteHorizonLqr", "The finite-horizon LQR by the backward Riccati recursion (SPEC section 2).")
       .def(py::init<LqrProblem>(), py::arg("problem"), "Solves the problem; ValueError for inconsistent dimensions.")
-      .def_property_readonly("horizon", &FiniteHorizonLqr::horizon)
-      .def_property_readonly("state_dim", &FiniteHorizonLqr::state_dim)
-      .def_property_readonly("action_dim", &FiniteHorizonLqr::action_dim)
+      .def_property_readonly("horizon", &FiniteHorizonLqr::horizon, "N, the number of decisions.")
+      .def_property_readonly("state_dim", &FiniteHorizonLqr::state_dim, "Dimension n of x.")
+      .def_property_readonly("action_dim", &FiniteHorizonLqr::action_dim, "Dimension m of u.")
       .def("gain", &FiniteHorizonLqr::gain, py::arg("t"), "K_t, t in [0, N).")
       .def("cost_to_go", &FiniteHorizonLqr::cost_to_go, py::arg("t"), "P_t, t in [0, N].")
       .def("cost", [](const FiniteHorizonLqr& l, py::handle x, int t) { return l.cost(vec(x, l.state_dim(), "x"), t); },
            py::arg("x"), py::arg("t") = 0, "The optimal cost x' P_t x.")
       .def("action", [](const FiniteHorizonLqr& l, py::handle x, int t) { return l.action(vec(x, l.state_dim(), "x"), t); },
            py::arg("x"), py::arg("t"), "The optimal action -K_t x.")
-      .def_property_readonly("problem", &FiniteHorizonLqr::problem);
+      .def_property_readonly("problem", &FiniteHorizonLqr::problem, "The problem it solves (A, B, Q, R, Qf, horizon).")
+      .def("__repr__", attrs_repr({"horizon", "state_dim", "action_dim"}));
 
   m.def("double_integrator_lqr",
         [](const DoubleIntegrator& env, const DoubleIntegratorTask& task) {
@@ -321,9 +331,10 @@ void bind_learn(py::module_& m) {
                                        "Applies the time-varying LQR gains, counting decisions from start(). Pickles "
                                        "(the problem and the counter), during a trial too.");
   lqr_cls.def(py::init(&make_lqr), py::arg("lqr"))
-      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); })
+      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); }, "The LQR it applies (a copy).")
       .def_property_readonly("decisions", [](const LqrBox& b) { return b.get().decisions(); },
                              "Decisions taken since the last start().")
+      .def("__repr__", attrs_repr({"lqr", "decisions"}))
       .def(py::pickle(
           [](const LqrBox& b) { return py::make_tuple(b.get().lqr().problem(), py::bytes(b.get().to_bytes())); },
           [](const py::tuple& t) {
@@ -343,12 +354,13 @@ void bind_learn(py::module_& m) {
                           "runs fastest along dimension 0 (SPEC section 2).")
       .def(py::init<BoxSpace, std::vector<int>>(), py::arg("box"), py::arg("nodes"))
       .def(py::init<BoxSpace, int>(), py::arg("box"), py::arg("nodes_per_dim"))
-      .def_property_readonly("dim", &RegularGrid::dim)
+      .def_property_readonly("dim", &RegularGrid::dim, "Number of dimensions d.")
       .def_property_readonly("size", &RegularGrid::size, "Number of nodes.")
       .def("__len__", &RegularGrid::size)
-      .def_property_readonly("node_counts", &RegularGrid::node_counts)
-      .def_property_readonly("box", &RegularGrid::box)
-      .def("spacing", &RegularGrid::spacing, py::arg("i"))
+      .def_property_readonly("node_counts", &RegularGrid::node_counts, "Nodes along each dimension.")
+      .def_property_readonly("box", &RegularGrid::box, "The box the grid spans (its corners are nodes).")
+      .def("spacing", &RegularGrid::spacing, py::arg("i"),
+           "The distance between neighbouring nodes along dimension i, in the box's units.")
       .def("node", py::overload_cast<Eigen::Index>(&RegularGrid::node, py::const_), py::arg("flat"),
            "The coordinates of node `flat`.")
       .def("nodes", [](const RegularGrid& g) {
@@ -360,8 +372,10 @@ void bind_learn(py::module_& m) {
         }
         return out;
       }, "Every node's coordinates, an (size, dim) array in flat order.")
-      .def("multi_index", py::overload_cast<Eigen::Index>(&RegularGrid::multi_index, py::const_), py::arg("flat"))
-      .def("flat_index", &RegularGrid::flat_index, py::arg("multi"))
+      .def("multi_index", py::overload_cast<Eigen::Index>(&RegularGrid::multi_index, py::const_), py::arg("flat"),
+           "The multi-index (k_0, ..., k_{d-1}) of node `flat`; ValueError unless 0 <= flat < size.")
+      .def("flat_index", &RegularGrid::flat_index, py::arg("multi"),
+           "The flat index of a multi-index of d entries with 0 <= k_i < node_counts[i] (ValueError otherwise).")
       .def("interpolate", [](const RegularGrid& g, py::handle values, py::handle x) -> py::object {
         F64Array v = as_vector(values, g.size(), "values");
         const Eigen::Map<const Eigen::VectorXd> vals(v.data(), g.size());
@@ -374,7 +388,8 @@ void bind_learn(py::module_& m) {
           out.mutable_data()[i] = RegularGrid::interpolate(vals, corners);
         }
         return std::move(out);
-      }, py::arg("values"), py::arg("x"), "Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).");
+      }, py::arg("values"), py::arg("x"), "Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).")
+      .def("__repr__", attrs_repr({"node_counts", "low=box.low", "high=box.high"}));
 
   py::class_<KnownModel>(m, "KnownModel",
                          "A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The "
@@ -385,7 +400,12 @@ void bind_learn(py::module_& m) {
         Eigen::VectorXd x_next(k.state_space().dim());
         const ModelOutcome out = k.transition(x, u, x_next);
         return py::make_tuple(x_next, out.reward, out.terminal);
-      }, py::arg("x"), py::arg("u"), "(x_next, reward, terminal) of one transition.");
+      }, py::arg("x"), py::arg("u"), "(x_next, reward, terminal) of one transition.")
+      .def("__repr__", [](py::object self) {
+        const auto& k = self.cast<const KnownModel&>();
+        return format_repr(self, {{"simulator", type_tag(py::cast(&k.simulator(), py::return_value_policy::reference))},
+                                  {"task", type_tag(py::cast(&k.task(), py::return_value_policy::reference))}});
+      });
 
   py::class_<TransitionTable>(m, "TransitionTable",
                               "Every (state node, candidate action) transition of a known model, precomputed "
@@ -395,21 +415,24 @@ void bind_learn(py::module_& m) {
              return std::make_unique<TransitionTable>(model, std::move(states), std::move(actions));
            }),
            py::arg("model"), py::arg("states"), py::arg("actions"))
-      .def_property_readonly("states", &TransitionTable::states)
-      .def_property_readonly("actions", &TransitionTable::actions)
-      .def_property_readonly("state_count", &TransitionTable::state_count)
-      .def_property_readonly("action_count", &TransitionTable::action_count)
+      .def_property_readonly("states", &TransitionTable::states, "The state grid S.")
+      .def_property_readonly("actions", &TransitionTable::actions,
+                             "The candidate actions: the nodes of this grid, in flat order.")
+      .def_property_readonly("state_count", &TransitionTable::state_count, "Number of state nodes.")
+      .def_property_readonly("action_count", &TransitionTable::action_count, "Number of candidate actions.")
       .def_property_readonly("clamped_count", &TransitionTable::clamped_count,
                              "Successors clamped into the grid's box (a sign the grid is too small).")
-      .def_property_readonly("memory_bytes", &TransitionTable::memory_bytes)
+      .def_property_readonly("memory_bytes", &TransitionTable::memory_bytes,
+                             "Bytes held by the table (the grids not counted).")
       .def("reward", [](const TransitionTable& t, Eigen::Index s, Eigen::Index a) {
         if (s < 0 || s >= t.state_count() || a < 0 || a >= t.action_count()) throw py::index_error("node or action out of range");
         return t.reward(s, a);
-      }, py::arg("s"), py::arg("a"))
+      }, py::arg("s"), py::arg("a"), "r(s, a) of state node s under action a; IndexError when out of range.")
       .def("terminal", [](const TransitionTable& t, Eigen::Index s, Eigen::Index a) {
         if (s < 0 || s >= t.state_count() || a < 0 || a >= t.action_count()) throw py::index_error("node or action out of range");
         return t.terminal(s, a);
-      }, py::arg("s"), py::arg("a"));
+      }, py::arg("s"), py::arg("a"), "Whether the transition from node s under action a ends the trial.")
+      .def("__repr__", attrs_repr({"state_count", "action_count", "clamped_count", "memory_bytes"}));
 
   py::class_<FiniteHorizonParams> fh(m, "FiniteHorizonParams");
   def_params(fh, "Finite-horizon value iteration.");
@@ -419,27 +442,35 @@ void bind_learn(py::module_& m) {
   def_params(pi, "Discounted policy iteration.");
 
   py::class_<DpConvergence>(m, "DpConvergence", "How a solve ended.")
-      .def_readonly("iterations", &DpConvergence::iterations)
-      .def_readonly("evaluation_sweeps", &DpConvergence::evaluation_sweeps)
-      .def_readonly("residual", &DpConvergence::residual)
-      .def_readonly("converged", &DpConvergence::converged);
+      .def_readonly("iterations", &DpConvergence::iterations,
+                    "Value iteration: sweeps (N for a finite horizon); policy iteration: improvement steps.")
+      .def_readonly("evaluation_sweeps", &DpConvergence::evaluation_sweeps,
+                    "Policy iteration: policy-evaluation sweeps over all evaluations (0 otherwise).")
+      .def_readonly("residual", &DpConvergence::residual,
+                    "The Bellman residual max_s |(T V)(s) - V(s)| (0 for a finite horizon), in units of reward.")
+      .def_readonly("converged", &DpConvergence::converged,
+                    "Whether the stopping rule was met within the iteration limits.")
+      .def("__repr__", attrs_repr({"iterations", "evaluation_sweeps", "residual", "converged"}));
 
   py::class_<DpSolution>(m, "DpSolution", "Values and greedy policy on the state grid (per stage for a finite horizon).")
-      .def_property_readonly("state_grid", &DpSolution::state_grid)
-      .def_property_readonly("action_grid", &DpSolution::action_grid)
-      .def_property_readonly("gamma", &DpSolution::gamma)
+      .def_property_readonly("state_grid", &DpSolution::state_grid, "The state grid the values live on.")
+      .def_property_readonly("action_grid", &DpSolution::action_grid, "The candidate actions the policy indexes.")
+      .def_property_readonly("gamma", &DpSolution::gamma, "The discount per decision used in the backups.")
       .def_property_readonly("horizon", &DpSolution::horizon, "N, or 0 for a stationary solution.")
-      .def_property_readonly("finite_horizon", &DpSolution::finite_horizon)
+      .def_property_readonly("finite_horizon", &DpSolution::finite_horizon, "True for a finite-horizon solution.")
       .def("values", &DpSolution::values, py::arg("t") = 0, "Node values of V_t (an array, flat grid order).")
       .def("policy", [](const DpSolution& s, int t) {
         const std::vector<int>& p = s.policy(t);
         return py::array_t<int>(static_cast<py::ssize_t>(p.size()), p.data());
       }, py::arg("t") = 0, "Greedy action index per node at decision t (an int array into action_grid).")
-      .def("policy_action", &DpSolution::policy_action, py::arg("node"), py::arg("t") = 0)
+      .def("policy_action", &DpSolution::policy_action, py::arg("node"), py::arg("t") = 0,
+           "The greedy grid action of state node `node` at decision t.")
       .def("value", [](const DpSolution& s, py::handle x, int t) {
         return s.value(vec(x, s.state_grid().dim(), "x"), t);
       }, py::arg("x"), py::arg("t") = 0, "V_t(x) by interpolation.")
-      .def_property_readonly("convergence", &DpSolution::convergence);
+      .def_property_readonly("convergence", &DpSolution::convergence, "How the solve ended.")
+      .def("__repr__", attrs_repr({"states=state_grid.size", "actions=action_grid.size", "gamma", "horizon",
+                                   "iterations=convergence.iterations", "converged=convergence.converged"}));
 
   m.def("finite_horizon_value_iteration", [](const TransitionTable& t, const FiniteHorizonParams& p) {
     py::gil_scoped_release release;

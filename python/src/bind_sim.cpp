@@ -6,6 +6,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
+#include "repr.hpp"
 #include "lara/core/check.hpp"
 #include "lara/sim/double_integrator.hpp"
 #include "lara/sim/pendulum.hpp"
@@ -15,7 +16,7 @@ namespace py = pybind11;
 namespace lara::python {
 
 void bind_sim(py::module_& m) {
-  py::enum_<IntegratorKind>(m, "Integrator")
+  py::enum_<IntegratorKind>(m, "Integrator", "The integration scheme of a simulator's sub-steps.")
       .value("RK4", IntegratorKind::RK4)
       .value("EULER", IntegratorKind::Euler)
       .value("SEMI_IMPLICIT_EULER", IntegratorKind::SemiImplicitEuler);
@@ -30,11 +31,14 @@ void bind_sim(py::module_& m) {
   py::class_<DoubleIntegrator, Environment>(m, "DoubleIntegrator",
                                "A car on a frictionless line: p' = v, v' = u / m, perfect perception.")
       .def(py::init<const DoubleIntegratorParams&>(), py::arg("params") = DoubleIntegratorParams{})
-      .def_property_readonly("params", &DoubleIntegrator::params)
-      .def_property_readonly("state_space", &DoubleIntegrator::state_space)
-      .def_property_readonly("action_space", &DoubleIntegrator::action_space)
-      .def_property_readonly("decision_interval", &DoubleIntegrator::decision_interval)
-      .def_property_readonly("state", &DoubleIntegrator::state)
+      .def_property_readonly("params", &DoubleIntegrator::params, "The physical parameters.")
+      .def_property_readonly("state_space", &DoubleIntegrator::state_space,
+                             "The box |p| <= position_bound (m), |v| <= velocity_bound (m/s).")
+      .def_property_readonly("action_space", &DoubleIntegrator::action_space, "The force box |u| <= force_bound, N.")
+      .def_property_readonly("decision_interval", &DoubleIntegrator::decision_interval,
+                             "Seconds per decision (params.decision_interval).")
+      .def_property_readonly("state", &DoubleIntegrator::state,
+                             "The current state (p, v), m and m/s: a read-only view that follows the simulator.")
       .def("reset", [](DoubleIntegrator& e, const Eigen::VectorXd& x, std::uint64_t seed) {
         Rng rng(seed);
         e.reset(x, rng);
@@ -48,11 +52,13 @@ void bind_sim(py::module_& m) {
         e.observe(z);
         return z;
       }, "The observation (perfect perception: the state).")
-      .def("exact_flow", &DoubleIntegrator::exact_flow, py::arg("x"), py::arg("u"), py::arg("t"))
+      .def("exact_flow", &DoubleIntegrator::exact_flow, py::arg("x"), py::arg("u"), py::arg("t"),
+           "The exact state after holding force u (N) for t seconds from x (the analytic solution).")
       .def("discrete_model", [](const DoubleIntegrator& e) {
         const DiscreteLinearModel model = e.discrete_model();
         return py::make_tuple(model.A, model.B);
-      }, "(A, B) of the exact zero-order-hold discretisation.");
+      }, "(A, B) of the exact zero-order-hold discretisation.")
+      .def("__repr__", attrs_repr({"params.mass", "params.decision_interval", "params.integrator", "state"}));
 
   m.def("pendulum_wrap_angle", &wrap_angle, py::arg("theta"), "theta wrapped to (-pi, pi].");
   m.def("pendulum_upright", [](const Eigen::VectorXd& x) {
@@ -68,22 +74,28 @@ void bind_sim(py::module_& m) {
   di_task.def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
               py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
       .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit, "Decisions per trial.")
-      .def_property_readonly("params", &DoubleIntegratorTask::params, "The task's parameters.");
+      .def_property_readonly("params", &DoubleIntegratorTask::params, "The task's parameters.")
+      .def("__repr__", attrs_repr({"params.start", "params.random_start", "time_limit"}));
   def_task_calls<DoubleIntegratorTask>(di_task, 2, 1);
 
   py::class_<PendulumParams> p_pendulum_params(m, "PendulumParams");
   def_params(p_pendulum_params, "Pendulum parameters; PendulumParams.preset(name) gives a preset.");
   p_pendulum_params.def_static("preset", [](const std::string& name) { return PendulumParams::preset(name); }, py::arg("name"),
                   "'swingup' (default), 'gymnasium-v1' or 'doya'.")
-      .def_static("preset_names", &PendulumParams::preset_names);
+      .def_static("preset_names", &PendulumParams::preset_names, "The names preset() takes.");
 
   py::class_<Pendulum, Environment>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
-      .def_property_readonly("params", &Pendulum::params)
-      .def_property_readonly("state_space", &Pendulum::state_space)
-      .def_property_readonly("action_space", &Pendulum::action_space)
-      .def_property_readonly("observation_space", &Pendulum::observation_space)
-      .def_property_readonly("state", &Pendulum::state)
+      .def_property_readonly("params", &Pendulum::params, "The parameters (physics, reward and task).")
+      .def_property_readonly("state_space", &Pendulum::state_space,
+                             "The box of (theta, theta_dot): [-pi, pi] rad, |theta_dot| <= max_speed rad/s.")
+      .def_property_readonly("action_space", &Pendulum::action_space, "The torque box |tau| <= max_torque, N m.")
+      .def_property_readonly("observation_space", &Pendulum::observation_space,
+                             "The range of z: (theta, theta_dot), or (cos theta, sin theta, theta_dot) with "
+                             "trig_observation.")
+      .def_property_readonly("state", &Pendulum::state,
+                             "The current state (theta, theta_dot), rad and rad/s: a read-only view that follows the "
+                             "simulator.")
       .def("reset", [](Pendulum& e, const Eigen::VectorXd& x, std::uint64_t seed) {
         Rng rng(seed);
         e.reset(x, rng);
@@ -96,7 +108,8 @@ void bind_sim(py::module_& m) {
         Eigen::VectorXd z(e.observation_space().dim());
         e.observe(z);
         return z;
-      }, "The observation of the current state.");
+      }, "The observation of the current state.")
+      .def("__repr__", attrs_repr({"params.reward", "params.max_torque", "params.decision_interval", "state"}));
 
   py::class_<PendulumTask, Task> pendulum_task(m, "PendulumTask",
                                                "The swing-up task of a preset: start, reward, time limit.");
