@@ -156,8 +156,12 @@ class AnalyticRayCaster:
     """
     def __init__(self, layout: WorldLayout) -> None:
         ...
-    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    def __repr__(self) -> str:
         ...
+    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Distance, metres, from `origin` along the unit vector `direction` to the first obstacle surface or wall, or max_range (> 0, metres) when nothing is hit within it (single precision, as Box2D).
+        """
 class Approximator:
     """
     A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased.
@@ -728,18 +732,31 @@ class Cmac(Approximator):
         Number of tilings T.
         """
 class CollisionEvent:
+    """
+    A collision between the rover and an obstacle or a wall, counted once per contact.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
     def impact_speed(self) -> float:
-        ...
+        """
+        The normal approach speed, m/s.
+        """
     @property
     def obstacle(self) -> int:
-        ...
+        """
+        Index into layout.obstacles, or -1 for a wall.
+        """
     @property
     def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The contact point (x, y), metres.
+        """
     @property
     def time(self) -> float:
-        ...
+        """
+        Seconds since reset (at the physics step it began).
+        """
 class CriterionKind:
     """
     Members:
@@ -796,15 +813,21 @@ class Disc:
     """
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The centre (x, y), metres.
+        """
     @center.setter
     def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def radius(self) -> float:
-        ...
+        """
+        The radius, metres; > 0.
+        """
     @radius.setter
     def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -1152,11 +1175,13 @@ class DpSolution:
         """
 class DriveKind:
     """
+    How the rover reads its actions.
+    
     Members:
     
-      HOLONOMIC
+      HOLONOMIC : u = (v_x, v_y), m/s
     
-      DIFFERENTIAL_DRIVE
+      DIFFERENTIAL_DRIVE : u = (forward speed m/s, turn rate rad/s)
     """
     DIFFERENTIAL_DRIVE: typing.ClassVar[DriveKind]  # value = <DriveKind.DIFFERENTIAL_DRIVE: 1>
     HOLONOMIC: typing.ClassVar[DriveKind]  # value = <DriveKind.HOLONOMIC: 0>
@@ -2880,11 +2905,13 @@ class PythonTask(Task):
         """
 class RayBackend:
     """
+    What casts the range sensor's rays.
+    
     Members:
     
-      BOX2D
+      BOX2D : Box2D's ray cast
     
-      ANALYTIC
+      ANALYTIC : AnalyticRayCaster, identical results
     """
     ANALYTIC: typing.ClassVar[RayBackend]  # value = <RayBackend.ANALYTIC: 1>
     BOX2D: typing.ClassVar[RayBackend]  # value = <RayBackend.BOX2D: 0>
@@ -2926,18 +2953,34 @@ class RayBackend:
     def value(self) -> int:
         ...
 class RaySegment:
-    hit: bool
+    """
+    A ray of the range sensor as drawn: from the rover centre to its noise-free end.
+    """
     def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def end(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The hit point or the end of the range (x, y), metres.
+        """
     @end.setter
     def end(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def hit(self) -> bool:
+        """
+        True when the ray ended on an obstacle or wall within the range.
+        """
+    @hit.setter
+    def hit(self, arg0: bool) -> None:
         ...
+    @property
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        The rover centre (x, y), metres.
+        """
     @start.setter
     def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
@@ -3133,6 +3176,8 @@ class Rng:
         """
 class RockState:
     """
+    Where the rock of the rover mission is.
+    
     Members:
     
       ON_SITE
@@ -3186,6 +3231,8 @@ class RoverMissionTask(Task):
     Find the rock at a target site and bring it to the base (SPEC section 9).
     """
     def __init__(self, world: RoverWorld, params: RoverMissionTaskParams = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def is_terminal(self, x_next: typing.Any) -> bool:
         """
@@ -3312,42 +3359,71 @@ class RoverMissionTaskParams:
     def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverObservationLayout:
+    """
+    Where each sensor lives in the rover's observation z (indices into z), and the ray fan's directions.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
     def bump(self) -> int:
-        ...
+        """
+        z[bump]: collisions begun during the last decision.
+        """
     @property
     def carrying(self) -> int:
-        ...
+        """
+        z[carrying]: 1 while the rover carries the rock, else 0.
+        """
     @property
     def detections(self) -> int:
-        ...
+        """
+        z[detections:detections + site_count]: 1 where the rock is seen at that site.
+        """
     @property
     def goal(self) -> int:
-        ...
+        """
+        z[goal:goal + 2]: goal minus estimated position, metres.
+        """
     @property
     def heading(self) -> int:
-        ...
+        """
+        z[heading]: estimated heading, rad.
+        """
     @property
     def position(self) -> int:
-        ...
+        """
+        z[position:position + 2]: odometry estimate of (x, y), metres.
+        """
     @property
     def ray_count(self) -> int:
-        ...
+        """
+        Number of range rays.
+        """
     @property
     def ray_offsets(self) -> list[float]:
-        ...
+        """
+        Ray i points at heading + ray_offsets[i], rad.
+        """
     @property
     def rays(self) -> int:
-        ...
+        """
+        z[rays:rays + ray_count]: the ranges, metres.
+        """
     @property
     def site_count(self) -> int:
-        ...
+        """
+        Number of target sites.
+        """
     @property
     def size(self) -> int:
-        ...
+        """
+        The observation dimension.
+        """
     @property
     def velocity(self) -> int:
-        ...
+        """
+        z[velocity:velocity + 2]: odometric velocity (world frame), m/s.
+        """
 class RoverParams:
     """
     The rover's body and drive.
@@ -3460,61 +3536,95 @@ class RoverWorld(Environment):
     """
     def __init__(self, layout: WorldLayout, params: RoverWorldParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def cast_ray(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
-        ...
+        """
+        Distance, metres, along the unit vector `direction` from `origin` to the first obstacle or wall (Box2D's ray cast; the rover and the sensor regions are ignored), capped at max_range (the sensor's when 0).
+        """
     def detection_probability(self, distance: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
+        """
+        p(d): the probability of detecting the rock at `distance` (metres) from its site centre.
+        """
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation (draws sensor noise).
         """
     def ray_segments(self) -> list[RaySegment]:
-        ...
+        """
+        The rays of the current pose (RaySegment), for rendering.
+        """
     def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         """
         Start a trial at state x; noise seeded by `seed`.
         """
     def start_state(self, heading: typing.SupportsFloat | typing.SupportsIndex = 0.0, rock_site: typing.SupportsInt | typing.SupportsIndex = -1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The state a trial starts from at the layout's start: at rest, heading `heading` (rad), no collisions, the rock on site `rock_site` (-1: none).
+        """
     def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         One decision under action u; returns the new state.
         """
     def true_ranges(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The noise-free ranges of the ray fan from the current pose (ray_count entries), metres.
+        """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        Holonomic: (v_x, v_y) in [-max_speed, max_speed]^2, m/s; differential drive: forward speed (m/s) and turn rate (rad/s).
+        """
     @property
     def collisions(self) -> list[CollisionEvent]:
-        ...
+        """
+        The collisions since the last reset, in order (a list of CollisionEvent).
+        """
     @property
     def decision_interval(self) -> float:
-        ...
+        """
+        Seconds per decision (params.physics.decision_interval).
+        """
     @property
     def layout(self) -> WorldLayout:
-        ...
+        """
+        The (validated) layout the world was built from.
+        """
     @property
     def observation_layout(self) -> RoverObservationLayout:
-        ...
+        """
+        Where each sensor lives in the observation.
+        """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The ranges of the observation entries (see observation_layout), named.
+        """
     @property
     def odometry(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        The odometry estimate (x, y, theta), metres and rad.
+        """
     @property
     def params(self) -> RoverWorldParams:
-        ...
+        """
+        The (validated) parameters.
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state: x, y (m), heading (rad), vx, vy (m/s), omega (rad/s), collisions, rock_site, rock_state; a read-only view that follows the world.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        Position within the bounds, heading in [-4 pi, 4 pi], velocity within 2 max_speed, collisions, rock_site in [-1, sites) and rock_state (the order of the state).
+        """
     @property
     def time(self) -> float:
-        ...
+        """
+        Seconds since the last reset.
+        """
 class RoverWorldParams:
     """
     Everything about the rover world except its layout.
@@ -3769,7 +3879,9 @@ class Scenario:
         """
     @property
     def observation_high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        Upper bounds no observation exceeds (may be infinite).
+        """
     @property
     def observation_low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -4173,21 +4285,29 @@ class TargetSite:
     """
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex = 0.5, prior: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The centre (x, y), metres.
+        """
     @center.setter
     def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def prior(self) -> float:
-        ...
+        """
+        The unnormalised prior weight of holding the rock; >= 0.
+        """
     @prior.setter
     def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def radius(self) -> float:
-        ...
+        """
+        The radius, metres; > 0.
+        """
     @radius.setter
     def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -4780,94 +4900,138 @@ class WorldLayout:
     Bounds, obstacles, sites, base, start and goal.
     """
     __hash__: typing.ClassVar[None] = None
-    base: Disc
     def __eq__(self, arg0: WorldLayout) -> bool:
         ...
     def __init__(self) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def validate(self, free_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Raise ValueError naming the first bad field: bounds, discs inside the bounds with positive radii, priors >= 0, start and goal at least `free_radius` (metres) from every wall and obstacle, no site centre inside an obstacle.
+        """
+    @property
+    def base(self) -> Disc:
+        """
+        The base station, a Disc (a sensor region).
+        """
+    @base.setter
+    def base(self, arg0: Disc) -> None:
         ...
     @property
     def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The goal of a navigation trial (x, y), metres.
+        """
     @goal.setter
     def goal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The lower-left corner of the walls (x, y), metres.
+        """
     @lower.setter
     def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def obstacle_density(self) -> float:
-        ...
+        """
+        Total obstacle area over the area of the bounds (overlaps counted twice): the clutter.
+        """
     @property
     def obstacles(self) -> list[Disc]:
-        ...
+        """
+        The static circular obstacles, a list of Disc (a copy: assign a whole list to change them).
+        """
     @obstacles.setter
     def obstacles(self, arg0: collections.abc.Sequence[Disc]) -> None:
         ...
     @property
     def sites(self) -> list[TargetSite]:
-        ...
+        """
+        The target sites, a list of TargetSite (sensor regions, never obstacles; a copy, as obstacles).
+        """
     @sites.setter
     def sites(self, arg0: collections.abc.Sequence[TargetSite]) -> None:
         ...
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The start of a navigation trial (x, y), metres.
+        """
     @start.setter
     def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The upper-right corner of the walls (x, y), metres; > lower.
+        """
     @upper.setter
     def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
 class WorldScene:
+    """
+    What world_svg draws over the layout; positions in metres, world frame.
+    """
     def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def collisions(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        Collision points, a list of (x, y), drawn as crosses.
+        """
     @collisions.setter
     def collisions(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
     @property
     def estimate(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        An estimated path (e.g. odometry), a list of (x, y), drawn dashed.
+        """
     @estimate.setter
     def estimate(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
     @property
     def rays(self) -> list[RaySegment]:
-        ...
+        """
+        Sensor rays, a list of RaySegment (hits end in a dot).
+        """
     @rays.setter
     def rays(self, arg0: collections.abc.Sequence[RaySegment]) -> None:
         ...
     @property
     def rock_site(self) -> int:
-        ...
+        """
+        The site drawn as holding the rock, -1 for none.
+        """
     @rock_site.setter
     def rock_site(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def rover(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"] | None:
-        ...
+        """
+        The rover's position (x, y), or None to draw no rover.
+        """
     @rover.setter
     def rover(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] | None) -> None:
         ...
     @property
     def rover_radius(self) -> float:
-        ...
+        """
+        The rover's radius as drawn, metres.
+        """
     @rover_radius.setter
     def rover_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def trajectory(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        The true path, a list of (x, y), drawn as a polyline.
+        """
     @trajectory.setter
     def trajectory(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
@@ -4876,6 +5040,8 @@ class _GymCore:
     One Gymnasium step per call over a scenario (lara.envs.LaraEnv).
     """
     def __init__(self, scenario: Scenario) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def reset(self, start_seed: typing.SupportsInt | typing.SupportsIndex, noise_seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
@@ -4904,21 +5070,33 @@ class _VectorCore:
     """
     def __init__(self, scenarios: list) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def autoreset(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
         Sub-environments the next step resets.
         """
     def replace(self, index: typing.SupportsInt | typing.SupportsIndex, scenario: Scenario, owner: typing.Any) -> None:
-        ...
+        """
+        Replace sub-environment `index` by `scenario`'s environment and task (`owner` is kept alive).
+        """
     def reset(self, seeds: typing.Annotated[numpy.typing.ArrayLike, numpy.uint64], mask: typing.Any = None) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
-        ...
+        """
+        Reset the sub-environments with mask[i] set (all when mask is None) from seeds[i] = (start seed, noise seed), an (N, 2) array; returns a copy of the (N, obs dim) float32 observations.
+        """
     def set_max_steps(self, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Truncate every sub-environment after this many decisions (0: the task's time limit).
+        """
     def step(self, actions: typing.Any, seeds: typing.Any = None) -> tuple:
-        ...
+        """
+        One step of every sub-environment under actions (N, action dim); one that ended at the last step is reset from seeds[i] instead (reward 0, both flags false). Returns copies of (observations, rewards, terminations, truncations); the GIL is released while the environments step.
+        """
     @property
     def num_envs(self) -> int:
-        ...
+        """
+        Number N of sub-environments.
+        """
     @property
     def pending(self) -> int:
         """
@@ -4959,7 +5137,9 @@ def agent_names(scenario: Scenario) -> list[str]:
     The agents that can act in a scenario.
     """
 def current_scene(world: RoverWorld) -> WorldScene:
-    ...
+    """
+    The world's current rover, rays, collisions and rock as a WorldScene (no trajectory).
+    """
 def derive_seed(base: typing.SupportsInt | typing.SupportsIndex, stream: typing.SupportsInt | typing.SupportsIndex) -> int:
     """
     The seed of a sub-stream: what the experiment runner uses for replication seeds (derive_seed(seed, r)) and agent seeds (derive_seed(s_r, stream_id('agent'))).
@@ -5001,7 +5181,9 @@ def product(a: BoxSpace, b: BoxSpace) -> BoxSpace:
     The Cartesian product a x b of two boxes.
     """
 def read_world_file(path: str) -> WorldLayout:
-    ...
+    """
+    Read a world file; errors as world_from_json, and RuntimeError naming the path when it cannot be read.
+    """
 @typing.overload
 def reference_cost(problem: str) -> float | None:
     """
@@ -5033,13 +5215,23 @@ def value_iteration(table: TransitionTable, params: ValueIterationParams = ...) 
     Discounted value iteration (GIL released).
     """
 def world_from_json(text: str) -> WorldLayout:
-    ...
+    """
+    Parse and validate a JSON world: RuntimeError for a malformed document, ValueError for invalid contents, each naming the key.
+    """
 def world_svg(layout: WorldLayout, scene: WorldScene = ..., options: SvgOptions = ...) -> str:
-    ...
+    """
+    The layout and scene as a standalone SVG document (options validated).
+    """
 def world_to_json(layout: WorldLayout) -> str:
-    ...
+    """
+    The layout as a JSON world file (doubles read back bit for bit).
+    """
 def write_world_file(path: str, layout: WorldLayout) -> None:
-    ...
+    """
+    Write world_to_json(layout) to `path` atomically (complete or absent).
+    """
 def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., options: SvgOptions = ...) -> None:
-    ...
+    """
+    Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
+    """
 __version__: str = '0.1.0'

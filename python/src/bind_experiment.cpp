@@ -48,7 +48,8 @@ void bind_experiment(py::module_& m) {
                              py::return_value_policy::reference_internal, "The task.")
       .def_property_readonly("observation_low", [](const Scenario& s) { return s.observation_low; },
                              "Bounds no observation leaves (may be infinite).")
-      .def_property_readonly("observation_high", [](const Scenario& s) { return s.observation_high; })
+      .def_property_readonly("observation_high", [](const Scenario& s) { return s.observation_high; },
+                             "Upper bounds no observation exceeds (may be infinite).")
       .def_property_readonly("perfect_perception", &Scenario::perfect_perception,
                              "True when agents sense the state exactly.")
       .def("remake", &Scenario::remake, "A fresh instance of the same problem and seed.")

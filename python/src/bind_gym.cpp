@@ -15,6 +15,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "repr.hpp"
 #include "lara/core/scenario.hpp"
 #include "lara/core/stepper.hpp"
 
@@ -284,16 +285,25 @@ void bind_gym(py::module_& m) {
            "(observation, reward, terminated, truncated) of one decision under `action` (clipped).")
       .def("set_max_steps", &GymCore::set_max_steps, py::arg("steps"),
            "Truncate after this many decisions (0: the task's time limit).")
-      .def_property_readonly("steps", &GymCore::steps, "Decisions since the last reset.");
+      .def_property_readonly("steps", &GymCore::steps, "Decisions since the last reset.")
+      .def("__repr__", attrs_repr({"steps"}));
   py::class_<VectorCore>(m, "_VectorCore", "N scenarios stepped in one call (lara.envs.VectorEnv).")
       .def(py::init<py::list>(), py::arg("scenarios"))
-      .def_property_readonly("num_envs", &VectorCore::num_envs)
-      .def("replace", &VectorCore::replace, py::arg("index"), py::arg("scenario"), py::arg("owner"))
-      .def("set_max_steps", &VectorCore::set_max_steps, py::arg("steps"))
-      .def("reset", &VectorCore::reset, py::arg("seeds"), py::arg("mask") = py::none())
+      .def_property_readonly("num_envs", &VectorCore::num_envs, "Number N of sub-environments.")
+      .def("replace", &VectorCore::replace, py::arg("index"), py::arg("scenario"), py::arg("owner"),
+           "Replace sub-environment `index` by `scenario`'s environment and task (`owner` is kept alive).")
+      .def("set_max_steps", &VectorCore::set_max_steps, py::arg("steps"),
+           "Truncate every sub-environment after this many decisions (0: the task's time limit).")
+      .def("reset", &VectorCore::reset, py::arg("seeds"), py::arg("mask") = py::none(),
+           "Reset the sub-environments with mask[i] set (all when mask is None) from seeds[i] = (start seed, "
+           "noise seed), an (N, 2) array; returns a copy of the (N, obs dim) float32 observations.")
       .def("autoreset", &VectorCore::autoreset, "Sub-environments the next step resets.")
       .def_property_readonly("pending", &VectorCore::pending, "How many sub-environments the next step resets.")
-      .def("step", &VectorCore::step, py::arg("actions"), py::arg("seeds") = py::none());
+      .def("step", &VectorCore::step, py::arg("actions"), py::arg("seeds") = py::none(),
+           "One step of every sub-environment under actions (N, action dim); one that ended at the last step is "
+           "reset from seeds[i] instead (reward 0, both flags false). Returns copies of (observations, rewards, "
+           "terminations, truncations); the GIL is released while the environments step.")
+      .def("__repr__", attrs_repr({"num_envs", "pending"}));
 }
 
 }  // namespace lara::python
