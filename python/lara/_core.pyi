@@ -1275,6 +1275,10 @@ class EpisodeResult:
     """
     def __repr__(self) -> str:
         ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict: steps, outcome ('terminated' or 'truncated'), total_reward, criterion_value, cost.
+        """
     @property
     def cost(self) -> float:
         """

@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "repr.hpp"
+#include "lara/core/agent.hpp"
 #include "lara/core/criterion.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/core/rng.hpp"
@@ -98,6 +99,15 @@ void bind_core(py::module_& m) {
       .def_readonly("outcome", &EpisodeResult::outcome,
                     "TERMINATED (the trial reached a terminal state) or TRUNCATED (the time limit).")
       .def_property_readonly("cost", &EpisodeResult::cost, "The cost the thesis reports: minus total_reward.")
+      .def("to_dict", [](const EpisodeResult& r) {
+        py::dict d;
+        d["steps"] = r.steps;
+        d["outcome"] = std::string(to_string(r.outcome));
+        d["total_reward"] = r.total_reward;
+        d["criterion_value"] = r.criterion_value;
+        d["cost"] = r.cost();
+        return d;
+      }, "The fields as a dict: steps, outcome ('terminated' or 'truncated'), total_reward, criterion_value, cost.")
       .def("__repr__", attrs_repr({"steps", "outcome", "total_reward", "criterion_value", "cost"}));
 }
 
