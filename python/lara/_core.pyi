@@ -108,6 +108,8 @@ class Agent:
     """
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def end(self, reward: typing.SupportsFloat | typing.SupportsIndex, z: typing.Any, outcome: Outcome) -> None:
         """
         The trial ended (TERMINATED or TRUNCATED).
@@ -130,7 +132,9 @@ class Agent:
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The box of the actions it returns (a copy).
+        """
     @property
     def memory_size(self) -> int:
         """
@@ -143,15 +147,21 @@ class Agent:
         """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The box of the sensations z that start and step take (a copy).
+        """
 class AnalyticRayCaster:
     """
     Box2D-identical ray casting against circles and walls.
     """
     def __init__(self, layout: WorldLayout) -> None:
         ...
-    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    def __repr__(self) -> str:
         ...
+    def cast(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Distance, metres, from `origin` along the unit vector `direction` to the first obstacle surface or wall, or max_range (> 0, metres) when nothing is hit within it (single precision, as Box2D).
+        """
 class Approximator:
     """
     A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased.
@@ -284,11 +294,17 @@ class BoxSpace:
         The point clamped into the box.
         """
     def contains(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> bool:
-        ...
+        """
+        True when x has dim finite entries, each within its bounds (bounds included).
+        """
     def from_unit(self, y: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The inverse of to_unit: x_i = low_i + y_i (high_i - low_i) (no clamping).
+        """
     def sample(self, rng: Rng) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        A point drawn uniformly from the box (advances `rng`).
+        """
     def to_unit(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         Affine map of the box onto the unit box (no clamping).
@@ -299,16 +315,24 @@ class BoxSpace:
         """
     @property
     def dim(self) -> int:
-        ...
+        """
+        Number of dimensions n.
+        """
     @property
     def high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The upper bounds, one per dimension (a read-only array).
+        """
     @property
     def low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The lower bounds, one per dimension (a read-only array).
+        """
     @property
     def names(self) -> list[str]:
-        ...
+        """
+        The name of each dimension ('x[i]' where none was given).
+        """
 class CandidateKind:
     """
     How one-step search generates candidate actions.
@@ -373,6 +397,8 @@ class CaseBased(Approximator):
         N cases over `bounds`; ValueError names the field of `params` out of range.
         """
     def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
@@ -682,6 +708,8 @@ class Cmac(Approximator):
         """
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def tiles(self, q: typing.Any) -> numpy.typing.NDArray[numpy.uint32]:
@@ -704,18 +732,31 @@ class Cmac(Approximator):
         Number of tilings T.
         """
 class CollisionEvent:
+    """
+    A collision between the rover and an obstacle or a wall, counted once per contact.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
     def impact_speed(self) -> float:
-        ...
+        """
+        The normal approach speed, m/s.
+        """
     @property
     def obstacle(self) -> int:
-        ...
+        """
+        Index into layout.obstacles, or -1 for a wall.
+        """
     @property
     def point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The contact point (x, y), metres.
+        """
     @property
     def time(self) -> float:
-        ...
+        """
+        Seconds since reset (at the physics step it began).
+        """
 class CriterionKind:
     """
     Members:
@@ -772,15 +813,21 @@ class Disc:
     """
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The centre (x, y), metres.
+        """
     @center.setter
     def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def radius(self) -> float:
-        ...
+        """
+        The radius, metres; > 0.
+        """
     @radius.setter
     def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -790,12 +837,16 @@ class DoubleIntegrator(Environment):
     """
     def __init__(self, params: DoubleIntegratorParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def discrete_model(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]]:
         """
         (A, B) of the exact zero-order-hold discretisation.
         """
     def exact_flow(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], u: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The exact state after holding force u (N) for t seconds from x (the analytic solution).
+        """
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation (perfect perception: the state).
@@ -810,19 +861,29 @@ class DoubleIntegrator(Environment):
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The force box |u| <= force_bound, N.
+        """
     @property
     def decision_interval(self) -> float:
-        ...
+        """
+        Seconds per decision (params.decision_interval).
+        """
     @property
     def params(self) -> DoubleIntegratorParams:
-        ...
+        """
+        The physical parameters.
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state (p, v), m and m/s: a read-only view that follows the simulator.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        The box |p| <= position_bound (m), |v| <= velocity_bound (m/s).
+        """
 class DoubleIntegratorParams:
     """
     Physical parameters of the double integrator (SPEC section 6).
@@ -925,6 +986,8 @@ class DoubleIntegratorTask(Task):
     Reward -(p^2 + u^2) dt; leaving the box ends the trial.
     """
     def __init__(self, env: DoubleIntegratorParams = ..., task: DoubleIntegratorTaskParams = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def is_terminal(self, x_next: typing.Any) -> bool:
         """
@@ -1036,28 +1099,42 @@ class DpConvergence:
     """
     How a solve ended.
     """
+    def __repr__(self) -> str:
+        ...
     @property
     def converged(self) -> bool:
-        ...
+        """
+        Whether the stopping rule was met within the iteration limits.
+        """
     @property
     def evaluation_sweeps(self) -> int:
-        ...
+        """
+        Policy iteration: policy-evaluation sweeps over all evaluations (0 otherwise).
+        """
     @property
     def iterations(self) -> int:
-        ...
+        """
+        Value iteration: sweeps (N for a finite horizon); policy iteration: improvement steps.
+        """
     @property
     def residual(self) -> float:
-        ...
+        """
+        The Bellman residual max_s |(T V)(s) - V(s)| (0 for a finite horizon), in units of reward.
+        """
 class DpSolution:
     """
     Values and greedy policy on the state grid (per stage for a finite horizon).
     """
+    def __repr__(self) -> str:
+        ...
     def policy(self, t: typing.SupportsInt | typing.SupportsIndex = 0) -> numpy.typing.NDArray[numpy.int32]:
         """
         Greedy action index per node at decision t (an int array into action_grid).
         """
     def policy_action(self, node: typing.SupportsInt | typing.SupportsIndex, t: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The greedy grid action of state node `node` at decision t.
+        """
     def value(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
         """
         V_t(x) by interpolation.
@@ -1068,16 +1145,24 @@ class DpSolution:
         """
     @property
     def action_grid(self) -> RegularGrid:
-        ...
+        """
+        The candidate actions the policy indexes.
+        """
     @property
     def convergence(self) -> DpConvergence:
-        ...
+        """
+        How the solve ended.
+        """
     @property
     def finite_horizon(self) -> bool:
-        ...
+        """
+        True for a finite-horizon solution.
+        """
     @property
     def gamma(self) -> float:
-        ...
+        """
+        The discount per decision used in the backups.
+        """
     @property
     def horizon(self) -> int:
         """
@@ -1085,14 +1170,18 @@ class DpSolution:
         """
     @property
     def state_grid(self) -> RegularGrid:
-        ...
+        """
+        The state grid the values live on.
+        """
 class DriveKind:
     """
+    How the rover reads its actions.
+    
     Members:
     
-      HOLONOMIC
+      HOLONOMIC : u = (v_x, v_y), m/s
     
-      DIFFERENTIAL_DRIVE
+      DIFFERENTIAL_DRIVE : u = (forward speed m/s, turn rate rad/s)
     """
     DIFFERENTIAL_DRIVE: typing.ClassVar[DriveKind]  # value = <DriveKind.DIFFERENTIAL_DRIVE: 1>
     HOLONOMIC: typing.ClassVar[DriveKind]  # value = <DriveKind.HOLONOMIC: 0>
@@ -1137,6 +1226,8 @@ class Environment:
     """
     An environment (SPEC section 1): state x, actions in a box, dynamics x' = F(x, u), sensation z = H(x). Base of the simulators and of PythonEnvironment.
     """
+    def __repr__(self) -> str:
+        ...
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The sensation z of the current state.
@@ -1171,7 +1262,7 @@ class Environment:
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
-        A copy of the current state x.
+        The current state x: a read-only view that follows the environment (copy it to keep it).
         """
     @property
     def state_space(self) -> BoxSpace:
@@ -1182,21 +1273,37 @@ class EpisodeResult:
     """
     The summary of one trial.
     """
+    def __repr__(self) -> str:
+        ...
+    def to_dict(self) -> dict:
+        """
+        The fields as a dict: steps, outcome ('terminated' or 'truncated'), total_reward, criterion_value, cost.
+        """
     @property
     def cost(self) -> float:
-        ...
+        """
+        The cost the thesis reports: minus total_reward.
+        """
     @property
     def criterion_value(self) -> float:
-        ...
+        """
+        The task's performance criterion applied to the rewards.
+        """
     @property
     def outcome(self) -> Outcome:
-        ...
+        """
+        TERMINATED (the trial reached a terminal state) or TRUNCATED (the time limit).
+        """
     @property
     def steps(self) -> int:
-        ...
+        """
+        Decisions taken.
+        """
     @property
     def total_reward(self) -> float:
-        ...
+        """
+        The sum of the rewards (the finite-horizon criterion).
+        """
 class ExplorationKind:
     """
     How a candidate is chosen from its score.
@@ -1257,6 +1364,8 @@ class FiniteHorizonLqr:
         """
         Solves the problem; ValueError for inconsistent dimensions.
         """
+    def __repr__(self) -> str:
+        ...
     def action(self, x: typing.Any, t: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The optimal action -K_t x.
@@ -1275,16 +1384,24 @@ class FiniteHorizonLqr:
         """
     @property
     def action_dim(self) -> int:
-        ...
+        """
+        Dimension m of u.
+        """
     @property
     def horizon(self) -> int:
-        ...
+        """
+        N, the number of decisions.
+        """
     @property
     def problem(self) -> LqrProblem:
-        ...
+        """
+        The problem it solves (A, B, Q, R, Qf, horizon).
+        """
     @property
     def state_dim(self) -> int:
-        ...
+        """
+        Dimension n of x.
+        """
 class FiniteHorizonParams:
     """
     Finite-horizon value iteration.
@@ -1352,6 +1469,8 @@ class InstanceBased(Approximator):
         An empty memory over `bounds`; ValueError names the field of `params` out of range.
         """
     def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
@@ -1457,6 +1576,8 @@ class InstanceBasedParams:
         ...
 class Integrator:
     """
+    The integration scheme of a simulator's sub-steps.
+    
     Members:
     
       RK4
@@ -1510,6 +1631,8 @@ class KnownModel:
     A known deterministic model x' = F(x, u), r, terminal, from a simulator and a task. The simulator is its scratch space: use an instance that is not running a trial.
     """
     def __init__(self, simulator: Environment, task: Task) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def transition(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, bool]:
         """
@@ -1612,6 +1735,8 @@ class LearnedTransitionModel(TransitionModel):
         ...
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -1632,13 +1757,19 @@ class LearnedTransitionModel(TransitionModel):
         """
     @property
     def actions(self) -> BoxSpace:
-        ...
+        """
+        The action box.
+        """
     @property
     def params(self) -> LearnedModelParams:
-        ...
+        """
+        The model's parameters.
+        """
     @property
     def states(self) -> BoxSpace:
-        ...
+        """
+        The box of the states x (with `actions`, it spans the unit box of (x, u)).
+        """
 class LookaheadAgent(Agent):
     """
     Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
@@ -1652,6 +1783,8 @@ class LookaheadAgent(Agent):
     def __reduce__(self):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
@@ -1683,7 +1816,9 @@ class LookaheadAgent(Agent):
         """
     @property
     def params(self) -> LookaheadParams:
-        ...
+        """
+        The lookahead parameters (a copy).
+        """
     @property
     def value_function(self) -> Approximator:
         """
@@ -1775,6 +1910,8 @@ class LookupTable(Approximator):
         """
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def cell(self, q: typing.Any) -> int:
@@ -1855,6 +1992,8 @@ class LqrAgent(Agent):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -1880,7 +2019,9 @@ class LqrAgent(Agent):
         """
     @property
     def lqr(self) -> FiniteHorizonLqr:
-        ...
+        """
+        The LQR it applies (a copy).
+        """
 class LqrProblem:
     """
     x' = A x + B u, cost sum (x'Qx + u'Ru) + x_N' Qf x_N over N decisions.
@@ -1973,12 +2114,18 @@ class ModelOutcome:
     """
     Reward and terminal flag of one model transition.
     """
+    def __repr__(self) -> str:
+        ...
     @property
     def reward(self) -> float:
-        ...
+        """
+        r = task.reward(x, u, x'), any terminal reward included.
+        """
     @property
     def terminal(self) -> bool:
-        ...
+        """
+        task.is_terminal(x'): the value beyond x' is 0.
+        """
 class MotorSchemaParams:
     """
     The motor-schema parameters (the output vector that SINS adapts).
@@ -2279,6 +2426,8 @@ class Pendulum(Environment):
     """
     def __init__(self, params: PendulumParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation of the current state.
@@ -2293,19 +2442,29 @@ class Pendulum(Environment):
         """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        The torque box |tau| <= max_torque, N m.
+        """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The range of z: (theta, theta_dot), or (cos theta, sin theta, theta_dot) with trig_observation.
+        """
     @property
     def params(self) -> PendulumParams:
-        ...
+        """
+        The parameters (physics, reward and task).
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state (theta, theta_dot), rad and rad/s: a read-only view that follows the simulator.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        The box of (theta, theta_dot): [-pi, pi] rad, |theta_dot| <= max_speed rad/s.
+        """
 class PendulumParams:
     """
     Pendulum parameters; PendulumParams.preset(name) gives a preset.
@@ -2341,7 +2500,9 @@ class PendulumParams:
         """
     @staticmethod
     def preset_names() -> list[str]:
-        ...
+        """
+        The names preset() takes.
+        """
     def __eq__(self, arg0: typing.Any) -> bool:
         ...
     def __getstate__(self) -> dict:
@@ -2726,6 +2887,8 @@ class PythonEnvironment(Environment):
     """
     def __init__(self, env: typing.Any) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def object(self) -> typing.Any:
         """
@@ -2737,6 +2900,8 @@ class PythonTask(Task):
     """
     def __init__(self, task: typing.Any) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def object(self) -> typing.Any:
         """
@@ -2744,11 +2909,13 @@ class PythonTask(Task):
         """
 class RayBackend:
     """
+    What casts the range sensor's rays.
+    
     Members:
     
-      BOX2D
+      BOX2D : Box2D's ray cast
     
-      ANALYTIC
+      ANALYTIC : AnalyticRayCaster, identical results
     """
     ANALYTIC: typing.ClassVar[RayBackend]  # value = <RayBackend.ANALYTIC: 1>
     BOX2D: typing.ClassVar[RayBackend]  # value = <RayBackend.BOX2D: 0>
@@ -2790,18 +2957,34 @@ class RayBackend:
     def value(self) -> int:
         ...
 class RaySegment:
-    hit: bool
+    """
+    A ray of the range sensor as drawn: from the rover centre to its noise-free end.
+    """
     def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def end(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The hit point or the end of the range (x, y), metres.
+        """
     @end.setter
     def end(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
-    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+    def hit(self) -> bool:
+        """
+        True when the ray ended on an obstacle or wall within the range.
+        """
+    @hit.setter
+    def hit(self, arg0: bool) -> None:
         ...
+    @property
+    def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        The rover centre (x, y), metres.
+        """
     @start.setter
     def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
@@ -2896,14 +3079,20 @@ class RegularGrid:
         ...
     def __len__(self) -> int:
         ...
-    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
+    def __repr__(self) -> str:
         ...
+    def flat_index(self, multi: typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]) -> int:
+        """
+        The flat index of a multi-index of d entries with 0 <= k_i < node_counts[i] (ValueError otherwise).
+        """
     def interpolate(self, values: typing.Any, x: typing.Any) -> typing.Any:
         """
         Multilinear interpolation of node values at x (dim,) or at each row of (n, dim).
         """
     def multi_index(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, 1]"]:
-        ...
+        """
+        The multi-index (k_0, ..., k_{d-1}) of node `flat`; ValueError unless 0 <= flat < size.
+        """
     def node(self, flat: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The coordinates of node `flat`.
@@ -2913,16 +3102,24 @@ class RegularGrid:
         Every node's coordinates, an (size, dim) array in flat order.
         """
     def spacing(self, i: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
+        """
+        The distance between neighbouring nodes along dimension i, in the box's units.
+        """
     @property
     def box(self) -> BoxSpace:
-        ...
+        """
+        The box the grid spans (its corners are nodes).
+        """
     @property
     def dim(self) -> int:
-        ...
+        """
+        Number of dimensions d.
+        """
     @property
     def node_counts(self) -> list[int]:
-        ...
+        """
+        Nodes along each dimension.
+        """
     @property
     def size(self) -> int:
         """
@@ -2936,6 +3133,8 @@ class Rng:
     def __eq__(self, arg0: Rng) -> bool:
         ...
     def __init__(self, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def below(self, n: typing.SupportsInt | typing.SupportsIndex) -> int:
         """
@@ -2966,15 +3165,23 @@ class Rng:
         """
     @typing.overload
     def uniform(self, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
+        """
+        Uniform in [low, high).
+        """
     @property
     def seed(self) -> int:
-        ...
+        """
+        The seed it was made from (what split() derives from).
+        """
     @property
     def stream(self) -> int:
-        ...
+        """
+        The stream of the seed it was made from.
+        """
 class RockState:
     """
+    Where the rock of the rover mission is.
+    
     Members:
     
       ON_SITE
@@ -3028,6 +3235,8 @@ class RoverMissionTask(Task):
     Find the rock at a target site and bring it to the base (SPEC section 9).
     """
     def __init__(self, world: RoverWorld, params: RoverMissionTaskParams = ...) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def is_terminal(self, x_next: typing.Any) -> bool:
         """
@@ -3154,42 +3363,71 @@ class RoverMissionTaskParams:
     def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverObservationLayout:
+    """
+    Where each sensor lives in the rover's observation z (indices into z), and the ray fan's directions.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
     def bump(self) -> int:
-        ...
+        """
+        z[bump]: collisions begun during the last decision.
+        """
     @property
     def carrying(self) -> int:
-        ...
+        """
+        z[carrying]: 1 while the rover carries the rock, else 0.
+        """
     @property
     def detections(self) -> int:
-        ...
+        """
+        z[detections:detections + site_count]: 1 where the rock is seen at that site.
+        """
     @property
     def goal(self) -> int:
-        ...
+        """
+        z[goal:goal + 2]: goal minus estimated position, metres.
+        """
     @property
     def heading(self) -> int:
-        ...
+        """
+        z[heading]: estimated heading, rad.
+        """
     @property
     def position(self) -> int:
-        ...
+        """
+        z[position:position + 2]: odometry estimate of (x, y), metres.
+        """
     @property
     def ray_count(self) -> int:
-        ...
+        """
+        Number of range rays.
+        """
     @property
     def ray_offsets(self) -> list[float]:
-        ...
+        """
+        Ray i points at heading + ray_offsets[i], rad.
+        """
     @property
     def rays(self) -> int:
-        ...
+        """
+        z[rays:rays + ray_count]: the ranges, metres.
+        """
     @property
     def site_count(self) -> int:
-        ...
+        """
+        Number of target sites.
+        """
     @property
     def size(self) -> int:
-        ...
+        """
+        The observation dimension.
+        """
     @property
     def velocity(self) -> int:
-        ...
+        """
+        z[velocity:velocity + 2]: odometric velocity (world frame), m/s.
+        """
 class RoverParams:
     """
     The rover's body and drive.
@@ -3302,61 +3540,95 @@ class RoverWorld(Environment):
     """
     def __init__(self, layout: WorldLayout, params: RoverWorldParams = ...) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def cast_ray(self, origin: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], direction: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], max_range: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
-        ...
+        """
+        Distance, metres, along the unit vector `direction` from `origin` to the first obstacle or wall (Box2D's ray cast; the rover and the sensor regions are ignored), capped at max_range (the sensor's when 0).
+        """
     def detection_probability(self, distance: typing.SupportsFloat | typing.SupportsIndex) -> float:
-        ...
+        """
+        p(d): the probability of detecting the rock at `distance` (metres) from its site centre.
+        """
     def observe(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The observation (draws sensor noise).
         """
     def ray_segments(self) -> list[RaySegment]:
-        ...
+        """
+        The rays of the current pose (RaySegment), for rendering.
+        """
     def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         """
         Start a trial at state x; noise seeded by `seed`.
         """
     def start_state(self, heading: typing.SupportsFloat | typing.SupportsIndex = 0.0, rock_site: typing.SupportsInt | typing.SupportsIndex = -1) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The state a trial starts from at the layout's start: at rest, heading `heading` (rad), no collisions, the rock on site `rock_site` (-1: none).
+        """
     def step(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         One decision under action u; returns the new state.
         """
     def true_ranges(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The noise-free ranges of the ray fan from the current pose (ray_count entries), metres.
+        """
     @property
     def action_space(self) -> BoxSpace:
-        ...
+        """
+        Holonomic: (v_x, v_y) in [-max_speed, max_speed]^2, m/s; differential drive: forward speed (m/s) and turn rate (rad/s).
+        """
     @property
     def collisions(self) -> list[CollisionEvent]:
-        ...
+        """
+        The collisions since the last reset, in order (a list of CollisionEvent).
+        """
     @property
     def decision_interval(self) -> float:
-        ...
+        """
+        Seconds per decision (params.physics.decision_interval).
+        """
     @property
     def layout(self) -> WorldLayout:
-        ...
+        """
+        The (validated) layout the world was built from.
+        """
     @property
     def observation_layout(self) -> RoverObservationLayout:
-        ...
+        """
+        Where each sensor lives in the observation.
+        """
     @property
     def observation_space(self) -> BoxSpace:
-        ...
+        """
+        The ranges of the observation entries (see observation_layout), named.
+        """
     @property
     def odometry(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        The odometry estimate (x, y, theta), metres and rad.
+        """
     @property
     def params(self) -> RoverWorldParams:
-        ...
+        """
+        The (validated) parameters.
+        """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        The current state: x, y (m), heading (rad), vx, vy (m/s), omega (rad/s), collisions, rock_site, rock_state; a read-only view that follows the world.
+        """
     @property
     def state_space(self) -> BoxSpace:
-        ...
+        """
+        Position within the bounds, heading in [-4 pi, 4 pi], velocity within 2 max_speed, collisions, rock_site in [-1, sites) and rock_state (the order of the state).
+        """
     @property
     def time(self) -> float:
-        ...
+        """
+        Seconds since the last reset.
+        """
 class RoverWorldParams:
     """
     Everything about the rover world except its layout.
@@ -3450,6 +3722,8 @@ class SarsaAgent(Agent):
         ...
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
     def from_bytes(self, data: bytes) -> None:
@@ -3491,7 +3765,9 @@ class SarsaAgent(Agent):
         ...
     @property
     def params(self) -> SarsaParams:
-        ...
+        """
+        The SARSA(lambda) parameters (a copy).
+        """
     @property
     def q(self) -> Approximator:
         """
@@ -3607,7 +3883,9 @@ class Scenario:
         """
     @property
     def observation_high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
+        """
+        Upper bounds no observation exceeds (may be infinite).
+        """
     @property
     def observation_low(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -3857,6 +4135,8 @@ class Skewing:
         ...
     def __reduce__(self):
         ...
+    def __repr__(self) -> str:
+        ...
     def __setstate__(self, arg0: list) -> None:
         ...
     def apply(self, u: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
@@ -4009,21 +4289,29 @@ class TargetSite:
     """
     def __init__(self, center: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], radius: typing.SupportsFloat | typing.SupportsIndex = 0.5, prior: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     @property
     def center(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The centre (x, y), metres.
+        """
     @center.setter
     def center(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def prior(self) -> float:
-        ...
+        """
+        The unnormalised prior weight of holding the rock; >= 0.
+        """
     @prior.setter
     def prior(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def radius(self) -> float:
-        ...
+        """
+        The radius, metres; > 0.
+        """
     @radius.setter
     def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
@@ -4031,6 +4319,8 @@ class Task:
     """
     A task (SPEC section 1): start states, reward R(x, u, x'), terminal set, time limit.
     """
+    def __repr__(self) -> str:
+        ...
     def initial_state(self, rng: Rng, dim: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The start state (of `dim` entries) drawn from a copy of `rng`.
@@ -4287,6 +4577,8 @@ class TransitionModel:
     """
     What the lookahead agent plans with.
     """
+    def __repr__(self) -> str:
+        ...
     def observe(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], reward: typing.SupportsFloat | typing.SupportsIndex, x_next: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], terminal: bool) -> None:
         """
         Learn from one transition (a known model ignores it).
@@ -4306,16 +4598,26 @@ class TransitionTable:
     """
     def __init__(self, model: KnownModel, states: RegularGrid, actions: RegularGrid) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def reward(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> float:
-        ...
+        """
+        r(s, a) of state node s under action a; IndexError when out of range.
+        """
     def terminal(self, s: typing.SupportsInt | typing.SupportsIndex, a: typing.SupportsInt | typing.SupportsIndex) -> bool:
-        ...
+        """
+        Whether the transition from node s under action a ends the trial.
+        """
     @property
     def action_count(self) -> int:
-        ...
+        """
+        Number of candidate actions.
+        """
     @property
     def actions(self) -> RegularGrid:
-        ...
+        """
+        The candidate actions: the nodes of this grid, in flat order.
+        """
     @property
     def clamped_count(self) -> int:
         """
@@ -4323,13 +4625,19 @@ class TransitionTable:
         """
     @property
     def memory_bytes(self) -> int:
-        ...
+        """
+        Bytes held by the table (the grids not counted).
+        """
     @property
     def state_count(self) -> int:
-        ...
+        """
+        Number of state nodes.
+        """
     @property
     def states(self) -> RegularGrid:
-        ...
+        """
+        The state grid S.
+        """
 class ValueGreedyAgent(Agent):
     """
     Acts greedily on a DP solution by one-step lookahead through a KnownModel.
@@ -4596,94 +4904,138 @@ class WorldLayout:
     Bounds, obstacles, sites, base, start and goal.
     """
     __hash__: typing.ClassVar[None] = None
-    base: Disc
     def __eq__(self, arg0: WorldLayout) -> bool:
         ...
     def __init__(self) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def validate(self, free_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Raise ValueError naming the first bad field: bounds, discs inside the bounds with positive radii, priors >= 0, start and goal at least `free_radius` (metres) from every wall and obstacle, no site centre inside an obstacle.
+        """
+    @property
+    def base(self) -> Disc:
+        """
+        The base station, a Disc (a sensor region).
+        """
+    @base.setter
+    def base(self, arg0: Disc) -> None:
         ...
     @property
     def goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The goal of a navigation trial (x, y), metres.
+        """
     @goal.setter
     def goal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The lower-left corner of the walls (x, y), metres.
+        """
     @lower.setter
     def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def obstacle_density(self) -> float:
-        ...
+        """
+        Total obstacle area over the area of the bounds (overlaps counted twice): the clutter.
+        """
     @property
     def obstacles(self) -> list[Disc]:
-        ...
+        """
+        The static circular obstacles, a list of Disc (a copy: assign a whole list to change them).
+        """
     @obstacles.setter
     def obstacles(self, arg0: collections.abc.Sequence[Disc]) -> None:
         ...
     @property
     def sites(self) -> list[TargetSite]:
-        ...
+        """
+        The target sites, a list of TargetSite (sensor regions, never obstacles; a copy, as obstacles).
+        """
     @sites.setter
     def sites(self, arg0: collections.abc.Sequence[TargetSite]) -> None:
         ...
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The start of a navigation trial (x, y), metres.
+        """
     @start.setter
     def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
-        ...
+        """
+        The upper-right corner of the walls (x, y), metres; > lower.
+        """
     @upper.setter
     def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
 class WorldScene:
+    """
+    What world_svg draws over the layout; positions in metres, world frame.
+    """
     def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     @property
     def collisions(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        Collision points, a list of (x, y), drawn as crosses.
+        """
     @collisions.setter
     def collisions(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
     @property
     def estimate(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        An estimated path (e.g. odometry), a list of (x, y), drawn dashed.
+        """
     @estimate.setter
     def estimate(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
     @property
     def rays(self) -> list[RaySegment]:
-        ...
+        """
+        Sensor rays, a list of RaySegment (hits end in a dot).
+        """
     @rays.setter
     def rays(self, arg0: collections.abc.Sequence[RaySegment]) -> None:
         ...
     @property
     def rock_site(self) -> int:
-        ...
+        """
+        The site drawn as holding the rock, -1 for none.
+        """
     @rock_site.setter
     def rock_site(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def rover(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"] | None:
-        ...
+        """
+        The rover's position (x, y), or None to draw no rover.
+        """
     @rover.setter
     def rover(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"] | None) -> None:
         ...
     @property
     def rover_radius(self) -> float:
-        ...
+        """
+        The rover's radius as drawn, metres.
+        """
     @rover_radius.setter
     def rover_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def trajectory(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]]:
-        ...
+        """
+        The true path, a list of (x, y), drawn as a polyline.
+        """
     @trajectory.setter
     def trajectory(self, arg0: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]]) -> None:
         ...
@@ -4692,6 +5044,8 @@ class _GymCore:
     One Gymnasium step per call over a scenario (lara.envs.LaraEnv).
     """
     def __init__(self, scenario: Scenario) -> None:
+        ...
+    def __repr__(self) -> str:
         ...
     def reset(self, start_seed: typing.SupportsInt | typing.SupportsIndex, noise_seed: typing.SupportsInt | typing.SupportsIndex) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
@@ -4720,21 +5074,33 @@ class _VectorCore:
     """
     def __init__(self, scenarios: list) -> None:
         ...
+    def __repr__(self) -> str:
+        ...
     def autoreset(self) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
         """
         Sub-environments the next step resets.
         """
     def replace(self, index: typing.SupportsInt | typing.SupportsIndex, scenario: Scenario, owner: typing.Any) -> None:
-        ...
+        """
+        Replace sub-environment `index` by `scenario`'s environment and task (`owner` is kept alive).
+        """
     def reset(self, seeds: typing.Annotated[numpy.typing.ArrayLike, numpy.uint64], mask: typing.Any = None) -> numpy.ndarray[typing.Any, numpy.dtype[typing.Any]]:
-        ...
+        """
+        Reset the sub-environments with mask[i] set (all when mask is None) from seeds[i] = (start seed, noise seed), an (N, 2) array; returns a copy of the (N, obs dim) float32 observations.
+        """
     def set_max_steps(self, steps: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
+        """
+        Truncate every sub-environment after this many decisions (0: the task's time limit).
+        """
     def step(self, actions: typing.Any, seeds: typing.Any = None) -> tuple:
-        ...
+        """
+        One step of every sub-environment under actions (N, action dim); one that ended at the last step is reset from seeds[i] instead (reward 0, both flags false). Returns copies of (observations, rewards, terminations, truncations); the GIL is released while the environments step.
+        """
     @property
     def num_envs(self) -> int:
-        ...
+        """
+        Number N of sub-environments.
+        """
     @property
     def pending(self) -> int:
         """
@@ -4775,7 +5141,9 @@ def agent_names(scenario: Scenario) -> list[str]:
     The agents that can act in a scenario.
     """
 def current_scene(world: RoverWorld) -> WorldScene:
-    ...
+    """
+    The world's current rover, rays, collisions and rock as a WorldScene (no trajectory).
+    """
 def derive_seed(base: typing.SupportsInt | typing.SupportsIndex, stream: typing.SupportsInt | typing.SupportsIndex) -> int:
     """
     The seed of a sub-stream: what the experiment runner uses for replication seeds (derive_seed(seed, r)) and agent seeds (derive_seed(s_r, stream_id('agent'))).
@@ -4817,7 +5185,9 @@ def product(a: BoxSpace, b: BoxSpace) -> BoxSpace:
     The Cartesian product a x b of two boxes.
     """
 def read_world_file(path: str) -> WorldLayout:
-    ...
+    """
+    Read a world file; errors as world_from_json, and RuntimeError naming the path when it cannot be read.
+    """
 @typing.overload
 def reference_cost(problem: str) -> float | None:
     """
@@ -4849,13 +5219,23 @@ def value_iteration(table: TransitionTable, params: ValueIterationParams = ...) 
     Discounted value iteration (GIL released).
     """
 def world_from_json(text: str) -> WorldLayout:
-    ...
+    """
+    Parse and validate a JSON world: RuntimeError for a malformed document, ValueError for invalid contents, each naming the key.
+    """
 def world_svg(layout: WorldLayout, scene: WorldScene = ..., options: SvgOptions = ...) -> str:
-    ...
+    """
+    The layout and scene as a standalone SVG document (options validated).
+    """
 def world_to_json(layout: WorldLayout) -> str:
-    ...
+    """
+    The layout as a JSON world file (doubles read back bit for bit).
+    """
 def write_world_file(path: str, layout: WorldLayout) -> None:
-    ...
+    """
+    Write world_to_json(layout) to `path` atomically (complete or absent).
+    """
 def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., options: SvgOptions = ...) -> None:
-    ...
+    """
+    Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
+    """
 __version__: str = '0.1.0'
