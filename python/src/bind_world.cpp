@@ -158,10 +158,10 @@ void bind_world(py::module_& m) {
                              "speed (m/s) and turn rate (rad/s).")
       .def_property_readonly("observation_space", &RoverWorld::observation_space,
                              "The ranges of the observation entries (see observation_layout), named.")
-      .def_property_readonly("observation_layout", &RoverWorld::observation_layout,
+      .def_property_readonly("observation_layout", &RoverWorld::observation_layout, py::return_value_policy::copy,
                              "Where each sensor lives in the observation.")
-      .def_property_readonly("layout", &RoverWorld::layout, "The (validated) layout the world was built from.")
-      .def_property_readonly("params", &RoverWorld::params, "The (validated) parameters.")
+      .def_property_readonly("layout", &RoverWorld::layout, py::return_value_policy::copy, "The (validated) layout the world was built from (a copy: change them through a new object)")
+      .def_property_readonly("params", &RoverWorld::params, py::return_value_policy::copy, "The (validated) parameters (a copy: change them through a new object)")
       .def_property_readonly("decision_interval", &RoverWorld::decision_interval,
                              "Seconds per decision (params.physics.decision_interval).")
       .def_property_readonly("state", &RoverWorld::state,

@@ -58,6 +58,16 @@ def test_params_check_their_ranges_and_name_the_field():
     assert "max_torque" in lara.PendulumParams.__doc__
 
 
+def test_params_of_a_running_object_are_copies():
+    env = lara.DoubleIntegrator()
+    p = env.params
+    p.mass = 5.0  # changes the copy only: the simulator keeps its validated parameters
+    assert env.params.mass == 1.0
+    q = lara.Cmac(lara.BoxSpace([-1.0], [1.0]))
+    q.params.tilings = 2
+    assert q.params.tilings == 8 and q.tilings == 8
+
+
 def test_problems_and_agents_by_name_with_keyword_parameters():
     s = lara.make_problem("pendulum", preset="doya", max_torque=4.0)
     assert s.problem == "pendulum" and s.environment.params.max_torque == 4.0
