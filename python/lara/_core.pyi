@@ -425,7 +425,7 @@ class CaseBased(Approximator):
     @property
     def params(self) -> CaseBasedParams:
         """
-        The configuration (a copy: change them through a new object)
+        The configuration (a copy; build a new object to change it)
         """
     @property
     def stride(self) -> int:
@@ -724,7 +724,7 @@ class Cmac(Approximator):
     @property
     def params(self) -> TileCoderParams:
         """
-        The configuration (resolution expanded) (a copy: change them through a new object)
+        The configuration, resolution expanded (a copy; build a new object to change it)
         """
     @property
     def tilings(self) -> int:
@@ -872,7 +872,7 @@ class DoubleIntegrator(Environment):
     @property
     def params(self) -> DoubleIntegratorParams:
         """
-        The physical parameters (a copy: change them through a new object)
+        The physical parameters (a copy; build a new object to change it)
         """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -1000,7 +1000,7 @@ class DoubleIntegratorTask(Task):
     @property
     def params(self) -> DoubleIntegratorTaskParams:
         """
-        The task's parameters (a copy: change them through a new object)
+        The task's parameters (a copy; build a new object to change it)
         """
     @property
     def time_limit(self) -> int:
@@ -1493,7 +1493,7 @@ class InstanceBased(Approximator):
     @property
     def params(self) -> InstanceBasedParams:
         """
-        The configuration (a copy: change them through a new object)
+        The configuration (a copy; build a new object to change it)
         """
 class InstanceBasedParams:
     """
@@ -1763,7 +1763,7 @@ class LearnedTransitionModel(TransitionModel):
     @property
     def params(self) -> LearnedModelParams:
         """
-        The model's parameters (a copy: change them through a new object)
+        The model's parameters (a copy; build a new object to change it)
         """
     @property
     def states(self) -> BoxSpace:
@@ -1921,7 +1921,7 @@ class LookupTable(Approximator):
     @property
     def params(self) -> LookupTableParams:
         """
-        The configuration (resolution expanded) (a copy: change them through a new object)
+        The configuration, resolution expanded (a copy; build a new object to change it)
         """
     @property
     def values(self) -> numpy.typing.NDArray[numpy.float64]:
@@ -2453,7 +2453,7 @@ class Pendulum(Environment):
     @property
     def params(self) -> PendulumParams:
         """
-        The parameters (physics, reward and task) (a copy: change them through a new object)
+        The parameters: physics, reward and task (a copy; build a new object to change it)
         """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -3592,7 +3592,7 @@ class RoverWorld(Environment):
     @property
     def layout(self) -> WorldLayout:
         """
-        The (validated) layout the world was built from (a copy: change them through a new object)
+        The (validated) layout the world was built from (a copy; build a new object to change it)
         """
     @property
     def observation_layout(self) -> RoverObservationLayout:
@@ -3612,7 +3612,7 @@ class RoverWorld(Environment):
     @property
     def params(self) -> RoverWorldParams:
         """
-        The (validated) parameters (a copy: change them through a new object)
+        The (validated) parameters (a copy; build a new object to change it)
         """
     @property
     def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

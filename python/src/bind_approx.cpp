@@ -263,7 +263,8 @@ void bind_approx(py::module_& m) {
   lt.def(py::init<BoxSpace, LookupTableParams, const Skewing&>(), py::arg("bounds"),
          py::arg("params") = LookupTableParams{}, py::arg("skewing") = Skewing{},
          "A table over `bounds`; ValueError names the field of `params` out of range.")
-      .def_property_readonly("params", &LookupTable::params, py::return_value_policy::copy, "The configuration (resolution expanded) (a copy: change them through a new object)")
+      .def_property_readonly("params", &LookupTable::params, py::return_value_policy::copy,
+                             "The configuration, resolution expanded (a copy; build a new object to change it)")
       .def("cell", [](const LookupTable& t, py::handle q) {
         F64Array v = as_vector(q, t.input_dim(), "q");
         return t.cell(Eigen::Map<const Eigen::VectorXd>(v.data(), t.input_dim()));
@@ -291,7 +292,8 @@ void bind_approx(py::module_& m) {
   cmac.def(py::init<BoxSpace, TileCoderParams, const Skewing&>(), py::arg("bounds"),
            py::arg("params") = TileCoderParams{}, py::arg("skewing") = Skewing{},
            "A CMAC over `bounds`; ValueError names the field of `params` out of range.")
-      .def_property_readonly("params", &Cmac::params, py::return_value_policy::copy, "The configuration (resolution expanded) (a copy: change them through a new object)")
+      .def_property_readonly("params", &Cmac::params, py::return_value_policy::copy,
+                             "The configuration, resolution expanded (a copy; build a new object to change it)")
       .def_property_readonly("tilings", &Cmac::tilings, "Number of tilings T.")
       .def_property_readonly("collisions", &Cmac::collisions, "Distinct tiles whose hashed slot was taken (0 dense).")
       .def("tiles", [](const Cmac& c, py::handle q) {
@@ -313,7 +315,8 @@ void bind_approx(py::module_& m) {
   ib.def(py::init<BoxSpace, InstanceBasedParams, const Skewing&>(), py::arg("bounds"),
          py::arg("params") = InstanceBasedParams{}, py::arg("skewing") = Skewing{},
          "An empty memory over `bounds`; ValueError names the field of `params` out of range.")
-      .def_property_readonly("params", &InstanceBased::params, py::return_value_policy::copy, "The configuration (a copy: change them through a new object)")
+      .def_property_readonly("params", &InstanceBased::params, py::return_value_policy::copy,
+                             "The configuration (a copy; build a new object to change it)")
       .def("position", &InstanceBased::position, py::arg("slot"), "The instance's position in input units.")
       .def("unit_position", &InstanceBased::unit_position, py::arg("slot"), "The position in the skewed unit box.")
       .def("value", &InstanceBased::value, py::arg("slot"), "The instance's value.")
@@ -335,7 +338,8 @@ void bind_approx(py::module_& m) {
   cb.def(py::init<BoxSpace, CaseBasedParams, const Skewing&>(), py::arg("bounds"),
          py::arg("params") = CaseBasedParams{}, py::arg("skewing") = Skewing{},
          "N cases over `bounds`; ValueError names the field of `params` out of range.")
-      .def_property_readonly("params", &CaseBased::params, py::return_value_policy::copy, "The configuration (a copy: change them through a new object)")
+      .def_property_readonly("params", &CaseBased::params, py::return_value_policy::copy,
+                             "The configuration (a copy; build a new object to change it)")
       .def("position", &CaseBased::position, py::arg("i"), "Case i's position in input units.")
       .def("unit_position", &CaseBased::unit_position, py::arg("i"), "Case i's position in the skewed unit box.")
       .def("value", &CaseBased::value, py::arg("i"), "Case i's value v_i.")

@@ -231,7 +231,8 @@ void bind_learn(py::module_& m) {
       .def_property_readonly("states", &LearnedTransitionModel::states,
                              "The box of the states x (with `actions`, it spans the unit box of (x, u)).")
       .def_property_readonly("actions", &LearnedTransitionModel::actions, "The action box.")
-      .def_property_readonly("params", &LearnedTransitionModel::params, py::return_value_policy::copy, "The model's parameters (a copy: change them through a new object)")
+      .def_property_readonly("params", &LearnedTransitionModel::params, py::return_value_policy::copy,
+                             "The model's parameters (a copy; build a new object to change it)")
       .def("__repr__", attrs_repr({"states", "actions", "params.k", "size"}))
       .def("to_bytes", [](const LearnedTransitionModel& t) { return py::bytes(t.to_bytes()); },
            "The remembered transitions as a lara binary container (kind 'learned-transition-model').")

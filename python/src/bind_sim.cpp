@@ -31,7 +31,8 @@ void bind_sim(py::module_& m) {
   py::class_<DoubleIntegrator, Environment>(m, "DoubleIntegrator",
                                "A car on a frictionless line: p' = v, v' = u / m, perfect perception.")
       .def(py::init<const DoubleIntegratorParams&>(), py::arg("params") = DoubleIntegratorParams{})
-      .def_property_readonly("params", &DoubleIntegrator::params, py::return_value_policy::copy, "The physical parameters (a copy: change them through a new object)")
+      .def_property_readonly("params", &DoubleIntegrator::params, py::return_value_policy::copy,
+                             "The physical parameters (a copy; build a new object to change it)")
       .def_property_readonly("state_space", &DoubleIntegrator::state_space,
                              "The box |p| <= position_bound (m), |v| <= velocity_bound (m/s).")
       .def_property_readonly("action_space", &DoubleIntegrator::action_space, "The force box |u| <= force_bound, N.")
@@ -74,7 +75,8 @@ void bind_sim(py::module_& m) {
   di_task.def(py::init<const DoubleIntegratorParams&, const DoubleIntegratorTaskParams&>(),
               py::arg("env") = DoubleIntegratorParams{}, py::arg("task") = DoubleIntegratorTaskParams{})
       .def_property_readonly("time_limit", &DoubleIntegratorTask::time_limit, "Decisions per trial.")
-      .def_property_readonly("params", &DoubleIntegratorTask::params, py::return_value_policy::copy, "The task's parameters (a copy: change them through a new object)")
+      .def_property_readonly("params", &DoubleIntegratorTask::params, py::return_value_policy::copy,
+                             "The task's parameters (a copy; build a new object to change it)")
       .def("__repr__", attrs_repr({"params.start", "params.random_start", "time_limit"}));
   def_task_calls<DoubleIntegratorTask>(di_task, 2, 1);
 
@@ -86,7 +88,8 @@ void bind_sim(py::module_& m) {
 
   py::class_<Pendulum, Environment>(m, "Pendulum", "Pendulum swing-up: theta = 0 upright, wrapped to (-pi, pi].")
       .def(py::init<const PendulumParams&>(), py::arg("params") = PendulumParams{})
-      .def_property_readonly("params", &Pendulum::params, py::return_value_policy::copy, "The parameters (physics, reward and task) (a copy: change them through a new object)")
+      .def_property_readonly("params", &Pendulum::params, py::return_value_policy::copy,
+                             "The parameters: physics, reward and task (a copy; build a new object to change it)")
       .def_property_readonly("state_space", &Pendulum::state_space,
                              "The box of (theta, theta_dot): [-pi, pi] rad, |theta_dot| <= max_speed rad/s.")
       .def_property_readonly("action_space", &Pendulum::action_space, "The torque box |tau| <= max_torque, N m.")

@@ -160,8 +160,10 @@ void bind_world(py::module_& m) {
                              "The ranges of the observation entries (see observation_layout), named.")
       .def_property_readonly("observation_layout", &RoverWorld::observation_layout, py::return_value_policy::copy,
                              "Where each sensor lives in the observation.")
-      .def_property_readonly("layout", &RoverWorld::layout, py::return_value_policy::copy, "The (validated) layout the world was built from (a copy: change them through a new object)")
-      .def_property_readonly("params", &RoverWorld::params, py::return_value_policy::copy, "The (validated) parameters (a copy: change them through a new object)")
+      .def_property_readonly("layout", &RoverWorld::layout, py::return_value_policy::copy,
+                             "The (validated) layout the world was built from (a copy; build a new object to change it)")
+      .def_property_readonly("params", &RoverWorld::params, py::return_value_policy::copy,
+                             "The (validated) parameters (a copy; build a new object to change it)")
       .def_property_readonly("decision_interval", &RoverWorld::decision_interval,
                              "Seconds per decision (params.physics.decision_interval).")
       .def_property_readonly("state", &RoverWorld::state,
