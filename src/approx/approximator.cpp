@@ -144,6 +144,7 @@ void Approximator::update(const ActiveSet& set, double alpha_delta) {
 void Approximator::update(const std::uint32_t* index, const double* weight, std::size_t n,
                           double alpha_delta) {
   check_update(index, n, alpha_delta, "update");
+  check_increments(index, weight, n, alpha_delta, "update");
   do_update(index, weight, n, alpha_delta);
 }
 
@@ -151,6 +152,7 @@ void Approximator::update_and_decay(const std::uint32_t* index, double* trace, s
                                     double decay) {
   check_update(index, n, alpha_delta, "update_and_decay");
   LARA_CHECK(std::isfinite(decay), kind(), " update_and_decay: decay must be finite, got ", decay);
+  check_increments(index, trace, n, alpha_delta, "update_and_decay");
   do_update_and_decay(index, trace, n, alpha_delta, decay);
 }
 
@@ -178,6 +180,19 @@ void Approximator::check_update(const std::uint32_t* index, std::size_t n, doubl
   }
 }
 
+void Approximator::check_increments(const std::uint32_t* index, const double* weight, std::size_t n,
+                                    double alpha_delta, const char* op) const {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double before = do_parameter(index[i]);
+    const double after = before + alpha_delta * weight[i];
+    if (!std::isfinite(after)) {
+      throw std::domain_error(detail::concat(kind(), " ", op, ": parameter ", index[i], " would become ", after,
+                                             " (", before, " + ", alpha_delta, " * ", weight[i],
+                                             "); the update is refused and nothing changed"));
+    }
+  }
+}
+
 double Approximator::parameter(std::uint32_t index) const {
   LARA_CHECK(index < parameter_count(), kind(), " parameter: index ", index,
              " is not below parameter_count() = ", parameter_count());
@@ -185,6 +200,15 @@ double Approximator::parameter(std::uint32_t index) const {
 }
 
 std::string Approximator::to_bytes() const {
+  // The loaders refuse non-finite parameters, so the writer does too: what is saved loads.
+  const std::size_t count = parameter_count();
+  for (std::size_t i = 0; i < count; ++i) {
+    const double v = do_parameter(static_cast<std::uint32_t>(i));
+    if (!std::isfinite(v)) {
+      throw std::domain_error(detail::concat(kind(), " to_bytes: parameter ", i, " is ", v,
+                                             " (the values have diverged); a non-finite state cannot be saved"));
+    }
+  }
   BinaryWriter out;
   map_.write(out);
   write_payload(out);

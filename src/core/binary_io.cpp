@@ -151,10 +151,12 @@ BinaryReader unpack_binary(std::string bytes, std::string_view kind, std::uint32
                std::to_string(kContainerVersion) + ")");
   }
   const std::string found_kind = whole.str("kind");
-  if (found_kind != kind) whole.fail("holds a '" + found_kind + "', expected a '" + std::string(kind) + "'");
+  if (found_kind != kind) {
+    whole.fail("holds a '" + quote_for_message(found_kind) + "', expected a '" + std::string(kind) + "'");
+  }
   const std::uint32_t version = whole.u32("kind version");
   if (version == 0 || version > max_version) {
-    whole.fail("'" + found_kind + "' format version " + std::to_string(version) +
+    whole.fail("'" + quote_for_message(found_kind) + "' format version " + std::to_string(version) +
                " is not supported (this build reads up to " + std::to_string(max_version) + ")");
   }
   const std::uint64_t length = whole.u64("payload length");

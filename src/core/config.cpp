@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <fstream>
 #include <map>
@@ -15,6 +16,7 @@
 #define TOML_HEADER_ONLY 1
 #include <toml++/toml.h>
 
+#include "lara/core/check.hpp"
 #include "lara/core/rng.hpp"
 
 namespace lara {
@@ -93,8 +95,21 @@ Config Config::parse_string(const std::string& text, const std::string& source) 
 }
 
 Config Config::parse_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  const std::string shown = quote_for_message(path);
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) throw ConfigError(shown + ": no such experiment file");
+  if (!fs::is_regular_file(status)) throw ConfigError(shown + ": is not a regular file (an experiment file is TOML)");
+  // Experiment files are a few KB; a larger one is not an experiment file, and is not read whole.
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxBytes) {
+    throw ConfigError(shown + ": " + std::to_string(size) + " bytes is too large for an experiment file (at most " +
+                      std::to_string(kMaxBytes) + ")");
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open the experiment file");
+  if (!in) throw ConfigError(shown + ": cannot open the experiment file");
   std::ostringstream text;
   text << in.rdbuf();
   return parse_string(text.str(), path);
@@ -198,7 +213,7 @@ std::string Config::string(const std::string& key, const std::string& fallback,
     if (!n->is_string()) fail(key, "must be a string, got " + type_name(*n));
     v = n->as_string()->get();
     if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-      fail(key, "must be one of " + list(allowed) + "; got '" + v + "'");
+      fail(key, "must be one of " + list(allowed) + "; got '" + quote_for_message(v) + "'");
     }
   }
   doc_->record(full(key), v);
@@ -311,11 +326,11 @@ void Config::finish() const {
         const std::string key = prefix.empty() ? entry.first : prefix + "." + entry.first;
         if (entry.second->is_table()) {
           if (!doc.tables.count(key)) {
-            throw ConfigError(where(doc.source, line) + "unknown table [" + key + "]");
+            throw ConfigError(where(doc.source, line) + "unknown table [" + quote_for_message(key) + "]");
           }
           walk(*entry.second->as_table(), key);
         } else if (!doc.read_keys.count(key)) {
-          throw ConfigError(where(doc.source, line) + "unknown key '" + key + "'");
+          throw ConfigError(where(doc.source, line) + "unknown key '" + quote_for_message(key) + "'");
         }
       }
     }

@@ -55,8 +55,9 @@ Rng::result_type Rng::operator()() noexcept {
   return result;
 }
 
-std::uint64_t Rng::below(std::uint64_t n) noexcept {
-  if (n <= 1) return 0;
+std::uint64_t Rng::below(std::uint64_t n) {
+  LARA_CHECK(n >= 1, "Rng.below: n must be at least 1, got ", n);
+  if (n == 1) return 0;
   // Reject the lowest (2^64 mod n) values so that every residue is equally likely.
   const std::uint64_t threshold = (0 - n) % n;
   std::uint64_t x = (*this)();

@@ -2,7 +2,7 @@
 # SPDX-FileCopyrightText: lara contributors
 # The framework core: spaces, seeded generators, the contracts, episodes, the binary container,
 # configuration (validated TOML), parameter descriptions and the registries.
-set(LARA_AREA_SOURCES rng.cpp space.cpp criterion.cpp atomic_file.cpp binary_io.cpp trajectory.cpp episode.cpp
+set(LARA_AREA_SOURCES check.cpp rng.cpp space.cpp criterion.cpp atomic_file.cpp binary_io.cpp trajectory.cpp episode.cpp
                       config.cpp params.cpp registry.cpp scenario.cpp sensor.cpp stepper.cpp)
 # The configuration and result formats are private details of the compiled core, used
 # header-only so that consumers of the static library need neither package.

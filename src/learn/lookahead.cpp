@@ -133,11 +133,13 @@ void LookaheadAgent::start(const ConstVectorRef& z, VectorRef u) {
 }
 
 void LookaheadAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  LARA_CHECK(in_trial_, "lookahead: step() before start() of a trial (or after its end())");
   model_->observe(z_prev_, u_prev_, reward, z, false);
   act(z, u);
 }
 
 void LookaheadAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  LARA_CHECK(in_trial_, "lookahead: end() before start() of a trial (or after its end())");
   in_trial_ = false;
   model_->observe(z_prev_, u_prev_, reward, z, outcome == Outcome::Terminated);
 }

@@ -84,6 +84,7 @@ void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
 }
 
 void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  LARA_CHECK(in_trial_, "sarsa: step() before start() of a trial (or after its end())");
   const double q_next = choose(z, u, learning_);
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
@@ -104,6 +105,7 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
 }
 
 void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  LARA_CHECK(in_trial_, "sarsa: end() before start() of a trial (or after its end())");
   in_trial_ = false;
   if (!learning_) return;
   double target = reward;

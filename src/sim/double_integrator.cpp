@@ -35,6 +35,7 @@ void DoubleIntegrator::step(const ConstVectorRef& u) {
         ds(1) = a;
       },
       x, params_.decision_interval, params_.substeps, params_.integrator);
+  check_finite_result(x, x_, "DoubleIntegrator.step", "the state (p, v)");
   x_ = x;
 }
 

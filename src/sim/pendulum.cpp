@@ -109,8 +109,14 @@ void Pendulum::step(const ConstVectorRef& u) {
     theta = x(0);
     omega = std::clamp(x(1), -params_.max_speed, params_.max_speed);
   }
+  const Eigen::Vector2d before = x_;
   x_(0) = wrap_angle(theta);
   x_(1) = omega;
+  if (!x_.allFinite()) {
+    const Eigen::Vector2d after = x_;
+    x_ = before;
+    check_finite_result(after, before, "Pendulum.step", "the state (theta, omega)");
+  }
 }
 
 void Pendulum::observe(VectorRef z) {

@@ -142,6 +142,7 @@ void RoverWorld::Impl::step(const ConstVectorRef& u_in) {
   ++steps;
   update_state();
   update_odometry(x(RoverStateIndex::x) - px, x(RoverStateIndex::y) - py);
+  check_finite_result(x, u, "RoverWorld.step", "the state");
 }
 
 // ---------------------------------------------------------------------------------------------

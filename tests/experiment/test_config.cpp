@@ -114,7 +114,7 @@ TEST_CASE("config: a syntax error names the file and line", "[unit]") {
   CHECK_THROWS_WITH(load(replace(kGood, "seed = 11", "seed = = 11")), Contains("exp.toml:6:"));
   CHECK_THROWS_AS(load(replace(kGood, "seed = 11", "seed = = 11")), ConfigError);
   CHECK_THROWS_WITH(Config::parse_file("no/such/file.toml"),
-                    Equals("no/such/file.toml: cannot open the experiment file"));
+                    Equals("no/such/file.toml: no such experiment file"));
 }
 
 TEST_CASE("config: the typed getters check numbers and arrays", "[unit]") {

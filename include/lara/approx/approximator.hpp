@@ -192,7 +192,8 @@ class Approximator {
   /// a repeated index receives each of its entries). `alpha_delta` is the step size times the
   /// TD error, already multiplied by step_size_scale(). Throws std::invalid_argument, leaving
   /// the parameters unchanged, when alpha_delta is not finite, the arrays differ in length or
-  /// an index is not below parameter_count().
+  /// an index is not below parameter_count(), and std::domain_error when an entry would make
+  /// its parameter overflow to inf.
   void update(const ActiveSet& set, double alpha_delta);
   /// The same over raw parallel arrays of `n` entries (for a learner's own trace storage).
   void update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta);
@@ -238,7 +239,8 @@ class Approximator {
   virtual std::unique_ptr<Approximator> clone() const = 0;
 
   /// The state as a lara binary container (binary_io.hpp) of kind(): the InputMap header,
-  /// then the approximator's own payload.
+  /// then the approximator's own payload. Throws std::domain_error when a parameter is not
+  /// finite (a diverged learner): the loaders refuse such files, so they are never written.
   std::string to_bytes() const;
   /// Restores a state written by to_bytes() of an approximator of the same kind and shape;
   /// throws std::runtime_error (object unchanged) otherwise.
@@ -308,6 +310,9 @@ class Approximator {
 
  private:
   void check_update(const std::uint32_t* index, std::size_t n, double alpha_delta, const char* op) const;
+  // std::domain_error, before anything changes, when an entry would make its parameter non-finite.
+  void check_increments(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta,
+                        const char* op) const;
   void load_from(BinaryReader in, std::uint32_t version);
 
   InputMap map_;

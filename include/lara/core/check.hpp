@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
@@ -76,6 +77,26 @@ namespace lara {
 /// Checks that `value` is finite; the message names `field`.
 inline void check_finite(double value, const char* field) {
   LARA_CHECK(std::isfinite(value), field, " must be finite, got ", value);
+}
+
+/// A user-supplied text as it may appear in an error message: bytes that are not printable
+/// ASCII become \xNN (so a message is always valid UTF-8 and one line), and a text longer than
+/// `max_chars` keeps its start and end around "...(N bytes)...".
+std::string quote_for_message(std::string_view text, std::size_t max_chars = 80);
+
+/// Caps a whole error message at `max_chars` (the middle elided, as quote_for_message) and
+/// makes it one printable line: what the CLI prints and Python raises.
+std::string cap_message(std::string_view message, std::size_t max_chars = 600);
+
+/// Throws std::domain_error "<who>: <what> became non-finite: <after>, from <before>" unless
+/// every entry of `after` is finite: a step or an update that overflows is stopped where it
+/// happens, naming the values, instead of carrying inf/NaN into later results or save files.
+template <class A, class B>
+void check_finite_result(const Eigen::DenseBase<A>& after, const Eigen::DenseBase<B>& before, const char* who,
+                         const char* what) {
+  if (after.allFinite()) return;
+  throw std::domain_error(detail::concat(who, ": ", what, " became non-finite: ", format_vector(after), ", from ",
+                                         format_vector(before)));
 }
 
 /// Checks that `v` has `expected` entries, all finite; the message names `field`.

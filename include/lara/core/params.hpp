@@ -36,6 +36,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -45,6 +46,7 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/check.hpp"
 #include "lara/core/config.hpp"
 
 namespace lara {
@@ -83,7 +85,7 @@ E parse_enum(std::string_view name, std::string_view field) {
   }
   std::string known;
   for (const auto& entry : EnumNames<E>::values) known += (known.empty() ? "" : ", ") + std::string(entry.second);
-  throw std::invalid_argument(std::string(field) + " must be one of " + known + "; got '" + std::string(name) + "'");
+  throw std::invalid_argument(std::string(field) + " must be one of " + known + "; got '" + quote_for_message(name) + "'");
 }
 
 /// Limits of a field: bounds of numbers (or of each entry of an array), and array lengths.
@@ -458,6 +460,21 @@ struct ParamTraits<NoParams> {
 template <class T, class F>
 void for_each_field(F&& f) {
   std::apply([&](const auto&... fields) { (f(fields), ...); }, ParamTraits<T>::fields());
+}
+
+/// The limits of T's field `name`; std::invalid_argument when T has no such (non-nested) field.
+template <class T>
+ParamLimits param_limits(std::string_view name) {
+  const ParamLimits* found = nullptr;
+  ParamLimits copy;
+  for_each_field<T>([&](const auto& f) {
+    if (!found && name == f.name()) {
+      copy = f.limits();
+      found = &copy;
+    }
+  });
+  if (!found) throw std::invalid_argument(std::string(ParamTraits<T>::name) + " has no field '" + std::string(name) + "'");
+  return copy;
 }
 
 namespace detail {

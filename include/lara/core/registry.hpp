@@ -36,6 +36,7 @@
 #include <utility>
 #include <vector>
 
+#include "lara/core/check.hpp"
 #include "lara/core/config.hpp"
 #include "lara/core/params.hpp"
 
@@ -130,7 +131,7 @@ class Registry {
     if (const Entry* e = find(name)) return *e;
     std::string known;
     for (const auto& n : names()) known += (known.empty() ? "" : ", ") + n;
-    throw std::invalid_argument("unknown " + what_ + " '" + std::string(name) + "'; known " + what_ + "s: " + known);
+    throw std::invalid_argument("unknown " + what_ + " '" + quote_for_message(name) + "'; known " + what_ + "s: " + known);
   }
   /// Every name, sorted.
   std::vector<std::string> names() const {

@@ -87,8 +87,8 @@ class Rng {
   double uniform() noexcept { return static_cast<double>((*this)() >> 11) * 0x1.0p-53; }
   /// Uniform in [lo, hi).
   double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
-  /// Uniform integer in [0, n); n > 0 (Lemire's unbiased multiply-and-reject).
-  std::uint64_t below(std::uint64_t n) noexcept;
+  /// Uniform integer in [0, n), unbiased (rejection); std::invalid_argument for n = 0.
+  std::uint64_t below(std::uint64_t n);
   /// Standard normal deviate (Box–Muller, one value per call, no hidden cache).
   double normal() noexcept;
   /// Normal deviate with the given mean and standard deviation.
