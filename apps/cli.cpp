@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <limits>
 #include <atomic>
 #include <cstdarg>
 #include <csignal>
@@ -47,6 +49,36 @@ struct RunArgs {
   std::string out;
   bool resume = false, quiet = false;
 };
+
+// An integer option: the whole text an integer (no sign but '-', no spaces, no fraction) in
+// [lo, hi], else one short message naming the value.
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        std::int64_t v = 0;
+        const char* first = text.data();
+        const char* last = first + text.size();
+        const auto [end, ec] = std::from_chars(first, last, v);
+        if (ec == std::errc::result_out_of_range) return "must be in " + range + ", got " + quote_for_message(text, 40);
+        if (ec != std::errc() || end != last) {
+          return "must be an integer in " + range + ", got '" + quote_for_message(text, 40) + "'";
+        }
+        if (v < lo || v > hi) return "must be in " + range + ", got " + text;
+        return "";
+      },
+      "INT in " + range);
+}
+
+// A name or path option: given, it must not be empty ("" would mean "the default" silently).
+const CLI::Validator kNotEmpty(
+    [](std::string& text) -> std::string { return text.empty() ? "must not be empty" : ""; }, "TEXT");
+
+// integer_in with the limits of ExperimentParams' field `name`.
+CLI::Validator experiment_integer(const char* name) {
+  const ParamLimits l = param_limits<ExperimentParams>(name);
+  return integer_in(l.int_lo, l.int_hi);
+}
 
 bool is_experiment_file(const std::string& target) {
   return target.size() > 5 && target.compare(target.size() - 5, 5, ".toml") == 0;
@@ -342,9 +374,13 @@ int show(std::ostream& out, const std::string& target) {
   namespace fs = std::filesystem;
   const bool path_like = target.find('/') != std::string::npos || fs::exists(fs::path(target) / "summary.csv");
   if (!path_like && show_entry(out, target) > 0) return 0;
-  LARA_CHECK(path_like || fs::is_directory(target), "'", target,
+  const std::string shown = quote_for_message(target);
+  LARA_CHECK(path_like || fs::is_directory(target), "'", shown,
              "' is neither a results folder nor a registered problem, agent, approximator or perception function "
              "(see lara list)");
+  LARA_CHECK(fs::is_directory(target), "'", shown, "' is not a folder (lara show takes a results folder)");
+  LARA_CHECK(fs::exists(fs::path(target) / "summary.csv"), "'", shown,
+             "' is not a finished results folder (it has no summary.csv)");
   print_summary(out, read_summary(target));
   return 0;
 }
@@ -353,9 +389,10 @@ int show(std::ostream& out, const std::string& target) {
 
 int run_experiment_file(const RunArgs& args, std::ostream& out, std::ostream& err) {
   ExperimentOverrides overrides;
-  overrides.trials = args.trials;
-  overrides.replications = args.replications;
-  overrides.seed = args.seed;
+  // The options' validators let only values >= 1 (seed >= 0) through; 0 and -1 mean unset.
+  if (args.trials > 0) overrides.trials = args.trials;
+  if (args.replications > 0) overrides.replications = args.replications;
+  if (args.seed >= 0) overrides.seed = args.seed;
   overrides.output_dir = args.out;
   const ExperimentSpec spec = load_experiment_file(args.target, overrides);
 
@@ -455,22 +492,25 @@ int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostr
       "run", "Run an experiment file (replications x trials, results folder) or one trial of a problem");
   run_cmd->add_option("target", args.target, "An experiments/*.toml file, or a problem name (see `lara list`)")
       ->required();
-  run_cmd->add_option("--seed,-s", args.seed, "Base seed (default: the file's, or 0)")->check(CLI::NonNegativeNumber);
-  run_cmd->add_option("--trials", args.trials, "Override the file's trials per replication")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--seed,-s", args.seed, "Base seed (default: the file's, or 0)")
+      ->check(experiment_integer("seed"));
+  run_cmd->add_option("--trials", args.trials, "Override the file's trials per replication")
+      ->check(experiment_integer("trials"));
   run_cmd->add_option("--replications", args.replications, "Override the file's replications")
-      ->check(CLI::PositiveNumber);
+      ->check(experiment_integer("replications"));
   run_cmd->add_option("--jobs,-j", args.jobs, "Replications run in parallel (default: the number of cores)")
-      ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--out,-o", args.out, "Results folder (default: the file's, or results/<name>)");
+      ->check(integer_in(1, kMaxJobs));
+  run_cmd->add_option("--out,-o", args.out, "Results folder (default: the file's, or results/<name>)")->check(kNotEmpty);
   run_cmd->add_flag("--resume", args.resume, "Finish an interrupted run in the results folder");
   run_cmd->add_flag("--quiet,-q", args.quiet, "Print nothing but errors");
   run_cmd->add_option("--agent,-a", args.agent, "Agent name, for a problem name (see `lara list agents`)")
-      ->capture_default_str();
-  run_cmd->add_option("--preset", args.preset, "The problem's preset, for a problem name (see `lara show <problem>`)");
-  run_cmd->add_option("--integrator", args.integrator, "rk4, euler or semi-implicit-euler (default: the problem's)");
+      ->capture_default_str()
+      ->check(kNotEmpty);
+  run_cmd->add_option("--preset", args.preset, "The problem's preset, for a problem name (see `lara show <problem>`)")->check(kNotEmpty);
+  run_cmd->add_option("--integrator", args.integrator, "rk4, euler or semi-implicit-euler (default: the problem's)")->check(kNotEmpty);
   run_cmd->add_option("--substeps", args.substeps, "Integrator sub-steps per decision (default: the problem's)")
-      ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--trajectory", args.trajectory, "Write the trial's trajectory to this CSV file");
+      ->check(integer_in(1, std::numeric_limits<int>::max()));  // the problem's own limit applies next
+  run_cmd->add_option("--trajectory", args.trajectory, "Write the trial's trajectory to this CSV file")->check(kNotEmpty);
 
   std::string what;
   bool markdown = false;
@@ -486,13 +526,20 @@ int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostr
   show_cmd->add_option("target", target, "A problem, agent, approximator or perception name, or a results folder")
       ->required();
 
+  // CLI11 reads an unknown command as a stray argument; name it instead.
+  const auto commands = app.get_subcommands([&](CLI::App* c) { return arguments.size() > 1 && c->check_name(arguments[1]); });
+  if (arguments.size() > 1 && !arguments[1].empty() && arguments[1][0] != '-' && commands.empty()) {
+    err << "lara: error: unknown command '" << quote_for_message(arguments[1], 40)
+        << "'; commands: run, list, show (see lara --help)\n";
+    return kExitUsage;
+  }
   std::vector<std::string> reversed(arguments.rbegin(), arguments.rend() - 1);
   try {
     app.parse(reversed);
   } catch (const CLI::ParseError& e) {
     // --help and --version arrive as "errors" with exit code 0.
     if (e.get_exit_code() == 0) return app.exit(e, out, err);
-    err << "lara: error: " << e.what() << " (see lara --help)\n";
+    err << "lara: error: " << cap_message(e.what()) << " (see lara --help)\n";
     return kExitUsage;
   }
   try {
@@ -500,10 +547,10 @@ int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostr
     if (show_cmd->parsed()) return show(out, target);
     return list(out, what, markdown ? Format::Markdown : Format::Text);
   } catch (const std::invalid_argument& e) {
-    err << "lara: error: " << e.what() << "\n";
+    err << "lara: error: " << cap_message(e.what()) << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {
-    err << "lara: failed: " << e.what() << "\n";
+    err << "lara: failed: " << cap_message(e.what()) << "\n";
     return kExitFailure;
   }
 }

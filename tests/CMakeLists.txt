@@ -61,12 +61,12 @@ if(TARGET lara_cli)
   set_tests_properties(cli.run_experiment PROPERTIES FIXTURES_SETUP cli_results)
   lara_cli_test(show 0 "^ trial    n        steps[^\n]*\n     1    2       200.00" show ${cli_results})
   set_tests_properties(cli.show PROPERTIES FIXTURES_REQUIRED cli_results)
-  lara_cli_test(show_missing 1 "^lara: failed: [^\n]*summary.csv: cannot open[^\n]*\n$" show ${CMAKE_CURRENT_BINARY_DIR}/no-results)
+  lara_cli_test(show_missing 2 "^lara: error: [^\n]*no-results' is not a folder[^\n]*\n$" show ${CMAKE_CURRENT_BINARY_DIR}/no-results)
   lara_cli_test(bad_experiment_key 2 "^lara: error: [^\n]*bad-key.toml:3: unknown key 'experiment.trails'\n$"
                 run ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-key.toml)
   lara_cli_test(bad_experiment_value 2 "^lara: error: [^\n]*bad-value.toml:3: experiment.trials must be in \\[1, 1000000\\], got 0\n$"
                 run ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad-value.toml)
-  lara_cli_test(missing_experiment 2 "^lara: error: no-such.toml: cannot open the experiment file\n$" run no-such.toml)
+  lara_cli_test(missing_experiment 2 "^lara: error: no-such.toml: no such experiment file\n$" run no-such.toml)
   lara_cli_test(resume_without_run 2 "^lara: error: --resume: no earlier run[^\n]*\n$"
                 run ${PROJECT_SOURCE_DIR}/experiments/double-integrator-lqr.toml --resume
                 --out ${CMAKE_CURRENT_BINARY_DIR}/never-run)

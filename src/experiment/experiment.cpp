@@ -7,24 +7,41 @@
 #include "lara/core/check.hpp"
 
 namespace lara {
+namespace {
+
+// Builds one replication's problem and agent, as the runner will.
+void check_buildable(const ExperimentSpec& spec, const Config& output) {
+  const Scenario scenario = make_problem(spec.problem, 0);
+  if (!spec.value_map.empty()) {
+    if (spec.value_map.size() != 2) output.fail("value_map", "must have 2 entries (nodes per observation dimension)");
+    if (scenario.environment->observation_space().dim() != 2) {
+      output.fail("value_map", "needs a 2-D observation; '" + spec.problem_name() + "' observes " +
+                                   std::to_string(scenario.environment->observation_space().dim()));
+    }
+  }
+  make_agent(*spec.agent, scenario, 0);
+}
+
+}  // namespace
 
 ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& overrides,
                                const std::string& default_name) {
   ExperimentSpec spec;
   const Config exp = config.table("experiment");
-  spec.name = exp.string("name", default_name);
-  spec.trials = static_cast<int>(exp.integer("trials", 1, 1, 1000000));
-  const int file_trials = spec.trials;
-  spec.replications = static_cast<int>(exp.integer("replications", 1, 1, 100000));
-  spec.seed = static_cast<std::uint64_t>(exp.integer("seed", 0, 0, INT64_MAX));
-  if (overrides.trials > 0) config.resolve("experiment.trials", spec.trials = overrides.trials);
-  if (overrides.replications > 0) {
-    config.resolve("experiment.replications", spec.replications = overrides.replications);
+  ExperimentParams settings;
+  settings.name = default_name;
+  read_params(exp, settings);
+  const int file_trials = settings.trials;
+  if (overrides.trials) config.resolve("experiment.trials", settings.trials = *overrides.trials);
+  if (overrides.replications) {
+    config.resolve("experiment.replications", settings.replications = *overrides.replications);
   }
-  if (overrides.seed >= 0) {
-    spec.seed = static_cast<std::uint64_t>(overrides.seed);
-    config.resolve("experiment.seed", overrides.seed);
-  }
+  if (overrides.seed) config.resolve("experiment.seed", settings.seed = *overrides.seed);
+  validate_params(settings);  // the overrides, by the same limits as the file
+  spec.name = settings.name;
+  spec.trials = settings.trials;
+  spec.replications = settings.replications;
+  spec.seed = static_cast<std::uint64_t>(settings.seed);
 
   const Config problem = config.table("problem");
   spec.problem = read_problem(problem.required_string("name", problem_names()), problem);
@@ -41,16 +58,13 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   spec.output_dir = output.string("directory", "results/" + spec.name);
   if (!overrides.output_dir.empty()) config.resolve("output.directory", spec.output_dir = overrides.output_dir);
 
-  // Build one replication's parts now, so that every combination is checked up front.
-  const Scenario scenario = make_problem(spec.problem, 0);
-  if (!spec.value_map.empty()) {
-    if (spec.value_map.size() != 2) output.fail("value_map", "must have 2 entries (nodes per observation dimension)");
-    if (scenario.environment->observation_space().dim() != 2) {
-      output.fail("value_map", "needs a 2-D observation; '" + spec.problem_name() + "' observes " +
-                                   std::to_string(scenario.environment->observation_space().dim()));
-    }
+  // Build one replication's parts now, so that every combination is checked up front; what
+  // fails here (a world file that cannot be read, say) is the file's fault: a ConfigError.
+  try {
+    check_buildable(spec, output);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(config.source() + ": " + e.what());
   }
-  make_agent(*spec.agent, scenario, 0);
   config.finish();
   spec.resolved_json = config.resolved_json();
   spec.config_hash = config.resolved_hash();

@@ -7,6 +7,7 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
+#include <system_error>
 #include <thread>
 
 #include "lara/core/atomic_file.hpp"
@@ -78,6 +79,8 @@ std::vector<TrialRecord> run_replication(const ExperimentSpec& spec, int replica
 }
 
 RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options) {
+  LARA_CHECK(options.jobs >= 0 && options.jobs <= kMaxJobs, "jobs must be in [0, ", kMaxJobs,
+             "] (0: one per core), got ", options.jobs);
   const std::string dir = spec.output_dir;
   const int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::string manifest_path = dir + "/manifest.json";
@@ -145,7 +148,16 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
   std::vector<std::thread> threads;
   const int n_threads = std::min<int>(jobs, std::max<int>(1, static_cast<int>(todo.size())));
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < n_threads; ++k) threads.emplace_back(worker);
+  try {
+    for (int k = 0; k < n_threads; ++k) threads.emplace_back(worker);
+  } catch (const std::system_error& e) {
+    // Fewer threads than asked: the ones running finish the work (results do not depend on
+    // the thread count); with none, the run cannot start.
+    if (threads.empty()) {
+      write_text_atomic(manifest_path, manifest_json(spec, seeds, "interrupted", started, now_iso8601(), jobs));
+      throw std::runtime_error(std::string("cannot start a worker thread: ") + e.what());
+    }
+  }
   if (options.on_progress) {
     for (;;) {
       const bool last = finished.load() >= spec.replications || stop.load() ||

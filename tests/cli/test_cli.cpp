@@ -190,6 +190,12 @@ TEST_CASE("cli: errors are one line with the exit code of their kind", "[unit]")
   const Run option = lara_cli({"list", "--frobnicate"});
   CHECK(option.code == 2);
   const Run missing = lara_cli({"show", "no/such/results"});
-  CHECK(missing.code == 1);
-  CHECK_THAT(missing.err, Contains("summary.csv: cannot open"));
+  CHECK(missing.code == 2);
+  CHECK_THAT(missing.err, Contains("'no/such/results' is not a folder"));
+  const Run command = lara_cli({"frobnicate"});
+  CHECK(command.code == 2);
+  CHECK(command.err == "lara: error: unknown command 'frobnicate'; commands: run, list, show (see lara --help)\n");
+  const Run seed = lara_cli({"run", "double-integrator", "--seed", "abc"});
+  CHECK(seed.code == 2);
+  CHECK(seed.err == "lara: error: --seed: must be an integer in [0, 9223372036854775807], got 'abc' (see lara --help)\n");
 }

@@ -14,14 +14,37 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "lara/core/config.hpp"
+#include "lara/core/params.hpp"
 #include "lara/core/scenario.hpp"
 #include "lara/learn/registry.hpp"
 
 namespace lara {
+
+/// The [experiment] table; its limits are also those of the command line's --trials,
+/// --replications and --seed and of Python's run_experiment.
+struct ExperimentParams {
+  std::string name;  ///< default: the file's stem
+  int trials = 1;
+  int replications = 1;
+  std::int64_t seed = 0;
+};
+
+template <>
+struct ParamTraits<ExperimentParams> {
+  static constexpr const char* name = "experiment";
+  static auto fields() {
+    using P = ExperimentParams;
+    return std::make_tuple(field("name", &P::name).doc("the experiment's name (default: the file's stem)"),
+                           field("trials", &P::trials).min(1).max(1000000).doc("trials per replication"),
+                           field("replications", &P::replications).min(1).max(100000).doc("independent replications"),
+                           field("seed", &P::seed).min(0).doc("base seed; replication r uses derive_seed(seed, r)"));
+  }
+};
 
 /// A validated experiment.
 struct ExperimentSpec {
@@ -45,11 +68,12 @@ struct ExperimentSpec {
   const std::string& agent_name() const { return agent->entry->name; }
 };
 
-/// Command-line replacements of the file's values, applied when set (> 0, >= 0 or non-empty).
+/// Command-line replacements of the file's values, applied when set (output_dir: non-empty)
+/// and then checked against ExperimentParams' limits like the file's own values.
 struct ExperimentOverrides {
-  int trials = 0;
-  int replications = 0;
-  std::int64_t seed = -1;
+  std::optional<int> trials;
+  std::optional<int> replications;
+  std::optional<std::int64_t> seed;
   std::string output_dir;
 };
 

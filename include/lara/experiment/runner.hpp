@@ -33,8 +33,12 @@ struct RunProgress {
   double elapsed_s = 0.0;
 };
 
+/// The most worker threads a run takes (--jobs, RunOptions::jobs, Python's jobs=): more than
+/// the replications or cores gain nothing, and a bound keeps a typo from exhausting threads.
+inline constexpr int kMaxJobs = 256;
+
 struct RunOptions {
-  int jobs = 0;             ///< worker threads; 0 = the number of cores
+  int jobs = 0;             ///< worker threads, 1..kMaxJobs; 0 = the number of cores
   bool resume = false;      ///< keep finished replications of an earlier run of the same config
   std::function<void(const RunProgress&)> on_progress;  ///< may be empty
   const std::atomic<bool>* cancel = nullptr;  ///< set to stop after the current trials
@@ -51,7 +55,8 @@ struct RunSummary {
 std::uint64_t replication_seed(const ExperimentSpec& spec, int replication);
 
 /// Runs (or resumes) an experiment and writes its results folder. Throws std::invalid_argument
-/// when `resume` is asked for a folder holding a different configuration.
+/// when `jobs` is outside 0..kMaxJobs or `resume` is asked for a folder holding a different
+/// configuration, and std::runtime_error when no worker thread can be started.
 RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options = {});
 
 /// Runs one replication in the calling thread (stops early, returning fewer trials, if
