@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -56,7 +57,11 @@ TEST_CASE("atomic write leaves the old file when the writer fails", "[unit]") {
                     "writer failed");
   CHECK(slurp(path) == "first\n");
   // No temporary file is left behind.
-  CHECK_FALSE(exists(path + ".tmp." + std::to_string(::getpid())));
-  CHECK_THROWS_WITH(write_text_atomic("no-such-dir/x.txt", "y"), Catch::Matchers::Contains("cannot open"));
+  for (const auto& entry : std::filesystem::directory_iterator(".")) {
+    CHECK(entry.path().filename().string().rfind(path + ".tmp.", 0) == std::string::npos);
+  }
+  CHECK_THROWS_WITH(write_text_atomic("no-such-dir/x.txt", "y"),
+                    Catch::Matchers::Contains("cannot write 'no-such-dir/x.txt': cannot create its temporary file: "
+                                              "No such file"));
   std::remove(path.c_str());
 }

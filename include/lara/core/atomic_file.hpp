@@ -10,10 +10,11 @@
 
 namespace lara {
 
-/// Calls `write` on a stream to `<path>.tmp.<pid>`, flushes and closes it, then renames it onto
-/// `path` (atomic on POSIX file systems). On any failure, including an exception from `write`,
-/// the temporary file is removed, `path` is left as it was, and std::runtime_error names the
-/// path.
+/// Calls `write` on an in-memory stream, writes the result to `<path>.tmp.<pid>.<n>`, syncs and
+/// closes it, then renames it onto `path` (atomic on POSIX file systems). On any failure — an
+/// exception from `write`, a full disk, a file-size limit (the lara program ignores SIGXFSZ so
+/// that this is an error, not a kill), a read-only folder — the temporary file is removed,
+/// `path` is left as it was, and std::runtime_error names the path and the system's reason.
 void write_file_atomic(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 /// write_file_atomic with a string as the whole content.
