@@ -125,8 +125,8 @@ def run_experiment(config: Union[str, pathlib.Path, Mapping[str, Any]], *, trial
         if not path.is_file():
             raise ValueError(f"{path}: cannot open the experiment file")
         text, source, name = path.read_text(), str(path), path.stem
-    result = _core._run_experiment(text, source, name, trials or 0, replications or 0,
-                                   -1 if seed is None else int(seed), str(out or ""), int(jobs), bool(resume))
+    result = _core._run_experiment(text, source, name, trials, replications, seed, str(out or ""), jobs,
+                                   bool(resume))
     tables = load_results(result["output_dir"]) if result["complete"] else {}
     return ExperimentResult(name=result["name"], output_dir=pathlib.Path(result["output_dir"]),
                             complete=result["complete"], replications_done=result["replications_done"],

@@ -27,8 +27,12 @@ void bind_core(py::module_& m) {
            "An independent generator for a named sub-stream.")
       .def("next_u64", [](Rng& r) { return r(); }, "The next 64 random bits.")
       .def("uniform", py::overload_cast<>(&Rng::uniform), "Uniform in [0, 1).")
-      .def("uniform", py::overload_cast<double, double>(&Rng::uniform), py::arg("low"), py::arg("high"),
-           "Uniform in [low, high).")
+      .def("uniform", [](Rng& r, double low, double high) {
+             check_finite(low, "Rng.uniform: low");
+             check_finite(high, "Rng.uniform: high");
+             LARA_CHECK(low <= high, "Rng.uniform: low must not exceed high, got low = ", low, ", high = ", high);
+             return r.uniform(low, high);
+           }, py::arg("low"), py::arg("high"), "Uniform in [low, high); low <= high, both finite.")
       .def("normal", py::overload_cast<>(&Rng::normal), "Standard normal deviate.")
       .def("below", &Rng::below, py::arg("n"), "Uniform integer in [0, n).")
       .def(py::self == py::self)

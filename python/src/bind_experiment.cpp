@@ -137,8 +137,9 @@ void bind_experiment(py::module_& m) {
 
   m.def(
       "_run_experiment",
-      [](const std::string& text, const std::string& source, const std::string& default_name, int trials,
-         int replications, std::int64_t seed, const std::string& out, int jobs, bool resume) {
+      [](const std::string& text, const std::string& source, const std::string& default_name,
+         std::optional<int> trials, std::optional<int> replications, std::optional<std::int64_t> seed,
+         const std::string& out, int jobs, bool resume) {
         ExperimentOverrides overrides;
         overrides.trials = trials;
         overrides.replications = replications;
@@ -161,8 +162,8 @@ void bind_experiment(py::module_& m) {
         result["name"] = spec.name;
         return result;
       },
-      py::arg("text"), py::arg("source"), py::arg("default_name"), py::arg("trials") = 0,
-      py::arg("replications") = 0, py::arg("seed") = -1, py::arg("out") = "", py::arg("jobs") = 0,
+      py::arg("text"), py::arg("source"), py::arg("default_name"), py::arg("trials") = py::none(),
+      py::arg("replications") = py::none(), py::arg("seed") = py::none(), py::arg("out") = "", py::arg("jobs") = 0,
       py::arg("resume") = false,
       "Validate and run an experiment given as TOML text (see lara.run_experiment).");
 }

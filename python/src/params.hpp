@@ -102,7 +102,23 @@ void def_params(py::class_<T, Extra...>& cls, const std::string& summary) {
       doc = detail::field_doc({f.name(), FieldCodec<M>::type(f.limits()), FieldCodec<M>::format(defaults.*(f.member())),
                                FieldCodec<M>::range(f.limits()), f.unit(), f.doc()});
     }
-    cls.def_readwrite(name.c_str(), f.member(), doc.c_str());
+    // As def_readwrite, but the setter checks the field's limits (or a nested struct's), so a
+    // parameter object never holds a value its constructor would refuse.
+    const auto member = f.member();
+    const ParamLimits limits = f.limits();
+    const std::string qualified = type + "." + name;
+    cls.def_property(
+        name.c_str(), [member](const T& t) -> const M& { return t.*member; },
+        [member, limits, qualified](T& t, const M& v) {
+          if constexpr (lara::detail::has_param_traits<M>::value) {
+            validate_params(v, qualified);
+          } else {
+            const std::string problem = FieldCodec<M>::problem(v, limits);
+            if (!problem.empty()) throw py::value_error(qualified + " " + problem);
+          }
+          t.*member = v;
+        },
+        py::return_value_policy::reference_internal, doc.c_str());
     table += "\n    " + name + ": " + doc;
     fields.push_back(name);
   });

@@ -45,9 +45,9 @@ def test_simulator_steps_and_rejects_bad_input():
     with pytest.raises(ValueError, match="state must have 2 entries, got 3"):
         env.reset(np.zeros(3))
     params = lara.DoubleIntegratorParams()
-    params.mass = -1.0
-    with pytest.raises(ValueError, match="double_integrator.mass must be > 0"):
-        lara.DoubleIntegrator(params)
+    with pytest.raises(ValueError, match="DoubleIntegratorParams.mass must be > 0, got -1"):
+        params.mass = -1.0  # a parameter object never holds a value its constructor would refuse
+    assert params.mass == 1.0
 
 
 @pytest.mark.skipif("LARA_CLI" not in os.environ, reason="set LARA_CLI to the lara program to compare")

@@ -94,7 +94,8 @@ def test_every_module_function_has_a_docstring():
 
 def test_overload_docs_parses_pybind11_docstrings():
     assert overload_docs("below", _core.Rng.below.__doc__) == ["Uniform integer in [0, n)."]
-    assert overload_docs("uniform", _core.Rng.uniform.__doc__) == ["Uniform in [0, 1).", "Uniform in [low, high)."]
+    assert overload_docs("uniform", _core.Rng.uniform.__doc__) == ["Uniform in [0, 1).",
+                                                                  "Uniform in [low, high); low <= high, both finite."]
     assert overload_docs("f", "f(x: int) -> int\n") == [""]
 
 

@@ -42,11 +42,11 @@ def test_params_take_keywords_and_round_trip_through_pickle(name):
 
 
 def test_params_check_their_ranges_and_name_the_field():
-    with pytest.raises(ValueError, match=r"sarsa.alpha must be in \(0, 1\], got 2"):
+    with pytest.raises(ValueError, match=r"SarsaParams.alpha must be in \(0, 1\], got 2"):
         lara.SarsaParams(alpha=2.0)
-    with pytest.raises(ValueError, match=r"double_integrator.substeps must be in \[1, 1000\], got 2000000000"):
+    with pytest.raises(ValueError, match=r"DoubleIntegratorParams.substeps must be in \[1, 1000\], got 2000000000"):
         lara.DoubleIntegratorParams(substeps=2000000000)
-    with pytest.raises(ValueError, match=r"rover.radius must be > 0, got -1"):
+    with pytest.raises(ValueError, match=r"RoverParams.radius must be > 0, got -1"):
         world.RoverParams(radius=-1.0)
     p = lara.PendulumParams(max_torque=4.0, integrator=lara.Integrator.EULER)
     assert p.max_torque == 4.0 and p.integrator == lara.Integrator.EULER
