@@ -4,6 +4,12 @@
 # min and median over 5 interleaved repetitions (ratio_report.hpp). They are built with the
 # project but never run by the test suite; see docs/benchmarks.md.
 # LARA_BUILD_BENCH is ON or AUTO here: AUTO skips the benchmarks when Google Benchmark is missing.
+
+# The soak run (docs/reliability.md) needs only lara.
+add_executable(soak soak.cpp)
+lara_target_defaults(soak)
+target_link_libraries(soak PRIVATE lara::lara)
+
 find_package(benchmark QUIET)
 if(NOT benchmark_FOUND)
   string(TOUPPER "${LARA_BUILD_BENCH}" lara_bench_mode)
