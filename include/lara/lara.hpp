@@ -7,6 +7,7 @@
 
 #include "lara/version.hpp"
 
+#include "lara/core/access_lock.hpp"
 #include "lara/core/agent.hpp"
 #include "lara/core/atomic_file.hpp"
 #include "lara/core/binary_io.hpp"

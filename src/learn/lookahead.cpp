@@ -275,13 +275,9 @@ void LookaheadAgent::read_state(BinaryReader in) {
   if (marker == kLearnedModel && learned == nullptr) {
     in.fail("model mismatch: the file holds a learned model; this agent does not have a LearnedTransitionModel");
   }
-  // Everything into copies, so that nothing changes unless everything parsed.
-  std::unique_ptr<Approximator> v = v_->clone();
-  try {
-    v->from_bytes(v_bytes);
-  } catch (const std::runtime_error& e) {
-    in.fail(std::string("value function: ") + e.what());
-  }
+  // The model into a copy, V last (from_bytes leaves it unchanged when it throws), so that nothing
+  // changes unless everything parsed. V stays the same object: the Python binding hands out
+  // references to it, and the agent's lock is its lock.
   std::unique_ptr<LearnedTransitionModel> model;
   if (learned) {
     model = std::make_unique<LearnedTransitionModel>(learned->states(), learned->actions(), learned->params());
@@ -291,7 +287,11 @@ void LookaheadAgent::read_state(BinaryReader in) {
       in.fail(std::string("learned model: ") + e.what());
     }
   }
-  v_ = std::move(v);
+  try {
+    v_->from_bytes(v_bytes);
+  } catch (const std::runtime_error& e) {
+    in.fail(std::string("value function: ") + e.what());
+  }
   if (model) model_ = std::move(model);
   rng_.set_state(rng);
   in_trial_ = false;

@@ -148,18 +148,15 @@ void SarsaAgent::read_state(BinaryReader in) {
   const Rng::State rng = detail::read_rng(in);
   const std::string q_bytes = in.str("Q approximator");
   in.expect_end();
-  // Q into a copy, so that nothing changes unless everything parsed.
-  std::unique_ptr<Approximator> q = q_->clone();
+  // Q last: from_bytes leaves it unchanged when it throws, so nothing changes unless everything
+  // parsed. Q stays the same object (the Python binding hands out references to it, and the
+  // agent's lock is its lock), so the grid prepared for it stays valid: the shape is the same.
   try {
-    q->from_bytes(q_bytes);
+    q_->from_bytes(q_bytes);
   } catch (const std::runtime_error& e) {
     in.fail(std::string("Q approximator: ") + e.what());
   }
-  std::unique_ptr<PreparedTails> grid;
-  if (grid_) grid = q->prepare_tails(search_.candidates());
   // Commit (nothing below throws: the state was validated by read_rng).
-  q_ = std::move(q);
-  grid_ = std::move(grid);
   rng_.set_state(rng);
   learning_ = learning;
   traces_.clear();

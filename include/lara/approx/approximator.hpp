@@ -37,9 +37,15 @@
 ///
 /// ## Threads and allocation
 ///
-/// const methods are thread-safe (they use stack scratch only). predict, active_set and
-/// evaluate (into a reused ActiveSet: they reserve max_active_size() entries on first use) and
-/// update never allocate; visit() may, while a memory-based approximator grows.
+/// const methods are thread-safe (they use stack scratch only): any number of threads may
+/// predict from one approximator at once. A modification (visit, update, update_and_decay,
+/// writes through linear_parameters(), from_bytes, load) needs exclusive access: no other thread
+/// may use the approximator meanwhile. The approximator takes no lock itself — a learner calls
+/// it several times per decision — but carries an `access_lock()` that threads sharing it take,
+/// shared around queries and exclusive around modifications (the Python binding does, around
+/// every call; docs/concurrency.md). predict, active_set and evaluate (into a reused ActiveSet:
+/// they reserve max_active_size() entries on first use) and update never allocate; visit() may,
+/// while a memory-based approximator grows.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +59,7 @@
 
 #include "lara/approx/input_map.hpp"
 #include "lara/approx/skewing.hpp"
+#include "lara/core/access_lock.hpp"
 #include "lara/core/space.hpp"
 
 namespace lara {
@@ -147,6 +154,9 @@ class Approximator {
   const Skewing& skewing() const noexcept { return map_.skewing(); }
   /// The map of inputs into the skewed unit box.
   const InputMap& input_map() const noexcept { return map_; }
+  /// The lock that threads sharing this approximator take (shared to query, exclusive to
+  /// modify); the approximator's own functions never take it. A clone or copy has its own.
+  AccessLock& access_lock() const noexcept { return access_lock_; }
 
   // ---- prediction and learning ----------------------------------------------------------------
 
@@ -311,6 +321,7 @@ class Approximator {
   void load_from(BinaryReader in, std::uint32_t version);
 
   InputMap map_;
+  mutable AccessLock access_lock_;
 };
 
 }  // namespace lara

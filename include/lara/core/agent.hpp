@@ -41,6 +41,12 @@ enum class Outcome {
 const char* to_string(Outcome outcome) noexcept;
 
 /// Abstract agent.
+///
+/// **Threads** (docs/concurrency.md): start, step, end and loading change the agent; only
+/// const member functions (name, memory_size, state_value) may run while another thread uses
+/// it, and only with each other. Agents take no lock (the learning step must not pay for one):
+/// threads sharing an agent synchronise themselves — the Python binding holds the lock of the
+/// agent's approximator (or of the agent) around every call and a whole run_episode.
 class Agent {
  public:
   virtual ~Agent() = default;

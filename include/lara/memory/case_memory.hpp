@@ -53,8 +53,12 @@
 /// (about O(d (b + k) log n) for well-spread points), O(n log n) when k >= size(); radius
 /// search visits the leaves that meet the ball. Memory is O(d n) (blocks are 50-100% full).
 ///
-/// **Thread safety.** Const member functions (queries) keep no scratch state and may run
-/// concurrently; any modification requires exclusive access.
+/// **Thread safety** (docs/concurrency.md). Const member functions (queries) keep no scratch
+/// state, so any number of threads may run them on one memory at once. A modification (insert,
+/// remove, move, clear, rebuild, load) needs exclusive access: no other thread may query or
+/// modify the memory meanwhile. The memory takes no lock itself (a learner's queries must not
+/// pay for one); threads that share it take its `access_lock()` — shared around queries,
+/// exclusive around modifications — as the Python binding does around every call.
 ///
 /// Instantiated in the library for d = 2, 3, 6 and `Eigen::Dynamic` (dimension given at run
 /// time, for Python); for other fixed dimensions include `lara/memory/case_memory-inl.hpp`.
@@ -70,6 +74,7 @@
 
 #include <Eigen/Core>
 
+#include "lara/core/access_lock.hpp"
 #include "lara/core/params.hpp"
 #include "lara/detail/kd_build.hpp"
 
@@ -167,6 +172,9 @@ class CaseMemory {
   bool empty() const noexcept { return slot_of_.empty(); }
   /// The parameters in use.
   const CaseMemoryParams& params() const noexcept { return params_; }
+  /// The lock that threads sharing this memory take (shared to query, exclusive to modify);
+  /// the memory's own functions never take it. A copy of the memory has its own.
+  AccessLock& access_lock() const noexcept { return access_lock_; }
 
   /// Stores `point` under `id`. Throws std::invalid_argument when `point` has the wrong size or
   /// a NaN/inf entry, when `id` is already stored (use move) or when the memory holds kMaxSize
@@ -307,6 +315,8 @@ class CaseMemory {
   std::size_t changes_since_rebuild_ = 0;  // removals and moves since the last full rebuild
   std::size_t size_at_rebuild_ = 0;
   CaseMemoryStats counters_;
+
+  mutable AccessLock access_lock_;
 
   // Scratch of the modifying operations (never touched by const members).
   std::vector<double> scratch_coords_;
