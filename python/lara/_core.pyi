@@ -104,7 +104,7 @@ class ActionSearchParams:
         ...
 class Agent:
     """
-    A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other agents cannot be pickled.
+    A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other agents cannot be pickled. Threads may share one: start, step, end, from_bytes and a run_episode with it each wait until no other call is using the agent (and its q or value_function); a Python callback of a run_episode cannot call the agent it runs (RuntimeError).
     """
     def __reduce_ex__(self, protocol: typing.SupportsInt | typing.SupportsIndex) -> typing.Any:
         ...
@@ -164,7 +164,7 @@ class AnalyticRayCaster:
         """
 class Approximator:
     """
-    A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased.
+    A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased. Threads may share one: predictions run together, and a modification (visit, update, from_bytes, load) waits until no other call is using it.
     """
     def __call__(self, q: typing.Any) -> typing.Any:
         """
@@ -540,7 +540,7 @@ class CaseBasedParams:
         ...
 class CaseMemory:
     """
-    The k-d tree case memory (SPEC section 4): points in R^dim under integer ids in [0, 2^63), with insert, remove, move, k-nearest and radius queries whose results equal a brute-force scan (sorted by distance, then id). Batch queries take an (n, dim) float64 array, return arrays and release the GIL.
+    The k-d tree case memory (SPEC section 4): points in R^dim under integer ids in [0, 2^63), with insert, remove, move, k-nearest and radius queries whose results equal a brute-force scan (sorted by distance, then id). Batch queries take an (n, dim) float64 array, return arrays and release the GIL. Threads may share a memory: queries run together, and a modification waits until no other call is using it (and queries wait for it), so every call sees a state between whole calls.
     """
     @staticmethod
     def from_bytes(data: bytes) -> CaseMemory:
@@ -587,7 +587,7 @@ class CaseMemory:
         """
     def k_nearest(self, queries: typing.Any, k: typing.SupportsInt | typing.SupportsIndex, squared: bool = False, workers: typing.SupportsInt | typing.SupportsIndex = 1) -> typing.Any:
         """
-        The k nearest stored points of a query (dim,) -> (ids (k,), distances (k,)), or of each row of an (n, dim) array -> (ids (n, k) int64, distances (n, k) float64), sorted by (distance, id). Euclidean distances, or squared ones (bit-identical to a brute-force sum in dimension order) with squared=True. k must be in [1, len(self)]. `workers` threads (-1: every core) share a batch; the GIL is released.
+        The k nearest stored points of a query (dim,) -> (ids (k,), distances (k,)), or of each row of an (n, dim) array -> (ids (n, k) int64, distances (n, k) float64), sorted by (distance, id). Euclidean distances, or squared ones (bit-identical to a brute-force sum in dimension order) with squared=True. k must be in [1, len(self)]. `workers` threads, 1 to 256 (-1: every core), share a batch; the GIL is released.
         """
     def load(self, path: str) -> None:
         """
@@ -607,7 +607,7 @@ class CaseMemory:
         """
     def radius_search(self, queries: typing.Any, radius: typing.SupportsFloat | typing.SupportsIndex, squared: bool = False, workers: typing.SupportsInt | typing.SupportsIndex = 1) -> typing.Any:
         """
-        Every stored point within `radius` (boundary included) of a query (dim,) -> (ids, distances); for an (n, dim) batch -> (ids, distances, offsets), flat arrays where row i's results are ids[offsets[i]:offsets[i + 1]], sorted by (distance, id). GIL released.
+        Every stored point within `radius` (boundary included) of a query (dim,) -> (ids, distances); for an (n, dim) batch -> (ids, distances, offsets), flat arrays where row i's results are ids[offsets[i]:offsets[i + 1]], sorted by (distance, id). `workers` as for k_nearest; GIL released.
         """
     def rebuild(self) -> None:
         """

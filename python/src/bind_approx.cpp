@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
 // lara._core approximators: skewing, the Approximator interface (predict, active set, update,
-// size, save/load, pickling) and the lookup table, CMAC, instance- and case-based memories.
+// size, save/load, pickling) and the lookup table, CMAC, instance- and case-based memories. Every
+// call that reads or changes an approximator's state holds its AccessLock (access.hpp); its
+// input map (input_dim, bounds, skewing, kind) is fixed for its life and read without it.
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include <pybind11/operators.h>
 #include <pybind11/stl.h>
 
+#include "access.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
@@ -27,6 +30,33 @@ namespace py = pybind11;
 namespace lara::python {
 
 namespace {
+
+constexpr const char* kWhat = "the approximator";
+
+/// Shared access to `a` for a query.
+struct Reading : ReadAccess {
+  explicit Reading(const Approximator& a) : ReadAccess(a.access_lock(), kWhat) {}
+};
+/// Exclusive access to `a` for a modification.
+struct Writing : WriteAccess {
+  explicit Writing(const Approximator& a) : WriteAccess(a.access_lock(), kWhat) {}
+};
+
+/// The const member function `f` of approximator class T, called under shared access.
+template <class T, class R, class... Args>
+auto reading(R (T::*f)(Args...) const) {
+  return [f](const T& a, Args... args) -> R {
+    Reading access(a);
+    return (a.*f)(args...);
+  };
+}
+template <class T, class R, class... Args>
+auto reading(R (T::*f)(Args...) const noexcept) {
+  return [f](const T& a, Args... args) -> R {
+    Reading access(a);
+    return (a.*f)(args...);
+  };
+}
 
 py::tuple active_set_arrays(const ActiveSet& set) {
   py::array_t<std::uint32_t> index(static_cast<py::ssize_t>(set.size()));
@@ -73,10 +103,17 @@ Skewing skewing_from_state(const py::list& maps) {
 py::object predict(const Approximator& a, py::handle q) {
   Points p = as_points(q, a.input_dim(), "q");
   const Eigen::Index d = a.input_dim();
-  if (!p.batch) return py::float_(a.predict(Eigen::Map<const Eigen::VectorXd>(p.data(), d)));
+  if (!p.batch) {
+    const double f = [&] {
+      Reading access(a);
+      return a.predict(Eigen::Map<const Eigen::VectorXd>(p.data(), d));
+    }();
+    return py::float_(f);
+  }
   py::array_t<double> out(p.rows);
   double* o = out.mutable_data();
   {
+    Reading access(a);
     py::gil_scoped_release release;
     for (py::ssize_t i = 0; i < p.rows; ++i) {
       o[i] = a.predict(Eigen::Map<const Eigen::VectorXd>(p.data() + i * d, d));
@@ -90,7 +127,12 @@ template <class T, class Cls>
 void def_approx_pickle(Cls& cls) {
   cls.def(py::pickle(
       [](const T& a) {
-        return py::make_tuple(a.bounds(), a.params(), skewing_state(a.skewing()), py::bytes(a.to_bytes()));
+        std::string bytes;
+        {
+          Reading access(a);
+          bytes = a.to_bytes();
+        }
+        return py::make_tuple(a.bounds(), a.params(), skewing_state(a.skewing()), py::bytes(bytes));
       },
       [](const py::tuple& t) {
         if (t.size() != 4) throw std::runtime_error("bad pickle state: expected 4 entries");
@@ -99,8 +141,14 @@ void def_approx_pickle(Cls& cls) {
         a->from_bytes(t[3].cast<std::string>());
         return a;
       }));
-  cls.def("__copy__", [](const T& a) { return std::make_unique<T>(a); });
-  cls.def("__deepcopy__", [](const T& a, py::dict) { return std::make_unique<T>(a); }, py::arg("memo"));
+  cls.def("__copy__", [](const T& a) {
+    Reading access(a);
+    return std::make_unique<T>(a);
+  });
+  cls.def("__deepcopy__", [](const T& a, py::dict) {
+    Reading access(a);
+    return std::make_unique<T>(a);
+  }, py::arg("memo"));
 }
 
 }  // namespace
@@ -192,7 +240,9 @@ void bind_approx(py::module_& m) {
   // ---- the interface --------------------------------------------------------------------------
   py::class_<Approximator>(m, "Approximator",
                            "A function approximator f(q) (SPEC section 4): inputs are clamped into the bounds, "
-                           "mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased.")
+                           "mapped into the unit box and skewed. Base of LookupTable, Cmac, InstanceBased, CaseBased. "
+                           "Threads may share one: predictions run together, and a modification (visit, update, "
+                           "from_bytes, load) waits until no other call is using it.")
       .def_property_readonly("input_dim", &Approximator::input_dim, "Number of inputs n.")
       .def_property_readonly("bounds", &Approximator::bounds, "The input box (inputs outside are clamped).")
       .def_property_readonly("skewing", &Approximator::skewing, "The skewing of each input dimension.")
@@ -203,23 +253,31 @@ void bind_approx(py::module_& m) {
       .def("active_set", [](const Approximator& a, py::handle q) {
         F64Array v = as_vector(q, a.input_dim(), "q");
         ActiveSet set;
-        a.active_set(Eigen::Map<const Eigen::VectorXd>(v.data(), a.input_dim()), set);
+        {
+          Reading access(a);
+          a.active_set(Eigen::Map<const Eigen::VectorXd>(v.data(), a.input_dim()), set);
+        }
         return active_set_arrays(set);
       }, py::arg("q"), "(indices uint32 array, weights float64 array) of the parameters that produce f(q).")
       .def("evaluate", [](const Approximator& a, py::handle q) {
         F64Array v = as_vector(q, a.input_dim(), "q");
         ActiveSet set;
-        const double f = a.evaluate(Eigen::Map<const Eigen::VectorXd>(v.data(), a.input_dim()), set);
+        const double f = [&] {
+          Reading access(a);
+          return a.evaluate(Eigen::Map<const Eigen::VectorXd>(v.data(), a.input_dim()), set);
+        }();
         py::tuple s = active_set_arrays(set);
         return py::make_tuple(f, s[0], s[1]);
       }, py::arg("q"), "(f(q), indices, weights): predict and active_set together.")
       .def("visit", [](Approximator& a, py::handle q) {
         F64Array v = as_vector(q, a.input_dim(), "q");
+        Writing access(a);
         a.visit(Eigen::Map<const Eigen::VectorXd>(v.data(), a.input_dim()));
       }, py::arg("q"), "Tell a memory-based approximator that q is visited (it may add or move cases there).")
       .def("update", [](Approximator& a, py::handle indices, py::handle weights, double alpha_delta) {
-        const std::vector<std::uint32_t> index = as_indices(indices, a.parameter_count(), "indices");
+        const std::vector<std::uint32_t> index = as_indices(indices, reading(&Approximator::parameter_count)(a), "indices");
         F64Array w = as_vector(weights, static_cast<py::ssize_t>(index.size()), "weights");
+        Writing access(a);
         a.update(index.data(), w.data(), index.size(), alpha_delta);
       }, py::arg("indices"), py::arg("weights"), py::arg("alpha_delta"),
            "theta_i += alpha_delta * weight_i for each entry (an active set or traced set). ValueError, "
@@ -227,32 +285,40 @@ void bind_approx(py::module_& m) {
            "non-finite alpha_delta.")
       .def_property_readonly("step_size_scale", &Approximator::step_size_scale,
                              "Factor applied to alpha before update (1/T for a CMAC, 1 otherwise).")
-      .def_property_readonly("size", &Approximator::size, "Parameters (dense tables) or cases (memories) in use.")
-      .def("__len__", &Approximator::size)
-      .def_property_readonly("capacity", &Approximator::capacity, "The most that size can reach.")
-      .def_property_readonly("parameter_count", &Approximator::parameter_count, "Number of parameter slots.")
-      .def_property_readonly("max_active_size", &Approximator::max_active_size, "Most entries of an active set.")
-      .def("parameter", &Approximator::parameter, py::arg("index"), "The value of one parameter.")
+      .def_property_readonly("size", reading(&Approximator::size), "Parameters (dense tables) or cases (memories) in use.")
+      .def("__len__", reading(&Approximator::size))
+      .def_property_readonly("capacity", reading(&Approximator::capacity), "The most that size can reach.")
+      .def_property_readonly("parameter_count", reading(&Approximator::parameter_count), "Number of parameter slots.")
+      .def_property_readonly("max_active_size", reading(&Approximator::max_active_size), "Most entries of an active set.")
+      .def("parameter", reading(&Approximator::parameter), py::arg("index"), "The value of one parameter.")
       .def("parameters", [](const Approximator& a) {
+        Reading access(a);
         py::array_t<double> out(static_cast<py::ssize_t>(a.parameter_count()));
         for (std::size_t i = 0; i < a.parameter_count(); ++i) out.mutable_data()[i] = a.parameter(static_cast<std::uint32_t>(i));
         return out;
       }, "Every parameter as an array (parameter_count entries).")
-      .def_property_readonly("name", &Approximator::name, "A description, e.g. 'cmac(8 tilings, ...)'.")
+      .def_property_readonly("name", reading(&Approximator::name), "A description, e.g. 'cmac(8 tilings, ...)'.")
       .def_property_readonly("kind", [](const Approximator& a) { return std::string(a.kind()); },
                              "The kind stored in save files, e.g. 'tile-coder'.")
-      .def("to_bytes", [](const Approximator& a) { return py::bytes(a.to_bytes()); },
+      .def("to_bytes", [](const Approximator& a) { return py::bytes(reading(&Approximator::to_bytes)(a)); },
            "The state as a lara binary container (what save writes).")
-      .def("from_bytes", [](Approximator& a, const py::bytes& b) { a.from_bytes(b.cast<std::string>()); },
+      .def("from_bytes", [](Approximator& a, const py::bytes& b) {
+        const std::string bytes = b.cast<std::string>();
+        Writing access(a);
+        a.from_bytes(bytes);
+      },
            py::arg("data"),
            "Restore a state from to_bytes() of an approximator of the same kind and shape; RuntimeError "
            "(object unchanged) for anything else.")
-      .def("save", &Approximator::save, py::arg("path"), "Write the state atomically to a file.")
-      .def("load", &Approximator::load, py::arg("path"),
+      .def("save", reading(&Approximator::save), py::arg("path"), "Write the state atomically to a file.")
+      .def("load", [](Approximator& a, const std::string& path) {
+        Writing access(a);
+        a.load(path);
+      }, py::arg("path"),
            "Restore the state from a file; RuntimeError (object unchanged) when it is missing, corrupt, "
            "of another kind or shape.")
-      .def("clone", &Approximator::clone, "An independent copy.")
-      .def("__repr__", [](const Approximator& a) { return "<lara." + a.name() + ">"; });
+      .def("clone", reading(&Approximator::clone), "An independent copy.")
+      .def("__repr__", [](const Approximator& a) { return "<lara." + reading(&Approximator::name)(a) + ">"; });
 
   // ---- lookup table ---------------------------------------------------------------------------
   py::class_<LookupTableParams> lt_params(m, "LookupTableParams");
@@ -267,9 +333,10 @@ void bind_approx(py::module_& m) {
                              "The configuration, resolution expanded (a copy; build a new object to change it)")
       .def("cell", [](const LookupTable& t, py::handle q) {
         F64Array v = as_vector(q, t.input_dim(), "q");
-        return t.cell(Eigen::Map<const Eigen::VectorXd>(v.data(), t.input_dim()));
+        return t.cell(Eigen::Map<const Eigen::VectorXd>(v.data(), t.input_dim()));  // the map only: no lock
       }, py::arg("q"), "The flat index of the cell holding q.")
       .def_property_readonly("values", [](const LookupTable& t) {
+        Reading access(t);
         return py::array_t<double>(static_cast<py::ssize_t>(t.values().size()), t.values().data());
       }, "A copy of every cell value, by flat index (dimension 0 fastest).")
       .def("__repr__", attrs_repr({"bounds", "params.resolution", "size"}));
@@ -295,10 +362,11 @@ void bind_approx(py::module_& m) {
       .def_property_readonly("params", &Cmac::params, py::return_value_policy::copy,
                              "The configuration, resolution expanded (a copy; build a new object to change it)")
       .def_property_readonly("tilings", &Cmac::tilings, "Number of tilings T.")
-      .def_property_readonly("collisions", &Cmac::collisions, "Distinct tiles whose hashed slot was taken (0 dense).")
+      .def_property_readonly("collisions", reading(&Cmac::collisions), "Distinct tiles whose hashed slot was taken (0 dense).")
       .def("tiles", [](const Cmac& c, py::handle q) {
         F64Array v = as_vector(q, c.input_dim(), "q");
         py::array_t<std::uint32_t> out(c.tilings());
+        Reading access(c);  // hashed storage: the slots claimed so far
         c.tiles(Eigen::Map<const Eigen::VectorXd>(v.data(), c.input_dim()), out.mutable_data());
         return out;
       }, py::arg("q"), "The T parameter indices of q's tiles.")
@@ -317,10 +385,10 @@ void bind_approx(py::module_& m) {
          "An empty memory over `bounds`; ValueError names the field of `params` out of range.")
       .def_property_readonly("params", &InstanceBased::params, py::return_value_policy::copy,
                              "The configuration (a copy; build a new object to change it)")
-      .def("position", &InstanceBased::position, py::arg("slot"), "The instance's position in input units.")
-      .def("unit_position", &InstanceBased::unit_position, py::arg("slot"), "The position in the skewed unit box.")
-      .def("value", &InstanceBased::value, py::arg("slot"), "The instance's value.")
-      .def("usage_order", &InstanceBased::usage_order, "Slots from most to least recently used.")
+      .def("position", reading(&InstanceBased::position), py::arg("slot"), "The instance's position in input units.")
+      .def("unit_position", reading(&InstanceBased::unit_position), py::arg("slot"), "The position in the skewed unit box.")
+      .def("value", reading(&InstanceBased::value), py::arg("slot"), "The instance's value.")
+      .def("usage_order", reading(&InstanceBased::usage_order), "Slots from most to least recently used.")
       .def("__repr__", attrs_repr({"bounds", "params.k", "size", "capacity"}));
   def_approx_pickle<InstanceBased>(ib);
 
@@ -340,12 +408,13 @@ void bind_approx(py::module_& m) {
          "N cases over `bounds`; ValueError names the field of `params` out of range.")
       .def_property_readonly("params", &CaseBased::params, py::return_value_policy::copy,
                              "The configuration (a copy; build a new object to change it)")
-      .def("position", &CaseBased::position, py::arg("i"), "Case i's position in input units.")
-      .def("unit_position", &CaseBased::unit_position, py::arg("i"), "Case i's position in the skewed unit box.")
-      .def("value", &CaseBased::value, py::arg("i"), "Case i's value v_i.")
-      .def("gradient", &CaseBased::gradient, py::arg("i"), "Case i's local gradient (per unit of the skewed box).")
+      .def("position", reading(&CaseBased::position), py::arg("i"), "Case i's position in input units.")
+      .def("unit_position", reading(&CaseBased::unit_position), py::arg("i"), "Case i's position in the skewed unit box.")
+      .def("value", reading(&CaseBased::value), py::arg("i"), "Case i's value v_i.")
+      .def("gradient", reading(&CaseBased::gradient), py::arg("i"), "Case i's local gradient (per unit of the skewed box).")
       .def_property_readonly("stride", &CaseBased::stride, "Parameter slots per case.")
       .def("positions", [](const CaseBased& c) {
+        Reading access(c);
         py::array_t<double> out({static_cast<py::ssize_t>(c.size()), static_cast<py::ssize_t>(c.input_dim())});
         for (std::size_t i = 0; i < c.size(); ++i) {
           const Eigen::VectorXd p = c.position(static_cast<std::uint32_t>(i));

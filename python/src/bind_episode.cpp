@@ -11,6 +11,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "access.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
@@ -305,10 +306,14 @@ void bind_episode(py::module_& m) {
   py::class_<AgentBox>(m, "Agent",
                        "A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with "
                        "a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other "
-                       "agents cannot be pickled.")
+                       "agents cannot be pickled. Threads may share one: start, step, end, from_bytes and a "
+                       "run_episode with it each wait until no other call is using the agent (and its q or "
+                       "value_function); a Python callback of a run_episode cannot call the agent it runs "
+                       "(RuntimeError).")
       .def("start", [](AgentBox& b, py::handle z) {
         F64Array v = as_vector(z, b.observations.dim(), "z");
         Eigen::VectorXd u = Eigen::VectorXd::Zero(b.actions.dim());
+        WriteAccess access(b.access_lock(), "the agent");
         b.agent->start(Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), u);
         return u;
       }, py::arg("z"), "A trial begins with sensation z; returns the first action.")
@@ -316,6 +321,7 @@ void bind_episode(py::module_& m) {
         lara::check_finite(reward, "reward");
         F64Array v = as_vector(z, b.observations.dim(), "z");
         Eigen::VectorXd u = Eigen::VectorXd::Zero(b.actions.dim());
+        WriteAccess access(b.access_lock(), "the agent");
         b.agent->step(reward, Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), u);
         return u;
       }, py::arg("reward"), py::arg("z"), "Reward r arrived with sensation z; returns the next action.")
@@ -324,6 +330,7 @@ void bind_episode(py::module_& m) {
         const auto zv = read_view(z, b.observations.dim(), "z", keep);
         auto uv = write_view(u, b.actions.dim(), "u");
         uv.setZero();
+        WriteAccess access(b.access_lock(), "the agent");
         b.agent->start(zv, uv);
       }, py::arg("z"), py::arg("u"),
            "start(z) writing the first action into the caller's float64 array u (no allocation: the fast "
@@ -333,16 +340,24 @@ void bind_episode(py::module_& m) {
         py::object keep;
         const auto zv = read_view(z, b.observations.dim(), "z", keep);
         auto uv = write_view(u, b.actions.dim(), "u");
+        WriteAccess access(b.access_lock(), "the agent");
         b.agent->step(reward, zv, uv);
       }, py::arg("reward"), py::arg("z"), py::arg("u"),
            "step(reward, z) writing the next action into the caller's float64 array u (no allocation).")
       .def("end", [](AgentBox& b, double reward, py::handle z, Outcome outcome) {
         lara::check_finite(reward, "reward");
         F64Array v = as_vector(z, b.observations.dim(), "z");
+        WriteAccess access(b.access_lock(), "the agent");
         b.agent->end(reward, Eigen::Map<const Eigen::VectorXd>(v.data(), v.shape(0)), outcome);
       }, py::arg("reward"), py::arg("z"), py::arg("outcome"), "The trial ended (TERMINATED or TRUNCATED).")
-      .def_property_readonly("name", [](const AgentBox& b) { return b.agent->name(); }, "A short name.")
-      .def_property_readonly("memory_size", [](const AgentBox& b) { return b.agent->memory_size(); },
+      .def_property_readonly("name", [](const AgentBox& b) {
+        ReadAccess access(b.access_lock(), "the agent");
+        return b.agent->name();
+      }, "A short name.")
+      .def_property_readonly("memory_size", [](const AgentBox& b) {
+        ReadAccess access(b.access_lock(), "the agent");
+        return b.agent->memory_size();
+      },
                              "Parameters or cases in use by what the agent learned.")
       .def_property_readonly("observation_space", [](const AgentBox& b) { return b.observations; },
                              "The box of the sensations z that start and step take (a copy).")
@@ -361,6 +376,7 @@ void bind_episode(py::module_& m) {
         std::unique_ptr<PythonEnvironment> own_env;
         std::unique_ptr<PythonTask> own_task;
         std::unique_ptr<PythonAgent> own_agent;
+        std::optional<WriteAccess> agent_access;  // a C++ agent: held alone for the whole trial
         Environment* e = nullptr;
         const Task* t = nullptr;
         Agent* a = nullptr;
@@ -385,6 +401,7 @@ void bind_episode(py::module_& m) {
                                   std::to_string(e->action_space().dim()) + ")");
           }
           a = box.agent.get();
+          agent_access.emplace(box.access_lock(), "the agent");
         } else {
           own_agent = std::make_unique<PythonAgent>(agent, e->action_space().dim());
           a = own_agent.get();

@@ -11,6 +11,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "access.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
@@ -32,8 +33,15 @@ namespace lara::python {
 
 namespace {
 
-struct SarsaBox : TypedAgentBox<SarsaAgent> {};
-struct LookaheadBox : TypedAgentBox<LookaheadAgent> {};
+constexpr const char* kAgent = "the agent";
+
+// The agents whose approximator Python reaches by reference share its lock (AgentBox::access_lock).
+struct SarsaBox : TypedAgentBox<SarsaAgent> {
+  AccessLock& access_lock() const override { return get().q().access_lock(); }
+};
+struct LookaheadBox : TypedAgentBox<LookaheadAgent> {
+  AccessLock& access_lock() const override { return get().value_function().access_lock(); }
+};
 struct LqrBox : TypedAgentBox<LqrAgent> {};
 struct ValueGreedyBox : TypedAgentBox<ValueGreedyAgent> {};
 
@@ -53,7 +61,11 @@ Eigen::VectorXd vec(py::handle obj, Eigen::Index n, const char* name) {
 std::unique_ptr<SarsaBox> make_sarsa(const Approximator& q, BoxSpace observations, BoxSpace actions,
                                      const SarsaParams& params, std::uint64_t seed) {
   auto box = std::make_unique<SarsaBox>();
-  box->agent = std::make_unique<SarsaAgent>(q.clone(), observations, actions, params, seed);
+  std::unique_ptr<Approximator> own = [&] {
+    ReadAccess access(q.access_lock(), "the approximator");
+    return q.clone();
+  }();
+  box->agent = std::make_unique<SarsaAgent>(std::move(own), observations, actions, params, seed);
   box->observations = std::move(observations);
   box->actions = std::move(actions);
   return box;
@@ -62,7 +74,11 @@ std::unique_ptr<SarsaBox> make_sarsa(const Approximator& q, BoxSpace observation
 std::unique_ptr<LookaheadBox> make_lookahead(const Approximator& v, const TransitionModel& model, BoxSpace observations,
                                              BoxSpace actions, const LookaheadParams& params, std::uint64_t seed) {
   auto box = std::make_unique<LookaheadBox>();
-  box->agent = std::make_unique<LookaheadAgent>(v.clone(), copy_model(model), observations, actions, params, seed);
+  std::unique_ptr<Approximator> own = [&] {
+    ReadAccess access(v.access_lock(), "the approximator");
+    return v.clone();
+  }();
+  box->agent = std::make_unique<LookaheadAgent>(std::move(own), copy_model(model), observations, actions, params, seed);
   box->observations = std::move(observations);
   box->actions = std::move(actions);
   return box;
@@ -91,12 +107,27 @@ std::string state_bytes(const py::tuple& t, std::size_t size) {
 /// __reduce_ex__ that lets pickle use the class's own __getstate__ / __setstate__.
 template <class Box, class Cls>
 void def_agent_io(Cls& cls, const char* to_bytes_doc, const char* from_bytes_doc) {
-  cls.def("to_bytes", [](const Box& b) { return py::bytes(b.get().to_bytes()); }, to_bytes_doc)
-      .def("from_bytes", [](Box& b, const py::bytes& data) { b.get().from_bytes(data.cast<std::string>()); },
-           py::arg("data"), from_bytes_doc)
-      .def("save", [](const Box& b, const std::string& path) { b.get().save(path); }, py::arg("path"),
-           "Write to_bytes() atomically to a file.")
-      .def("load", [](Box& b, const std::string& path) { b.get().load(path); }, py::arg("path"),
+  cls.def("to_bytes", [](const Box& b) {
+        std::string bytes;
+        {
+          ReadAccess access(b.access_lock(), kAgent);
+          bytes = b.get().to_bytes();
+        }
+        return py::bytes(bytes);
+      }, to_bytes_doc)
+      .def("from_bytes", [](Box& b, const py::bytes& data) {
+        const std::string bytes = data.cast<std::string>();
+        WriteAccess access(b.access_lock(), kAgent);
+        b.get().from_bytes(bytes);
+      }, py::arg("data"), from_bytes_doc)
+      .def("save", [](const Box& b, const std::string& path) {
+        ReadAccess access(b.access_lock(), kAgent);
+        b.get().save(path);
+      }, py::arg("path"), "Write to_bytes() atomically to a file.")
+      .def("load", [](Box& b, const std::string& path) {
+        WriteAccess access(b.access_lock(), kAgent);
+        b.get().load(path);
+      }, py::arg("path"),
            "from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind "
            "or shape.");
   // lara.Agent's __reduce_ex__ refuses to pickle; these classes pickle through their own
@@ -155,28 +186,52 @@ void bind_learn(py::module_& m) {
            "q must be built over product(observations, actions); ValueError for a bad parameter or dimension.")
       .def_property_readonly("q", [](SarsaBox& b) -> Approximator& { return b.get().q(); },
                              py::return_value_policy::reference_internal, "The agent's own Q approximator.")
-      .def_property("learning", [](const SarsaBox& b) { return b.get().learning(); },
-                    [](SarsaBox& b, bool on) { b.get().set_learning(on); },
+      .def_property("learning", [](const SarsaBox& b) {
+                      ReadAccess access(b.access_lock(), kAgent);
+                      return b.get().learning();
+                    },
+                    [](SarsaBox& b, bool on) {
+                      WriteAccess access(b.access_lock(), kAgent);
+                      b.get().set_learning(on);
+                    },
                     "Learning and exploration on (default) or off (greedy on a frozen Q).")
       .def_property_readonly("params", [](const SarsaBox& b) { return b.get().params(); },
                              "The SARSA(lambda) parameters (a copy).")
       .def("value", [](const SarsaBox& b, py::handle z, py::handle u) {
-        return b.get().value(vec(z, b.observations.dim(), "z"), vec(u, b.actions.dim(), "u"));
+        const Eigen::VectorXd zv = vec(z, b.observations.dim(), "z"), uv = vec(u, b.actions.dim(), "u");
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().value(zv, uv);
       }, py::arg("z"), py::arg("u"), "Q(z, u) of the current estimate.")
       .def("greedy_action", [](SarsaBox& b, py::handle z) {
         Eigen::VectorXd u(b.actions.dim());
-        const double v = b.get().greedy_action(vec(z, b.observations.dim(), "z"), u);
+        const Eigen::VectorXd zv = vec(z, b.observations.dim(), "z");
+        const double v = [&] {
+          WriteAccess access(b.access_lock(), kAgent);  // scratch and the tie-breaking generator
+          return b.get().greedy_action(zv, u);
+        }();
         return py::make_tuple(u, v);
       }, py::arg("z"), "(u, Q(z, u)) of the greedy action at z (no exploration).")
-      .def_property_readonly("trace_count", [](const SarsaBox& b) { return b.get().traces().size(); },
+      .def_property_readonly("trace_count", [](const SarsaBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().traces().size();
+      },
                              "Live eligibility traces.")
-      .def_property_readonly("in_trial", [](const SarsaBox& b) { return b.get().in_trial(); },
+      .def_property_readonly("in_trial", [](const SarsaBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().in_trial();
+      },
                              "True between start() and end() (to_bytes and pickling refuse then).")
       .def("__repr__", attrs_repr({"params.alpha", "params.lambda_", "q", "learning", "memory_size"}))
       .def(py::pickle(
           [](const SarsaBox& b) {
-            return py::make_tuple(py::cast(b.get().q().clone()), b.observations, b.actions, b.get().params(),
-                                  py::bytes(b.get().to_bytes()));
+            std::unique_ptr<Approximator> q;
+            std::string bytes;
+            {
+              ReadAccess access(b.access_lock(), kAgent);
+              q = b.get().q().clone();
+              bytes = b.get().to_bytes();
+            }
+            return py::make_tuple(py::cast(std::move(q)), b.observations, b.actions, b.get().params(), py::bytes(bytes));
           },
           [](const py::tuple& t) {
             const std::string bytes = state_bytes(t, 5);
@@ -268,24 +323,38 @@ void bind_learn(py::module_& m) {
            "v must be built over `observations`.")
       .def_property_readonly("value_function", [](LookaheadBox& b) -> const Approximator& { return b.get().value_function(); },
                              py::return_value_policy::reference_internal, "The agent's own V approximator.")
-      .def_property_readonly("model_size", [](const LookaheadBox& b) { return b.get().model().size(); },
+      .def_property_readonly("model_size", [](const LookaheadBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().model().size();
+      },
                              "Transitions its model remembers.")
       .def_property_readonly("params", [](const LookaheadBox& b) { return b.get().params(); },
                              "The lookahead parameters (a copy).")
-      .def_property_readonly("in_trial", [](const LookaheadBox& b) { return b.get().in_trial(); },
+      .def_property_readonly("in_trial", [](const LookaheadBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().in_trial();
+      },
                              "True between start() and end() (to_bytes and pickling refuse then).")
       .def("__repr__", attrs_repr({"params.alpha", "params.horizon", "value_function", "model_size"}))
       .def(py::pickle(
           [](const LookaheadBox& b) {
-            const auto* learned = dynamic_cast<const LearnedTransitionModel*>(&b.get().model());
-            if (learned == nullptr) {
-              throw py::type_error("cannot pickle a LookaheadAgent with a KnownTransitionModel (it refers to a "
-                                   "simulator); use to_bytes() and from_bytes() into an agent built with the same "
-                                   "known model");
+            std::unique_ptr<Approximator> v;
+            std::unique_ptr<LearnedTransitionModel> model;
+            std::string bytes;
+            {
+              ReadAccess access(b.access_lock(), kAgent);
+              const auto* learned = dynamic_cast<const LearnedTransitionModel*>(&b.get().model());
+              if (learned == nullptr) {
+                throw py::type_error("cannot pickle a LookaheadAgent with a KnownTransitionModel (it refers to a "
+                                     "simulator); use to_bytes() and from_bytes() into an agent built with the same "
+                                     "known model");
+              }
+              v = b.get().value_function().clone();
+              model = std::make_unique<LearnedTransitionModel>(*learned);
+              bytes = b.get().to_bytes();
             }
-            return py::make_tuple(py::cast(b.get().value_function().clone()),
-                                  py::cast(std::make_unique<LearnedTransitionModel>(*learned)), b.observations,
-                                  b.actions, b.get().params(), py::bytes(b.get().to_bytes()));
+            return py::make_tuple(py::cast(std::move(v)), py::cast(std::move(model)), b.observations, b.actions,
+                                  b.get().params(), py::bytes(bytes));
           },
           [](const py::tuple& t) {
             const std::string bytes = state_bytes(t, 6);
@@ -332,12 +401,27 @@ void bind_learn(py::module_& m) {
                                        "Applies the time-varying LQR gains, counting decisions from start(). Pickles "
                                        "(the problem and the counter), during a trial too.");
   lqr_cls.def(py::init(&make_lqr), py::arg("lqr"))
-      .def_property_readonly("lqr", [](const LqrBox& b) { return b.get().lqr(); }, "The LQR it applies (a copy).")
-      .def_property_readonly("decisions", [](const LqrBox& b) { return b.get().decisions(); },
+      .def_property_readonly("lqr", [](const LqrBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().lqr();
+      }, "The LQR it applies (a copy).")
+      .def_property_readonly("decisions", [](const LqrBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().decisions();
+      },
                              "Decisions taken since the last start().")
       .def("__repr__", attrs_repr({"lqr", "decisions"}))
       .def(py::pickle(
-          [](const LqrBox& b) { return py::make_tuple(b.get().lqr().problem(), py::bytes(b.get().to_bytes())); },
+          [](const LqrBox& b) {
+            std::string bytes;
+            LqrProblem problem;
+            {
+              ReadAccess access(b.access_lock(), kAgent);
+              problem = b.get().lqr().problem();
+              bytes = b.get().to_bytes();
+            }
+            return py::make_tuple(problem, py::bytes(bytes));
+          },
           [](const py::tuple& t) {
             const std::string bytes = state_bytes(t, 2);
             auto box = make_lqr(FiniteHorizonLqr(t[0].cast<LqrProblem>()));

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
 // lara._core.CaseMemory: the k-d tree case memory with its dimension chosen at run time, with
-// batch k-nearest and radius queries over (n, d) arrays that release the GIL.
+// batch k-nearest and radius queries over (n, d) arrays that release the GIL. Every call holds
+// the memory's AccessLock (access.hpp): queries share it, modifications wait for it alone.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,6 +14,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include "access.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "lara/memory/case_memory.hpp"
@@ -43,11 +45,17 @@ class PyCaseMemory {
   decltype(auto) visit(F&& f) const {
     return std::visit(std::forward<F>(f), memory_);
   }
+  /// Fixed for the memory's life (load keeps it), so read without the lock.
   Eigen::Index dim() const {
     return visit([](const auto& m) { return m.dim(); });
   }
+  /// The caller holds the lock.
   std::size_t size() const {
     return visit([](const auto& m) { return m.size(); });
+  }
+  /// The lock every call on this memory takes (the C++ memory's own, whatever its dimension).
+  AccessLock& lock() const {
+    return visit([](const auto& m) -> AccessLock& { return m.access_lock(); });
   }
 
   static PyCaseMemory from_bytes(const std::string& bytes) {
@@ -143,11 +151,6 @@ std::vector<std::uint32_t> locality_order(const double* data, py::ssize_t rows, 
 py::object k_nearest(const PyCaseMemory& mem, py::handle queries, py::ssize_t k, bool squared, int workers) {
   Points q = as_points(queries, mem.dim(), "queries");
   if (k < 1) throw py::value_error("k must be >= 1, got " + std::to_string(k));
-  const std::size_t size = mem.size();
-  if (static_cast<std::size_t>(k) > size) {
-    throw py::value_error("k must be <= the number of stored points (" + std::to_string(size) + "), got " +
-                          std::to_string(k));
-  }
   const unsigned threads = resolve_workers(workers);
   std::vector<py::ssize_t> shape = q.batch ? std::vector<py::ssize_t>{q.rows, k} : std::vector<py::ssize_t>{k};
   py::array_t<std::int64_t> ids(shape);
@@ -157,6 +160,13 @@ py::object k_nearest(const PyCaseMemory& mem, py::handle queries, py::ssize_t k,
   const double* data = q.data();
   const Eigen::Index d = mem.dim();
   {
+    ReadAccess access(mem.lock(), "CaseMemory");
+    // Under the lock: no other thread can remove points between this check and the queries.
+    const std::size_t size = mem.size();
+    if (static_cast<std::size_t>(k) > size) {
+      throw py::value_error("k must be <= the number of stored points (" + std::to_string(size) + "), got " +
+                            std::to_string(k));
+    }
     py::gil_scoped_release release;
     const std::vector<std::uint32_t> order = locality_order(data, q.rows, d);
     mem.visit([&](const auto& m) {
@@ -191,6 +201,7 @@ py::object radius_search(const PyCaseMemory& mem, py::handle queries, double rad
   const double* data = q.data();
   const Eigen::Index d = mem.dim();
   {
+    ReadAccess access(mem.lock(), "CaseMemory");
     py::gil_scoped_release release;
     mem.visit([&](const auto& m) {
       const py::ssize_t per = (q.rows + chunks - 1) / chunks;
@@ -224,6 +235,22 @@ py::object radius_search(const PyCaseMemory& mem, py::handle queries, double rad
   return py::make_tuple(ids, dist, offsets);
 }
 
+std::size_t locked_size(const PyCaseMemory& mem) {
+  ReadAccess access(mem.lock(), "CaseMemory");
+  return mem.size();
+}
+
+bool locked_contains(const PyCaseMemory& mem, std::int64_t id) {
+  if (id < 0) return false;
+  ReadAccess access(mem.lock(), "CaseMemory");
+  return mem.visit([&](const auto& c) { return c.contains(static_cast<CaseId>(id)); });
+}
+
+std::string locked_bytes(const PyCaseMemory& mem) {
+  ReadAccess access(mem.lock(), "CaseMemory");
+  return mem.visit([](const auto& c) { return c.to_bytes(); });
+}
+
 }  // namespace
 
 void bind_memory(py::module_& m) {
@@ -232,7 +259,8 @@ void bind_memory(py::module_& m) {
       "The k-d tree case memory (SPEC section 4): points in R^dim under integer ids in [0, 2^63), with "
       "insert, remove, move, k-nearest and radius queries whose results equal a brute-force scan "
       "(sorted by distance, then id). Batch queries take an (n, dim) float64 array, return arrays and "
-      "release the GIL.")
+      "release the GIL. Threads may share a memory: queries run together, and a modification waits until "
+      "no other call is using it (and queries wait for it), so every call sees a state between whole calls.")
       .def(py::init([](Eigen::Index dim, std::size_t leaf_size, double balance, double rebuild_fraction) {
              if (dim < 1) throw py::value_error("dim must be >= 1, got " + std::to_string(dim));
              CaseMemoryParams p;
@@ -245,11 +273,12 @@ void bind_memory(py::module_& m) {
            "An empty memory of dimension `dim`. leaf_size in [2, 1024], balance in (0.5, 1), "
            "rebuild_fraction > 0 (see CaseMemoryParams in case_memory.hpp); ValueError when out of range.")
       .def_property_readonly("dim", &PyCaseMemory::dim, "The dimension of the points.")
-      .def("__len__", &PyCaseMemory::size, "Number of points stored.")
-      .def_property_readonly("size", &PyCaseMemory::size, "Number of points stored.")
+      .def("__len__", &locked_size, "Number of points stored.")
+      .def_property_readonly("size", &locked_size, "Number of points stored.")
       .def("insert", [](PyCaseMemory& mem, std::int64_t id, py::handle point) {
         F64Array p = as_vector(point, mem.dim(), "point");
         const CaseId cid = as_id(id);
+        WriteAccess access(mem.lock(), "CaseMemory");
         mem.visit([&](auto& c) { c.insert(cid, Eigen::Map<const Eigen::VectorXd>(p.data(), mem.dim())); });
       }, py::arg("id"), py::arg("point"),
            "Store `point` under `id`; ValueError for a stored id, a wrong shape or NaN/inf (memory unchanged).")
@@ -258,6 +287,7 @@ void bind_memory(py::module_& m) {
         if (!p.batch) throw py::value_error("points must have shape (n, " + std::to_string(mem.dim()) + ")");
         const std::vector<CaseId> id = as_ids(ids, p.rows);
         const Eigen::Index d = mem.dim();
+        WriteAccess access(mem.lock(), "CaseMemory");
         py::gil_scoped_release release;
         mem.visit([&](auto& c) {
           for (py::ssize_t i = 0; i < p.rows; ++i) {
@@ -269,30 +299,33 @@ void bind_memory(py::module_& m) {
            "id already stored raises ValueError with the rows before it inserted.")
       .def("remove", [](PyCaseMemory& mem, std::int64_t id) {
         const CaseId cid = as_id(id);
+        WriteAccess access(mem.lock(), "CaseMemory");
         mem.visit([&](auto& c) { c.remove(cid); });
       }, py::arg("id"), "Remove the point stored under `id`; ValueError when it is not stored.")
       .def("move", [](PyCaseMemory& mem, std::int64_t id, py::handle point) {
         F64Array p = as_vector(point, mem.dim(), "point");
         const CaseId cid = as_id(id);
+        WriteAccess access(mem.lock(), "CaseMemory");
         mem.visit([&](auto& c) { c.move(cid, Eigen::Map<const Eigen::VectorXd>(p.data(), mem.dim())); });
       }, py::arg("id"), py::arg("point"), "Replace the point stored under `id` (which must be stored).")
-      .def("__contains__", [](const PyCaseMemory& mem, std::int64_t id) {
-        return id >= 0 && mem.visit([&](const auto& c) { return c.contains(static_cast<CaseId>(id)); });
-      }, py::arg("id"))
-      .def("contains", [](const PyCaseMemory& mem, std::int64_t id) {
-        return id >= 0 && mem.visit([&](const auto& c) { return c.contains(static_cast<CaseId>(id)); });
-      }, py::arg("id"), "True when `id` is stored.")
+      .def("__contains__", &locked_contains, py::arg("id"))
+      .def("contains", &locked_contains, py::arg("id"), "True when `id` is stored.")
       .def("point", [](const PyCaseMemory& mem, std::int64_t id) {
         const CaseId cid = as_id(id);
+        ReadAccess access(mem.lock(), "CaseMemory");
         return mem.visit([&](const auto& c) { return Eigen::VectorXd(c.point(cid)); });
       }, py::arg("id"), "A copy of the point stored under `id`; ValueError when it is not stored.")
       .def("ids", [](const PyCaseMemory& mem) {
-        const std::vector<CaseId> ids = mem.visit([](const auto& c) { return c.ids(); });
+        const std::vector<CaseId> ids = [&] {
+          ReadAccess access(mem.lock(), "CaseMemory");
+          return mem.visit([](const auto& c) { return c.ids(); });
+        }();
         py::array_t<std::int64_t> out(static_cast<py::ssize_t>(ids.size()));
         for (std::size_t i = 0; i < ids.size(); ++i) out.mutable_data()[i] = static_cast<std::int64_t>(ids[i]);
         return out;
       }, "Every stored id, ascending, as an int64 array.")
       .def("points", [](const PyCaseMemory& mem) {
+        ReadAccess access(mem.lock(), "CaseMemory");
         const std::vector<CaseId> ids = mem.visit([](const auto& c) { return c.ids(); });
         py::array_t<double> out({static_cast<py::ssize_t>(ids.size()), static_cast<py::ssize_t>(mem.dim())});
         mem.visit([&](const auto& c) {
@@ -303,13 +336,20 @@ void bind_memory(py::module_& m) {
         });
         return out;
       }, "The stored points in the order of ids(), an (n, dim) array.")
-      .def("clear", [](PyCaseMemory& mem) { mem.visit([](auto& c) { c.clear(); }); }, "Remove every point.")
+      .def("clear", [](PyCaseMemory& mem) {
+        WriteAccess access(mem.lock(), "CaseMemory");
+        mem.visit([](auto& c) { c.clear(); });
+      }, "Remove every point.")
       .def("rebuild", [](PyCaseMemory& mem) {
+        WriteAccess access(mem.lock(), "CaseMemory");
         py::gil_scoped_release release;
         mem.visit([](auto& c) { c.rebuild(); });
       }, "Rebuild the whole tree balanced (results never depend on it).")
       .def("stats", [](const PyCaseMemory& mem) {
-        const CaseMemoryStats s = mem.visit([](const auto& c) { return c.stats(); });
+        const CaseMemoryStats s = [&] {
+          ReadAccess access(mem.lock(), "CaseMemory");
+          return mem.visit([](const auto& c) { return c.stats(); });
+        }();
         py::dict d;
         d["size"] = s.size;
         d["leaves"] = s.leaves;
@@ -319,35 +359,42 @@ void bind_memory(py::module_& m) {
         d["full_rebuilds"] = s.full_rebuilds;
         return d;
       }, "Structure counters: size, leaves, depth, leaf_splits, partial_rebuilds, full_rebuilds.")
-      .def("verify_structure", [](const PyCaseMemory& mem) { mem.visit([](const auto& c) { c.verify_structure(); }); },
+      .def("verify_structure", [](const PyCaseMemory& mem) {
+        ReadAccess access(mem.lock(), "CaseMemory");
+        mem.visit([](const auto& c) { c.verify_structure(); });
+      },
            "Check the internal invariants (raises RuntimeError naming the first violation).")
       .def("k_nearest", &k_nearest, py::arg("queries"), py::arg("k"), py::arg("squared") = false,
            py::arg("workers") = 1,
            "The k nearest stored points of a query (dim,) -> (ids (k,), distances (k,)), or of each row of "
            "an (n, dim) array -> (ids (n, k) int64, distances (n, k) float64), sorted by (distance, id). "
            "Euclidean distances, or squared ones (bit-identical to a brute-force sum in dimension order) "
-           "with squared=True. k must be in [1, len(self)]. `workers` threads (-1: every core) share a "
-           "batch; the GIL is released.")
+           "with squared=True. k must be in [1, len(self)]. `workers` threads, 1 to 256 (-1: every core), "
+           "share a batch; the GIL is released.")
       .def("radius_search", &radius_search, py::arg("queries"), py::arg("radius"), py::arg("squared") = false,
            py::arg("workers") = 1,
            "Every stored point within `radius` (boundary included) of a query (dim,) -> (ids, distances); "
            "for an (n, dim) batch -> (ids, distances, offsets), flat arrays where row i's results are "
-           "ids[offsets[i]:offsets[i + 1]], sorted by (distance, id). GIL released.")
-      .def("save", [](const PyCaseMemory& mem, const std::string& path) { mem.visit([&](const auto& c) { c.save(path); }); },
+           "ids[offsets[i]:offsets[i + 1]], sorted by (distance, id). `workers` as for k_nearest; GIL released.")
+      .def("save", [](const PyCaseMemory& mem, const std::string& path) {
+        ReadAccess access(mem.lock(), "CaseMemory");
+        mem.visit([&](const auto& c) { c.save(path); });
+      },
            py::arg("path"), "Write the memory atomically to `path` (lara binary container, kind 'case-memory').")
-      .def("load", [](PyCaseMemory& mem, const std::string& path) { mem.visit([&](auto& c) { c.load(path); }); },
+      .def("load", [](PyCaseMemory& mem, const std::string& path) {
+        WriteAccess access(mem.lock(), "CaseMemory");
+        mem.visit([&](auto& c) { c.load(path); });
+      },
            py::arg("path"),
            "Replace the content by a saved one; RuntimeError (memory unchanged) for a missing, corrupt, "
            "foreign or other-dimension file.")
-      .def("to_bytes", [](const PyCaseMemory& mem) {
-        return py::bytes(mem.visit([](const auto& c) { return c.to_bytes(); }));
-      }, "The bytes save() would write.")
+      .def("to_bytes", [](const PyCaseMemory& mem) { return py::bytes(locked_bytes(mem)); }, "The bytes save() would write.")
       .def_static("from_bytes", [](const py::bytes& b) { return PyCaseMemory::from_bytes(b.cast<std::string>()); },
                   py::arg("data"), "A memory from to_bytes() output; RuntimeError for corrupt bytes.")
       .def("__repr__", [](const PyCaseMemory& mem) {
-        return "CaseMemory(dim=" + std::to_string(mem.dim()) + ", size=" + std::to_string(mem.size()) + ")";
+        return "CaseMemory(dim=" + std::to_string(mem.dim()) + ", size=" + std::to_string(locked_size(mem)) + ")";
       })
-      .def(py::pickle([](const PyCaseMemory& mem) { return py::bytes(mem.visit([](const auto& c) { return c.to_bytes(); })); },
+      .def(py::pickle([](const PyCaseMemory& mem) { return py::bytes(locked_bytes(mem)); },
                       [](const py::bytes& b) { return PyCaseMemory::from_bytes(b.cast<std::string>()); }));
 }
 

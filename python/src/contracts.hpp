@@ -10,6 +10,7 @@
 
 #include <pybind11/pybind11.h>
 
+#include "lara/core/access_lock.hpp"
 #include "lara/core/agent.hpp"
 #include "lara/core/environment.hpp"
 #include "lara/core/space.hpp"
@@ -23,11 +24,21 @@ namespace py = pybind11;
 /// boxes (the C++ Agent interface does not expose them; start/step from Python need them to
 /// validate z and size u). Concrete agent classes derive from it so that Python sees the
 /// hierarchy Agent -> SarsaAgent, LookaheadAgent, LqrAgent, ValueGreedyAgent.
+///
+/// Every call on the agent holds its lock (access.hpp): start/step/end, run_episode and
+/// from_bytes alone, the queries shared.
 struct AgentBox {
   std::unique_ptr<Agent> agent;
   BoxSpace observations;
   BoxSpace actions;
   virtual ~AgentBox() = default;
+  /// The lock that guards the agent. An agent whose approximator Python can reach (agent.q,
+  /// agent.value_function) uses that approximator's lock, so that one lock guards both: a
+  /// learning step changes the approximator, and the approximator's own calls take its lock.
+  virtual AccessLock& access_lock() const { return lock_; }
+
+ private:
+  mutable AccessLock lock_;
 };
 
 /// The typed box of a concrete agent A.
