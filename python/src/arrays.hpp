@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -195,39 +196,61 @@ inline std::vector<std::uint32_t> as_indices(py::handle obj, std::uint64_t limit
   return out;
 }
 
-/// Number of worker threads for a batch call: `workers` >= 1, or -1 for every core.
+/// The most worker threads a batch call starts: far more than any core count it helps with,
+/// and few enough that their stacks (8 MiB of address space each) fit easily.
+constexpr int kMaxWorkers = 256;
+
+/// Number of worker threads for a batch call: `workers` in [1, kMaxWorkers], or -1 for every
+/// core (at most kMaxWorkers). ValueError naming `workers` otherwise.
 inline unsigned resolve_workers(int workers) {
-  if (workers == -1) return std::max(1u, std::thread::hardware_concurrency());
-  if (workers < 1) throw py::value_error("workers must be >= 1 or -1 (every core), got " + std::to_string(workers));
+  if (workers == -1) return std::clamp(std::thread::hardware_concurrency(), 1u, static_cast<unsigned>(kMaxWorkers));
+  if (workers < 1 || workers > kMaxWorkers) {
+    throw py::value_error("workers must be in [1, " + std::to_string(kMaxWorkers) + "] or -1 (every core), got " +
+                          std::to_string(workers));
+  }
   return static_cast<unsigned>(workers);
 }
 
 /// Runs body(c) for c in [0, chunks) on `chunks` threads (the calling thread takes chunk 0).
 /// The caller releases the GIL; `body` must not touch Python. The first exception thrown by a
-/// chunk is rethrown after every thread has joined.
+/// chunk is rethrown after every thread has joined. When the system refuses a thread, the
+/// threads already started finish and are joined, and std::runtime_error (RuntimeError in
+/// Python) says how many could be started.
 template <class Body>
 void parallel_chunks(unsigned chunks, const Body& body) {
   if (chunks <= 1) {
     body(0u);
     return;
   }
-  std::vector<std::thread> threads;
   std::vector<std::exception_ptr> errors(chunks);
+  std::vector<std::thread> threads;
+  threads.reserve(chunks - 1);
+  std::string refused;
   for (unsigned c = 1; c < chunks; ++c) {
-    threads.emplace_back([&, c] {
-      try {
-        body(c);
-      } catch (...) {
-        errors[c] = std::current_exception();
-      }
-    });
+    try {
+      threads.emplace_back([&, c] {
+        try {
+          body(c);
+        } catch (...) {
+          errors[c] = std::current_exception();
+        }
+      });
+    } catch (const std::system_error& e) {
+      // A joinable std::thread must never be destroyed: stop starting, let the others finish.
+      refused = "workers: the system refused worker thread " + std::to_string(c + 1) + " of " +
+                std::to_string(chunks) + " (" + e.what() + "); ask for fewer workers";
+      break;
+    }
   }
-  try {
-    body(0u);
-  } catch (...) {
-    errors[0] = std::current_exception();
+  if (refused.empty()) {
+    try {
+      body(0u);
+    } catch (...) {
+      errors[0] = std::current_exception();
+    }
   }
   for (auto& t : threads) t.join();
+  if (!refused.empty()) throw std::runtime_error(refused);
   for (auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
