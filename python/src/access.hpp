@@ -5,10 +5,9 @@
 // taken waits for it with the GIL released.
 #pragma once
 
-#include <algorithm>
+#include <cstddef>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #include <pybind11/pybind11.h>
 
@@ -27,19 +26,26 @@ enum class AccessMode { read, write };
 /// on an object's lock while holding the GIL, so a call that holds the lock and needs the GIL
 /// (a Python callback inside run_episode) cannot deadlock with one that waits. A thread that
 /// already holds the lock — a Python callback running inside a call on the same object, e.g.
-/// a Python environment's step that queries the agent running it — gets RuntimeError instead
-/// of waiting for itself forever.
+/// a Python task's reward that queries the agent running it — gets RuntimeError instead of
+/// waiting for itself forever. Accesses are scoped, so each thread's are nested.
 class Access {
  public:
   Access(AccessLock& lock, AccessMode mode, const char* what) : lock_(&lock), mode_(mode) {
-    std::vector<const AccessLock*>& held = held_by_this_thread();
-    if (std::find(held.begin(), held.end(), lock_) != held.end()) {
-      throw std::runtime_error(std::string(what) +
-                               " is in use by a call on this thread (a callback cannot use the object whose call "
-                               "is running it)");
+    Held& held = held_by_this_thread();
+    if (held.count == Held::kDepth) {
+      throw std::runtime_error(std::string(what) + ": more than " + std::to_string(Held::kDepth) +
+                               " calls on lara objects nested in callbacks on one thread");
     }
-    held.reserve(held.size() + 1);  // so that recording the lock below cannot fail once it is held
     if (!(mode_ == AccessMode::read ? lock_->try_lock_shared() : lock_->try_lock())) {
+      // Only a lock that cannot be had at once may be this thread's own (a query inside a query
+      // shares it), so the check costs nothing on the common path.
+      for (std::size_t i = 0; i < held.count; ++i) {
+        if (held.locks[i] == lock_) {
+          throw std::runtime_error(std::string(what) +
+                                   " is in use by a call on this thread (a callback cannot use the object whose "
+                                   "call is running it)");
+        }
+      }
       py::gil_scoped_release release;
       if (mode_ == AccessMode::read) {
         lock_->lock_shared();
@@ -47,11 +53,10 @@ class Access {
         lock_->lock();
       }
     }
-    held.push_back(lock_);
+    held.locks[held.count++] = lock_;
   }
   ~Access() {
-    std::vector<const AccessLock*>& held = held_by_this_thread();
-    held.erase(std::find(held.begin(), held.end(), lock_));
+    --held_by_this_thread().count;  // nested: this access is the innermost
     if (mode_ == AccessMode::read) {
       lock_->unlock_shared();
     } else {
@@ -62,8 +67,15 @@ class Access {
   Access& operator=(const Access&) = delete;
 
  private:
-  static std::vector<const AccessLock*>& held_by_this_thread() {
-    thread_local std::vector<const AccessLock*> held;
+  // The locks this thread holds, innermost last. Plain data (no constructor or destructor),
+  // so a thread_local of it costs a plain TLS access: a std::vector here cost ~70 ns per call.
+  struct Held {
+    static constexpr std::size_t kDepth = 16;
+    const AccessLock* locks[kDepth];
+    std::size_t count;
+  };
+  static Held& held_by_this_thread() {
+    static thread_local Held held;
     return held;
   }
 
