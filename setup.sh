@@ -8,6 +8,7 @@
 #   ./setup.sh demo     dependencies + Release build + the main experiment, with its summary
 #   ./setup.sh test     dependencies + Release build + every C++ test (ctest) and Python test (pytest)
 #   ./setup.sh asan     dependencies + ASan/UBSan build + the C++ tests
+#   ./setup.sh tsan     dependencies + ThreadSanitizer build of the library and the thread tests, run
 #
 # Idempotent: installed packages, the venv and the build trees are reused.
 set -euo pipefail
@@ -104,8 +105,15 @@ case "$cmd" in
     build asan
     ctest --preset asan
     ;;
+  tsan)
+    # Only the library and tests/threads are built (LARA_TEST_AREAS in the preset), and only the
+    # tests labelled "threads" run; any report fails the run (halt_on_error).
+    deps
+    build tsan
+    ctest --preset tsan
+    ;;
   *)
-    echo "usage: ./setup.sh [deps|demo|test|asan]" >&2
+    echo "usage: ./setup.sh [deps|demo|test|asan|tsan]" >&2
     exit 2
     ;;
 esac

@@ -21,8 +21,14 @@ function(lara_add_test_area area)
                        PROPERTIES LABELS ${area})
 endfunction()
 
-file(GLOB LARA_TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} *)
-foreach(area IN LISTS LARA_TEST_AREAS)
+# LARA_TEST_AREAS limits the executables built to some areas (the ThreadSanitizer preset builds
+# only "threads", so that its build stays small); empty builds every area.
+set(LARA_TEST_AREAS "" CACHE STRING "Test areas (tests/<area>/) to build, ;-separated; empty: every area")
+file(GLOB lara_test_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} *)
+foreach(area IN LISTS lara_test_dirs)
+  if(LARA_TEST_AREAS AND NOT area IN_LIST LARA_TEST_AREAS)
+    continue()
+  endif()
   if(NOT area STREQUAL "consumer" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
