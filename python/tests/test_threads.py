@@ -194,10 +194,11 @@ def test_agent_q_stays_the_same_object_across_from_bytes():
 
 
 class _TaskThatReadsTheAgent:
-    """A Python task whose reward queries the agent that the running trial drives."""
+    """A Python task whose reward queries the approximator of the agent the running trial drives."""
 
-    def __init__(self, agent):
-        self.agent = agent
+    def __init__(self, approximator, inputs):
+        self.approximator = approximator
+        self.inputs = inputs
         self.inner = lara.DoubleIntegratorTask()
         self.time_limit = 5
 
@@ -205,21 +206,35 @@ class _TaskThatReadsTheAgent:
         return self.inner.initial_state(rng, 2)
 
     def reward(self, x, u, x_next):
-        self.agent.q.predict(np.concatenate([x, u]))
+        self.approximator.predict(self.inputs(x, u))
         return self.inner.reward(x, u, x_next)
 
     def is_terminal(self, x_next):
         return self.inner.is_terminal(x_next)
 
 
-def test_a_callback_cannot_use_the_agent_whose_trial_runs_it():
-    env = lara.DoubleIntegrator()
+def _sarsa(env):
     q = lara.Cmac(lara.product(env.observation_space, env.action_space), lara.TileCoderParams(tilings=4, resolution=[6]))
     agent = lara.SarsaAgent(q, env.observation_space, env.action_space, lara.SarsaParams(), seed=0)
+    return agent, agent.q, lambda x, u: np.concatenate([x, u])
+
+
+def _lookahead(env):
+    v = lara.Cmac(env.state_space, lara.TileCoderParams(tilings=4, resolution=[6]))
+    model = lara.LearnedTransitionModel(env.state_space, env.action_space)
+    agent = lara.LookaheadAgent(v, model, env.observation_space, env.action_space, lara.LookaheadParams(), seed=0)
+    return agent, agent.value_function, lambda x, u: x
+
+
+@pytest.mark.parametrize("make", [_sarsa, _lookahead], ids=["sarsa-q", "lookahead-value-function"])
+def test_a_callback_cannot_use_the_agent_whose_trial_runs_it(make):
+    # The agent and the approximator it hands out share one lock: the trial holds it.
+    env = lara.DoubleIntegrator()
+    agent, approximator, inputs = make(env)
     with pytest.raises(RuntimeError, match="in use by a call on this thread"):
-        lara.run_episode(env, _TaskThatReadsTheAgent(agent), agent)
-    # The agent's lock was released: it is usable again.
-    agent.q.predict(np.zeros(3))
+        lara.run_episode(env, _TaskThatReadsTheAgent(approximator, inputs), agent)
+    # The lock was released: the agent and its approximator are usable again.
+    approximator.predict(inputs(np.zeros(2), np.zeros(1)))
     lara.run_episode(env, lara.DoubleIntegratorTask(), agent)
 
 
