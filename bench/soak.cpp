@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-// Soak: SARSA(lambda) over an instance-based memory on the double integrator for a set number of
-// agent steps (default 10^8), its memory at the case budget after the first few trials. The
-// resident set size is sampled every --every steps; the program prints the samples and fails
-// (exit 1) when, after the budget is reached, the RSS grows by more than --slack-mb: a leak or a
-// structure that outgrows the budget. Figures and the command: docs/reliability.md.
+// Soak: SARSA(lambda) over an instance-based memory on the double integrator (random starts)
+// for a set number of agent steps (default 10^8), its memory at the case budget after the first
+// few trials. The resident set size is sampled every --every steps; the program prints the
+// samples and fails (exit 1) when, after the budget is reached, the RSS grows by more than
+// --slack-mb: a leak or a structure that outgrows the budget. Figures: docs/reliability.md.
 //
 //   build/release/bench/soak [--steps N] [--max-cases N] [--every N] [--slack-mb X] [--seed S]
 #include <unistd.h>
@@ -42,7 +42,10 @@ int main(int argc, char** argv) {
   const double slack_mb = static_cast<double>(arg(argc, argv, "--slack-mb", 8));
   const auto seed = static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1));
 
-  const lara::Scenario scenario = lara::make_problem("double-integrator");
+  // Random starts over the whole box, so that the memory keeps meeting new states and replacing
+  // cases for the whole run.
+  const lara::Scenario scenario =
+      lara::make_problem("double-integrator", lara::Config::parse_string("random_start = true\n", "<soak>"));
   const std::string agent_toml = "alpha = 0.3\nlambda = 0.9\n[search]\ncount = 9\nexploration = \"epsilon-greedy\"\n"
                                  "epsilon = 0.1\n[approximator]\nkind = \"instance-based\"\nk = 4\nmax_cases = " +
                                  std::to_string(max_cases) + "\n";
