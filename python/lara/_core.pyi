@@ -60,7 +60,7 @@ class ActionSearchParams:
         a grid of count values per action dimension, or count random actions per decision (default "grid"; grid | random)
         """
     @candidates.setter
-    def candidates(self, arg0: CandidateKind) -> None:
+    def candidates(self, arg1: CandidateKind) -> None:
         ...
     @property
     def count(self) -> int:
@@ -68,7 +68,7 @@ class ActionSearchParams:
         K: grid values per dimension (>= 2), or random samples (default 9; [1, 100000])
         """
     @count.setter
-    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def count(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def epsilon(self) -> float:
@@ -76,7 +76,7 @@ class ActionSearchParams:
         epsilon-greedy: probability of a uniformly random candidate (default 0; [0, 1])
         """
     @epsilon.setter
-    def epsilon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def epsilon(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def exploration(self) -> ExplorationKind:
@@ -84,7 +84,7 @@ class ActionSearchParams:
         how a candidate is chosen from its score (default "epsilon-greedy"; greedy | epsilon-greedy | boltzmann)
         """
     @exploration.setter
-    def exploration(self, arg0: ExplorationKind) -> None:
+    def exploration(self, arg1: ExplorationKind) -> None:
         ...
     @property
     def refine_iterations(self) -> int:
@@ -92,7 +92,7 @@ class ActionSearchParams:
         passes of local pattern search around the best candidate (greedy choices); 0 = off (default 0; [0, 64])
         """
     @refine_iterations.setter
-    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def refine_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def temperature(self) -> float:
@@ -100,7 +100,7 @@ class ActionSearchParams:
         Boltzmann temperature (default 1; (0, 1e+12]; score)
         """
     @temperature.setter
-    def temperature(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def temperature(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class Agent:
     """
@@ -480,7 +480,7 @@ class CaseBasedParams:
         the budget N of cases, all preallocated (default 1000; [1, 67108864])
         """
     @cases.setter
-    def cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def cases(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def eta(self) -> float:
@@ -488,7 +488,7 @@ class CaseBasedParams:
         self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i) (default 0.05; [0, 1])
         """
     @eta.setter
-    def eta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def eta(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def initial_value(self) -> float:
@@ -496,7 +496,7 @@ class CaseBasedParams:
         every case's value before learning (default 0)
         """
     @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def initial_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def k(self) -> int:
@@ -504,7 +504,7 @@ class CaseBasedParams:
         neighbours in the kernel average; <= cases (default 8; [1, 64])
         """
     @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def k(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def learn_gradient(self) -> bool:
@@ -512,7 +512,7 @@ class CaseBasedParams:
         learn the local gradients (else each case is a constant) (default true)
         """
     @learn_gradient.setter
-    def learn_gradient(self, arg0: bool) -> None:
+    def learn_gradient(self, arg1: bool) -> None:
         ...
     @property
     def placement(self) -> CasePlacement:
@@ -520,7 +520,7 @@ class CaseBasedParams:
         initial positions: random, or the centres of a regular m^n grid (cases = m^n) (default "random"; random | grid)
         """
     @placement.setter
-    def placement(self, arg0: CasePlacement) -> None:
+    def placement(self, arg1: CasePlacement) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -528,7 +528,7 @@ class CaseBasedParams:
         seed of the random placement (default 1; >= 0)
         """
     @seed.setter
-    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def sigma(self) -> float:
@@ -536,7 +536,7 @@ class CaseBasedParams:
         kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
         """
     @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sigma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class CaseMemory:
     """
@@ -931,7 +931,7 @@ class DoubleIntegratorParams:
         Delta, time per decision (default 0.05; (0, 3600]; s)
         """
     @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def decision_interval(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def force_bound(self) -> float:
@@ -939,7 +939,7 @@ class DoubleIntegratorParams:
         |u| <= force_bound (default 1; > 0; N)
         """
     @force_bound.setter
-    def force_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def force_bound(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def integrator(self) -> Integrator:
@@ -947,7 +947,7 @@ class DoubleIntegratorParams:
         integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
         """
     @integrator.setter
-    def integrator(self, arg0: Integrator) -> None:
+    def integrator(self, arg1: Integrator) -> None:
         ...
     @property
     def mass(self) -> float:
@@ -955,7 +955,7 @@ class DoubleIntegratorParams:
         m in v' = u / m (default 1; > 0; kg)
         """
     @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mass(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def position_bound(self) -> float:
@@ -963,7 +963,7 @@ class DoubleIntegratorParams:
         the box is |p| <= position_bound (default 1; > 0; m)
         """
     @position_bound.setter
-    def position_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def position_bound(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def substeps(self) -> int:
@@ -971,7 +971,7 @@ class DoubleIntegratorParams:
         integrator sub-steps per decision (default 4; [1, 1000])
         """
     @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def substeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def velocity_bound(self) -> float:
@@ -979,7 +979,7 @@ class DoubleIntegratorParams:
         and |v| <= velocity_bound (default 1; > 0; m/s)
         """
     @velocity_bound.setter
-    def velocity_bound(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def velocity_bound(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class DoubleIntegratorTask(Task):
     """
@@ -1053,7 +1053,7 @@ class DoubleIntegratorTaskParams:
         w_u (default 1; >= 0)
         """
     @action_weight.setter
-    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def action_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def exit_reward(self) -> float:
@@ -1061,7 +1061,7 @@ class DoubleIntegratorTaskParams:
         reward of the transition that leaves the box (ends the trial) (default -50)
         """
     @exit_reward.setter
-    def exit_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def exit_reward(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def position_weight(self) -> float:
@@ -1069,7 +1069,7 @@ class DoubleIntegratorTaskParams:
         w_p in r = -(w_p p^2 + w_u u^2) Delta (default 1; >= 0)
         """
     @position_weight.setter
-    def position_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def position_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def random_start(self) -> bool:
@@ -1077,7 +1077,7 @@ class DoubleIntegratorTaskParams:
         start uniformly in the box instead (from the trial's stream) (default false)
         """
     @random_start.setter
-    def random_start(self, arg0: bool) -> None:
+    def random_start(self, arg1: bool) -> None:
         ...
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
@@ -1085,7 +1085,7 @@ class DoubleIntegratorTaskParams:
         start state (p, v); must lie in the box (default [1, 0]; 2 entries; m, m/s)
         """
     @start.setter
-    def start(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    def start(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def time_limit(self) -> int:
@@ -1093,7 +1093,7 @@ class DoubleIntegratorTaskParams:
         decisions per trial (truncation) (default 200; [1, 100000000])
         """
     @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def time_limit(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class DpConvergence:
     """
@@ -1444,7 +1444,7 @@ class FiniteHorizonParams:
         discount per decision (1: the plain sum) (default 1; (0, 1])
         """
     @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def horizon(self) -> int:
@@ -1452,7 +1452,7 @@ class FiniteHorizonParams:
         N, decisions (200: the double-integrator task's limit) (default 200; [1, 100000000])
         """
     @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class InstanceBased(Approximator):
     """
@@ -1540,7 +1540,7 @@ class InstanceBasedParams:
         the prediction of an empty memory (default 0)
         """
     @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def initial_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def k(self) -> int:
@@ -1548,7 +1548,7 @@ class InstanceBasedParams:
         neighbours in the kernel average (default 8; [1, 64])
         """
     @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def k(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_cases(self) -> int:
@@ -1556,7 +1556,7 @@ class InstanceBasedParams:
         most instances kept; beyond it the least recently used one is evicted (default 100000; [1, 2147483647])
         """
     @max_cases.setter
-    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_cases(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def rho(self) -> float:
@@ -1564,7 +1564,7 @@ class InstanceBasedParams:
         density radius: a visit stores a new instance when the nearest is farther than rho (default 0.05; >= 0; skewed unit box)
         """
     @rho.setter
-    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def rho(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sigma(self) -> float:
@@ -1572,7 +1572,7 @@ class InstanceBasedParams:
         kernel width: w = exp(-d^2 / sigma^2) (default 0.1; > 0; skewed unit box)
         """
     @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sigma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class Integrator:
     """
@@ -1691,7 +1691,7 @@ class LearnedModelParams:
         neighbours averaged (default 4; [1, 64])
         """
     @k.setter
-    def k(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def k(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_cases(self) -> int:
@@ -1699,7 +1699,7 @@ class LearnedModelParams:
         remembered transitions at most; further ones only refine (default 100000; [1, 2147483647])
         """
     @max_cases.setter
-    def max_cases(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_cases(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def reach(self) -> float:
@@ -1707,7 +1707,7 @@ class LearnedModelParams:
         no prediction when the nearest remembered transition is farther than this (default 0.1; > 0; unit box of (x, u))
         """
     @reach.setter
-    def reach(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def reach(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def rho(self) -> float:
@@ -1715,7 +1715,7 @@ class LearnedModelParams:
         a transition this close to a remembered one refines it (running mean) instead of being stored (default 0.01; >= 0; unit box of (x, u))
         """
     @rho.setter
-    def rho(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def rho(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sigma(self) -> float:
@@ -1723,7 +1723,7 @@ class LearnedModelParams:
         kernel width (default 0.05; > 0; unit box of (x, u))
         """
     @sigma.setter
-    def sigma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sigma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class LearnedTransitionModel(TransitionModel):
     """
@@ -1868,7 +1868,7 @@ class LookaheadParams:
         step of the backup V(s) += alpha * step_size_scale * (target - V(s)) (default 0.5; (0, 1])
         """
     @alpha.setter
-    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gamma(self) -> float:
@@ -1876,7 +1876,7 @@ class LookaheadParams:
         discount (default 1; [0, 1])
         """
     @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def horizon(self) -> int:
@@ -1884,7 +1884,7 @@ class LookaheadParams:
         decisions each candidate is held for in the lookahead (default 1; [1, 1000])
         """
     @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def search(self) -> ActionSearchParams:
@@ -1892,7 +1892,7 @@ class LookaheadParams:
         candidate actions (exploration applies too) (a nested parameter object)
         """
     @search.setter
-    def search(self, arg0: ActionSearchParams) -> None:
+    def search(self, arg1: ActionSearchParams) -> None:
         ...
 class LookupTable(Approximator):
     """
@@ -1970,7 +1970,7 @@ class LookupTableParams:
         the value of every cell before learning (default 0)
         """
     @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def initial_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def resolution(self) -> list[int]:
@@ -1978,7 +1978,7 @@ class LookupTableParams:
         cells per input dimension: one per dimension, or one for all; at most 2^28 cells in all (default [10]; 1 to 64 entries, each >= 1)
         """
     @resolution.setter
-    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+    def resolution(self, arg1: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
         ...
 class LqrAgent(Agent):
     """
@@ -2068,7 +2068,7 @@ class LqrProblem:
         n x n state transition (default [])
         """
     @A.setter
-    def A(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+    def A(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
         ...
     @property
     def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -2076,7 +2076,7 @@ class LqrProblem:
         n x m input (default [])
         """
     @B.setter
-    def B(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+    def B(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
         ...
     @property
     def Q(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -2084,7 +2084,7 @@ class LqrProblem:
         n x n state cost, symmetric positive semi-definite (default [])
         """
     @Q.setter
-    def Q(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+    def Q(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
         ...
     @property
     def Qf(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -2092,7 +2092,7 @@ class LqrProblem:
         n x n terminal weight; empty means zero (default [])
         """
     @Qf.setter
-    def Qf(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+    def Qf(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
         ...
     @property
     def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
@@ -2100,7 +2100,7 @@ class LqrProblem:
         m x m action cost, symmetric positive definite (default [])
         """
     @R.setter
-    def R(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+    def R(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
         ...
     @property
     def horizon(self) -> int:
@@ -2108,7 +2108,7 @@ class LqrProblem:
         N, decisions (default 1; [1, 100000000])
         """
     @horizon.setter
-    def horizon(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class ModelOutcome:
     """
@@ -2171,7 +2171,7 @@ class MotorSchemaParams:
         move-to-goal magnitude (default 1; >= 0; max speed)
         """
     @goal_gain.setter
-    def goal_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def goal_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def noise_gain(self) -> float:
@@ -2179,7 +2179,7 @@ class MotorSchemaParams:
         noise magnitude (default 0.3; >= 0; max speed)
         """
     @noise_gain.setter
-    def noise_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def noise_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def noise_persistence(self) -> int:
@@ -2187,7 +2187,7 @@ class MotorSchemaParams:
         decisions a noise direction is held (default 20; [1, 1000000])
         """
     @noise_persistence.setter
-    def noise_persistence(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def noise_persistence(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def obstacle_gain(self) -> float:
@@ -2195,7 +2195,7 @@ class MotorSchemaParams:
         avoid-static-obstacle magnitude per ray (default 0.5; >= 0; max speed)
         """
     @obstacle_gain.setter
-    def obstacle_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def obstacle_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sphere_of_influence(self) -> float:
@@ -2203,7 +2203,7 @@ class MotorSchemaParams:
         clearance within which obstacles repel (default 1; > 0; m)
         """
     @sphere_of_influence.setter
-    def sphere_of_influence(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sphere_of_influence(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class NavigationTask(Task):
     """
@@ -2271,7 +2271,7 @@ class NavigationTaskParams:
         reward -collision_penalty per collision (default 1; >= 0)
         """
     @collision_penalty.setter
-    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def collision_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def goal_radius(self) -> float:
@@ -2279,7 +2279,7 @@ class NavigationTaskParams:
         the trial ends when |p - goal| <= goal_radius (default 0.5; > 0; m)
         """
     @goal_radius.setter
-    def goal_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def goal_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def goal_reward(self) -> float:
@@ -2287,7 +2287,7 @@ class NavigationTaskParams:
         added on reaching the goal (default 10)
         """
     @goal_reward.setter
-    def goal_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def goal_reward(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def progress_weight(self) -> float:
@@ -2295,7 +2295,7 @@ class NavigationTaskParams:
         reward per metre of progress towards the goal (default 1; >= 0; 1/m)
         """
     @progress_weight.setter
-    def progress_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def progress_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def start_heading(self) -> float:
@@ -2303,7 +2303,7 @@ class NavigationTaskParams:
         heading at the start (default 0; rad)
         """
     @start_heading.setter
-    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def start_heading(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def time_limit(self) -> int:
@@ -2311,7 +2311,7 @@ class NavigationTaskParams:
         decisions per trial (truncation) (default 600; [1, 100000000])
         """
     @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def time_limit(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_penalty(self) -> float:
@@ -2319,7 +2319,7 @@ class NavigationTaskParams:
         reward -time_penalty per second (default 0.1; >= 0; 1/s)
         """
     @time_penalty.setter
-    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def time_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class OdometryParams:
     """
@@ -2363,7 +2363,7 @@ class OdometryParams:
         heading random-walk step (default 0.001; >= 0; rad per decision)
         """
     @heading_drift_stddev.setter
-    def heading_drift_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def heading_drift_stddev(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def scale_stddev(self) -> float:
@@ -2371,7 +2371,7 @@ class OdometryParams:
         relative error of each measured displacement (default 0.02; >= 0)
         """
     @scale_stddev.setter
-    def scale_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def scale_stddev(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class Outcome:
     """
@@ -2531,7 +2531,7 @@ class PendulumParams:
         tau^2 weight of the quadratic cost (default 0.01; >= 0)
         """
     @action_weight.setter
-    def action_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def action_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def com_distance(self) -> float:
@@ -2539,7 +2539,7 @@ class PendulumParams:
         l_c, pivot to centre of mass (point mass: l; rod: l / 2) (default 1; > 0; m)
         """
     @com_distance.setter
-    def com_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def com_distance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def decision_interval(self) -> float:
@@ -2547,7 +2547,7 @@ class PendulumParams:
         Delta, time per decision (default 0.05; (0, 3600]; s)
         """
     @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def decision_interval(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def friction(self) -> float:
@@ -2555,7 +2555,7 @@ class PendulumParams:
         mu (default 0.01; >= 0; N m s)
         """
     @friction.setter
-    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def friction(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gravity(self) -> float:
@@ -2563,7 +2563,7 @@ class PendulumParams:
         g (default 9.81; >= 0; m/s^2)
         """
     @gravity.setter
-    def gravity(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gravity(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def inertia(self) -> float:
@@ -2571,7 +2571,7 @@ class PendulumParams:
         I about the pivot (point mass: m l^2; rod: m l^2 / 3) (default 1; > 0; kg m^2)
         """
     @inertia.setter
-    def inertia(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def inertia(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def integrator(self) -> Integrator:
@@ -2579,7 +2579,7 @@ class PendulumParams:
         integration scheme (default "rk4"; rk4 | euler | semi-implicit-euler)
         """
     @integrator.setter
-    def integrator(self, arg0: Integrator) -> None:
+    def integrator(self, arg1: Integrator) -> None:
         ...
     @property
     def length(self) -> float:
@@ -2587,7 +2587,7 @@ class PendulumParams:
         l (default 1; > 0; m)
         """
     @length.setter
-    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def length(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mass(self) -> float:
@@ -2595,7 +2595,7 @@ class PendulumParams:
         m (default 1; > 0; kg)
         """
     @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mass(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_speed(self) -> float:
@@ -2603,7 +2603,7 @@ class PendulumParams:
         |theta_dot| is clipped to this (default 12.566370614359172; > 0; rad/s)
         """
     @max_speed.setter
-    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_torque(self) -> float:
@@ -2611,7 +2611,7 @@ class PendulumParams:
         |tau| <= max_torque (default 3; > 0; N m)
         """
     @max_torque.setter
-    def max_torque(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_torque(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def random_start(self) -> bool:
@@ -2619,7 +2619,7 @@ class PendulumParams:
         start uniform in theta in (-pi, pi], theta_dot in [-1, 1]; else hanging at rest (default false)
         """
     @random_start.setter
-    def random_start(self, arg0: bool) -> None:
+    def random_start(self, arg1: bool) -> None:
         ...
     @property
     def reward(self) -> PendulumReward:
@@ -2627,7 +2627,7 @@ class PendulumParams:
         quadratic-cost: -(theta^2 + action_weight tau^2) Delta; gymnasium: -(theta^2 + 0.1 theta_dot^2 + 0.001 tau^2) on the pre-step state; cosine: cos(theta') (default "quadratic-cost"; quadratic-cost | gymnasium | cosine)
         """
     @reward.setter
-    def reward(self, arg0: PendulumReward) -> None:
+    def reward(self, arg1: PendulumReward) -> None:
         ...
     @property
     def substeps(self) -> int:
@@ -2635,7 +2635,7 @@ class PendulumParams:
         integrator sub-steps per decision (default 2; [1, 1000])
         """
     @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def substeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_limit(self) -> int:
@@ -2643,7 +2643,7 @@ class PendulumParams:
         decisions per trial (truncation) (default 400; [1, 100000000])
         """
     @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def time_limit(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def trig_observation(self) -> bool:
@@ -2651,7 +2651,7 @@ class PendulumParams:
         observe [cos theta, sin theta, theta_dot] (Gymnasium's) instead of (theta, theta_dot) (default false)
         """
     @trig_observation.setter
-    def trig_observation(self, arg0: bool) -> None:
+    def trig_observation(self, arg1: bool) -> None:
         ...
 class PendulumReward:
     """
@@ -2768,7 +2768,7 @@ class PhysicsParams:
         time per decision (default 0.1; (0, 3600]; s)
         """
     @decision_interval.setter
-    def decision_interval(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def decision_interval(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def position_iterations(self) -> int:
@@ -2776,7 +2776,7 @@ class PhysicsParams:
         Box2D position-constraint iterations per step (default 3; [1, 1000])
         """
     @position_iterations.setter
-    def position_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def position_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def substeps(self) -> int:
@@ -2784,7 +2784,7 @@ class PhysicsParams:
         Box2D steps per decision (default 4; [1, 1000])
         """
     @substeps.setter
-    def substeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def substeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def velocity_iterations(self) -> int:
@@ -2792,7 +2792,7 @@ class PhysicsParams:
         Box2D velocity-constraint iterations per step (default 8; [1, 1000])
         """
     @velocity_iterations.setter
-    def velocity_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def velocity_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class PolicyIterationParams:
     """
@@ -2839,7 +2839,7 @@ class PolicyIterationParams:
         evaluation stops when a sweep changes V by less (default 1e-08; > 0)
         """
     @evaluation_tolerance.setter
-    def evaluation_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def evaluation_tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gamma(self) -> float:
@@ -2847,7 +2847,7 @@ class PolicyIterationParams:
         discount per decision (default 0.95; [0, 1))
         """
     @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def improvement_threshold(self) -> float:
@@ -2855,7 +2855,7 @@ class PolicyIterationParams:
         a node switches action only when the best candidate beats its current one by more (default 1e-06; >= 0)
         """
     @improvement_threshold.setter
-    def improvement_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def improvement_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_evaluation_sweeps(self) -> int:
@@ -2863,7 +2863,7 @@ class PolicyIterationParams:
         sweeps per evaluation (default 100000; >= 1)
         """
     @max_evaluation_sweeps.setter
-    def max_evaluation_sweeps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_evaluation_sweeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_improvements(self) -> int:
@@ -2871,7 +2871,7 @@ class PolicyIterationParams:
         improvement steps before giving up (default 1000; >= 1)
         """
     @max_improvements.setter
-    def max_improvements(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_improvements(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class PythonEnvironment(Environment):
     """
@@ -3033,7 +3033,7 @@ class RaySensorParams:
         who casts the rays (the same readings either way) (default "box2d"; box2d | analytic)
         """
     @backend.setter
-    def backend(self, arg0: RayBackend) -> None:
+    def backend(self, arg1: RayBackend) -> None:
         ...
     @property
     def count(self) -> int:
@@ -3041,7 +3041,7 @@ class RaySensorParams:
         number of range rays (default 16; [1, 4096])
         """
     @count.setter
-    def count(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def count(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def field_of_view(self) -> float:
@@ -3049,7 +3049,7 @@ class RaySensorParams:
         spanned by the rays (2 pi: evenly around) (default 6.283185307179586; (0, 6.283185307179586]; rad)
         """
     @field_of_view.setter
-    def field_of_view(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def field_of_view(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_range(self) -> float:
@@ -3057,7 +3057,7 @@ class RaySensorParams:
         readings are capped here (default 5; > 0; m)
         """
     @max_range.setter
-    def max_range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_range(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def noise_stddev(self) -> float:
@@ -3065,7 +3065,7 @@ class RaySensorParams:
         Gaussian noise on each reading (default 0.02; >= 0; m)
         """
     @noise_stddev.setter
-    def noise_stddev(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def noise_stddev(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RegularGrid:
     """
@@ -3166,7 +3166,7 @@ class Rng:
     @typing.overload
     def uniform(self, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
-        Uniform in [low, high).
+        Uniform in [low, high); low <= high, both finite.
         """
     @property
     def seed(self) -> int:
@@ -3304,7 +3304,7 @@ class RoverMissionTaskParams:
         reward -collision_penalty per collision (default 1; >= 0)
         """
     @collision_penalty.setter
-    def collision_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def collision_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def delivery_reward(self) -> float:
@@ -3312,7 +3312,7 @@ class RoverMissionTaskParams:
         added when it is unloaded at the base (default 20)
         """
     @delivery_reward.setter
-    def delivery_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def delivery_reward(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def energy_weight(self) -> float:
@@ -3320,7 +3320,7 @@ class RoverMissionTaskParams:
         reward -energy_weight per metre driven (default 0.1; >= 0; 1/m)
         """
     @energy_weight.setter
-    def energy_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def energy_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def pickup_reward(self) -> float:
@@ -3328,7 +3328,7 @@ class RoverMissionTaskParams:
         added when the rock is picked up (default 5)
         """
     @pickup_reward.setter
-    def pickup_reward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def pickup_reward(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def rock_site(self) -> int:
@@ -3336,7 +3336,7 @@ class RoverMissionTaskParams:
         the site that holds the rock; -1 draws it at each trial start from the sites' priors (default -1; >= -1)
         """
     @rock_site.setter
-    def rock_site(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def rock_site(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def start_heading(self) -> float:
@@ -3344,7 +3344,7 @@ class RoverMissionTaskParams:
         heading at the start (default 0; rad)
         """
     @start_heading.setter
-    def start_heading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def start_heading(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def time_limit(self) -> int:
@@ -3352,7 +3352,7 @@ class RoverMissionTaskParams:
         decisions per trial (truncation) (default 3000; [1, 100000000])
         """
     @time_limit.setter
-    def time_limit(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def time_limit(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_penalty(self) -> float:
@@ -3360,7 +3360,7 @@ class RoverMissionTaskParams:
         reward -time_penalty per second (default 0.1; >= 0; 1/s)
         """
     @time_penalty.setter
-    def time_penalty(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def time_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverObservationLayout:
     """
@@ -3476,7 +3476,7 @@ class RoverParams:
         holonomic: u = (v_x, v_y); differential-drive: u = (forward speed, turn rate) (default "holonomic"; holonomic | differential-drive)
         """
     @drive.setter
-    def drive(self, arg0: DriveKind) -> None:
+    def drive(self, arg1: DriveKind) -> None:
         ...
     @property
     def friction(self) -> float:
@@ -3484,7 +3484,7 @@ class RoverParams:
         Coulomb friction against obstacles and walls (default 0.2; >= 0)
         """
     @friction.setter
-    def friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def friction(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mass(self) -> float:
@@ -3492,7 +3492,7 @@ class RoverParams:
         mass (default 20; > 0; kg)
         """
     @mass.setter
-    def mass(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mass(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_acceleration(self) -> float:
@@ -3500,7 +3500,7 @@ class RoverParams:
         bound on |dv/dt| from the drive (default 2; > 0; m/s^2)
         """
     @max_acceleration.setter
-    def max_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_acceleration(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_angular_acceleration(self) -> float:
@@ -3508,7 +3508,7 @@ class RoverParams:
         differential drive (default 8; > 0; rad/s^2)
         """
     @max_angular_acceleration.setter
-    def max_angular_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_angular_acceleration(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_speed(self) -> float:
@@ -3516,7 +3516,7 @@ class RoverParams:
         bound on |v| (default 1; > 0; m/s)
         """
     @max_speed.setter
-    def max_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_turn_rate(self) -> float:
@@ -3524,7 +3524,7 @@ class RoverParams:
         differential drive: bound on |omega| (default 2; > 0; rad/s)
         """
     @max_turn_rate.setter
-    def max_turn_rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_turn_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def radius(self) -> float:
@@ -3532,7 +3532,7 @@ class RoverParams:
         the rover is a disc of this radius (default 0.25; > 0; m)
         """
     @radius.setter
-    def radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class RoverWorld(Environment):
     """
@@ -3674,7 +3674,7 @@ class RoverWorldParams:
         rock detector (a nested parameter object)
         """
     @detector.setter
-    def detector(self, arg0: TargetDetectorParams) -> None:
+    def detector(self, arg1: TargetDetectorParams) -> None:
         ...
     @property
     def odometry(self) -> OdometryParams:
@@ -3682,7 +3682,7 @@ class RoverWorldParams:
         position estimate (a nested parameter object)
         """
     @odometry.setter
-    def odometry(self, arg0: OdometryParams) -> None:
+    def odometry(self, arg1: OdometryParams) -> None:
         ...
     @property
     def physics(self) -> PhysicsParams:
@@ -3690,7 +3690,7 @@ class RoverWorldParams:
         fixed step and sub-steps (a nested parameter object)
         """
     @physics.setter
-    def physics(self, arg0: PhysicsParams) -> None:
+    def physics(self, arg1: PhysicsParams) -> None:
         ...
     @property
     def rays(self) -> RaySensorParams:
@@ -3698,7 +3698,7 @@ class RoverWorldParams:
         range sensor (a nested parameter object)
         """
     @rays.setter
-    def rays(self, arg0: RaySensorParams) -> None:
+    def rays(self, arg1: RaySensorParams) -> None:
         ...
     @property
     def rover(self) -> RoverParams:
@@ -3706,7 +3706,7 @@ class RoverWorldParams:
         body and drive (a nested parameter object)
         """
     @rover.setter
-    def rover(self, arg0: RoverParams) -> None:
+    def rover(self, arg1: RoverParams) -> None:
         ...
 class SarsaAgent(Agent):
     """
@@ -3824,7 +3824,7 @@ class SarsaParams:
         step size: the fraction of the TD error corrected at a visited input (default 0.5; (0, 1])
         """
     @alpha.setter
-    def alpha(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gamma(self) -> float:
@@ -3832,7 +3832,7 @@ class SarsaParams:
         discount; 1 for the finite-horizon trials of the thesis (default 1; [0, 1])
         """
     @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def lambda_(self) -> float:
@@ -3840,7 +3840,7 @@ class SarsaParams:
         trace decay (default 0.9; [0, 1])
         """
     @lambda_.setter
-    def lambda_(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def lambda_(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def search(self) -> ActionSearchParams:
@@ -3848,7 +3848,7 @@ class SarsaParams:
         candidate actions and exploration (a nested parameter object)
         """
     @search.setter
-    def search(self, arg0: ActionSearchParams) -> None:
+    def search(self, arg1: ActionSearchParams) -> None:
         ...
     @property
     def trace_cutoff(self) -> float:
@@ -3856,7 +3856,7 @@ class SarsaParams:
         traces below this are dropped (default 0.001; [0, 1))
         """
     @trace_cutoff.setter
-    def trace_cutoff(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def trace_cutoff(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def traces(self) -> TraceKind:
@@ -3864,7 +3864,7 @@ class SarsaParams:
         eligibility traces (default "replacing"; replacing | accumulating)
         """
     @traces.setter
-    def traces(self, arg0: TraceKind) -> None:
+    def traces(self, arg1: TraceKind) -> None:
         ...
 class Scenario:
     """
@@ -4084,7 +4084,7 @@ class SkewParams:
         the fixed point where resolution is finest, in the unit interval (default 0.5; [0, 1])
         """
     @centre.setter
-    def centre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def centre(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def kind(self) -> SkewKind:
@@ -4092,7 +4092,7 @@ class SkewParams:
         the family of the map (default "identity"; identity | power | sigmoid)
         """
     @kind.setter
-    def kind(self, arg0: SkewKind) -> None:
+    def kind(self, arg1: SkewKind) -> None:
         ...
     @property
     def strength(self) -> float:
@@ -4100,7 +4100,7 @@ class SkewParams:
         power: the exponent, in [1, 8] (1 is the identity); sigmoid: the gain, in (0, 1000]; identity: ignored (default 2)
         """
     @strength.setter
-    def strength(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def strength(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class Skewing:
     """
@@ -4204,7 +4204,7 @@ class SvgOptions:
         space around the bounds (default 10; [0, 1e+06]; px)
         """
     @margin.setter
-    def margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def margin(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def pixels_per_metre(self) -> float:
@@ -4212,7 +4212,7 @@ class SvgOptions:
         scale (default 30; (0, 1e+06])
         """
     @pixels_per_metre.setter
-    def pixels_per_metre(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def pixels_per_metre(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def title(self) -> str:
@@ -4220,7 +4220,7 @@ class SvgOptions:
         optional <title> (escaped) (default "")
         """
     @title.setter
-    def title(self, arg0: str) -> None:
+    def title(self, arg1: str) -> None:
         ...
 class TargetDetectorParams:
     """
@@ -4265,7 +4265,7 @@ class TargetDetectorParams:
         false report per site within the horizon and decision (default 0; [0, 1])
         """
     @false_positive.setter
-    def false_positive(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def false_positive(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def horizon(self) -> float:
@@ -4273,7 +4273,7 @@ class TargetDetectorParams:
         perception horizon: nothing is detected beyond it (default 3; > 0; m)
         """
     @horizon.setter
-    def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def horizon(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def p0(self) -> float:
@@ -4281,7 +4281,7 @@ class TargetDetectorParams:
         detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2)) (default 0.9; [0, 1])
         """
     @p0.setter
-    def p0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def p0(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class TargetSite:
     """
@@ -4384,7 +4384,7 @@ class TileCoderParams:
         slots of the hashed table (hashed storage only) (default 65536; >= 1)
         """
     @hash_size.setter
-    def hash_size(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def hash_size(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def initial_value(self) -> float:
@@ -4392,7 +4392,7 @@ class TileCoderParams:
         the prediction before learning (each parameter starts at it / T) (default 0)
         """
     @initial_value.setter
-    def initial_value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def initial_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def offsets(self) -> TileOffsets:
@@ -4400,7 +4400,7 @@ class TileCoderParams:
         displacement of the tilings: uniform t/T, or asymmetric ((t (2d + 1)) mod T)/T (default "asymmetric"; uniform | asymmetric)
         """
     @offsets.setter
-    def offsets(self, arg0: TileOffsets) -> None:
+    def offsets(self, arg1: TileOffsets) -> None:
         ...
     @property
     def resolution(self) -> list[int]:
@@ -4408,7 +4408,7 @@ class TileCoderParams:
         tiles across the unit interval per tiling: one per input dimension, or one for all (default [10]; 1 to 64 entries, each [1, 16777216])
         """
     @resolution.setter
-    def resolution(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+    def resolution(self, arg1: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
         ...
     @property
     def storage(self) -> TileStorage:
@@ -4416,7 +4416,7 @@ class TileCoderParams:
         dense (one parameter per tile) or hashed into hash_size slots (default "dense"; dense | hashed)
         """
     @storage.setter
-    def storage(self, arg0: TileStorage) -> None:
+    def storage(self, arg1: TileStorage) -> None:
         ...
     @property
     def tilings(self) -> int:
@@ -4424,7 +4424,7 @@ class TileCoderParams:
         number of tilings T (default 8; [1, 1024])
         """
     @tilings.setter
-    def tilings(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def tilings(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
 class TileOffsets:
     """
@@ -4687,7 +4687,7 @@ class ValueGreedyParams:
         golden-section iterations per action dimension and pass; 0 keeps the grid action (default 30; [0, 200])
         """
     @refine_iterations.setter
-    def refine_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def refine_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def refine_passes(self) -> int:
@@ -4695,7 +4695,7 @@ class ValueGreedyParams:
         passes of the coordinate search over the action dimensions (default 1; [1, 100])
         """
     @refine_passes.setter
-    def refine_passes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def refine_passes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def refine_radius(self) -> float:
@@ -4703,7 +4703,7 @@ class ValueGreedyParams:
         half-width of the search bracket (default 1; > 0; action-grid spacings)
         """
     @refine_radius.setter
-    def refine_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def refine_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ValueIterationParams:
     """
@@ -4748,7 +4748,7 @@ class ValueIterationParams:
         discount per decision (default 0.95; [0, 1))
         """
     @gamma.setter
-    def gamma(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_iterations(self) -> int:
@@ -4756,7 +4756,7 @@ class ValueIterationParams:
         sweeps before giving up (converged = false) (default 100000; >= 1)
         """
     @max_iterations.setter
-    def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_iterations(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def tolerance(self) -> float:
@@ -4764,7 +4764,7 @@ class ValueIterationParams:
         stop when the largest change of a sweep is below this (default 1e-06; > 0)
         """
     @tolerance.setter
-    def tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class WorldGeneratorParams:
     """
@@ -4817,7 +4817,7 @@ class WorldGeneratorParams:
         radius of the base station, centred on the start (default 1; > 0; m)
         """
     @base_radius.setter
-    def base_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def base_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def clutter(self) -> float:
@@ -4825,7 +4825,7 @@ class WorldGeneratorParams:
         obstacle area density to reach (total obstacle area / terrain area) (default 0.1; [0, 0.5])
         """
     @clutter.setter
-    def clutter(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def clutter(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def free_radius(self) -> float:
@@ -4833,7 +4833,7 @@ class WorldGeneratorParams:
         no obstacle and no wall within this of start, goal and every site centre (rover radius + margin) (default 0.75; > 0; m)
         """
     @free_radius.setter
-    def free_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def free_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_attempts(self) -> int:
@@ -4841,7 +4841,7 @@ class WorldGeneratorParams:
         rejection-sampling budget per placed object (default 2000; [1, 100000000])
         """
     @max_attempts.setter
-    def max_attempts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_attempts(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_obstacle_radius(self) -> float:
@@ -4849,7 +4849,7 @@ class WorldGeneratorParams:
         >= min_obstacle_radius (default 1.5; > 0; m)
         """
     @max_obstacle_radius.setter
-    def max_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_obstacle_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def min_obstacle_radius(self) -> float:
@@ -4857,7 +4857,7 @@ class WorldGeneratorParams:
         obstacle radii are uniform in [min, max] (default 0.5; > 0; m)
         """
     @min_obstacle_radius.setter
-    def min_obstacle_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def min_obstacle_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def obstacle_gap(self) -> float:
@@ -4865,7 +4865,7 @@ class WorldGeneratorParams:
         smallest gap between two obstacles (0: they may touch) (default 0; >= 0; m)
         """
     @obstacle_gap.setter
-    def obstacle_gap(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def obstacle_gap(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def site_radius(self) -> float:
@@ -4873,7 +4873,7 @@ class WorldGeneratorParams:
         radius of a target site (default 0.5; > 0; m)
         """
     @site_radius.setter
-    def site_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def site_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sites(self) -> int:
@@ -4881,7 +4881,7 @@ class WorldGeneratorParams:
         number of target sites (default 3; [0, 1000])
         """
     @sites.setter
-    def sites(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def sites(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
@@ -4889,7 +4889,7 @@ class WorldGeneratorParams:
         terrain size (lower corner at the origin) (default [20, 20]; 2 entries, each > 0; m)
         """
     @size.setter
-    def size(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
+    def size(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> None:
         ...
     @property
     def start_goal_separation(self) -> float:
@@ -4897,7 +4897,7 @@ class WorldGeneratorParams:
         smallest distance between start and goal (default 14; >= 0; m)
         """
     @start_goal_separation.setter
-    def start_goal_separation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def start_goal_separation(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class WorldLayout:
     """
@@ -5122,7 +5122,7 @@ def _noop_arrays(u: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArr
     """
     Takes two float64 arrays and does nothing (benchmark baseline of step_into).
     """
-def _run_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex = 0, replications: typing.SupportsInt | typing.SupportsIndex = 0, seed: typing.SupportsInt | typing.SupportsIndex = -1, out: str = '', jobs: typing.SupportsInt | typing.SupportsIndex = 0, resume: bool = False) -> dict:
+def _run_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex | None = None, replications: typing.SupportsInt | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, out: str = '', jobs: typing.SupportsInt | typing.SupportsIndex = 0, resume: bool = False) -> dict:
     """
     Validate and run an experiment given as TOML text (see lara.run_experiment).
     """
@@ -5239,3 +5239,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
+_one_line_functions: int = 1278
