@@ -20,10 +20,38 @@ using nlohmann::json;
 constexpr const char* kFormat = "lara-world";
 constexpr int kVersion = 1;
 
+constexpr std::size_t kShown = 60;  // characters of a value shown in an error message
+
+// Appends value.dump()'s compact text to `out`, but stops descending once `out` is longer than
+// kShown: dump() itself recurses once per nesting level, which a deeply nested document (a
+// file of 100000 '[') turns into a stack overflow.
+void render(const json& value, std::string& out) {
+  if (out.size() > kShown) return;
+  if (value.is_array()) {
+    out += '[';
+    for (std::size_t i = 0; i < value.size() && out.size() <= kShown; ++i) {
+      if (i > 0) out += ',';
+      render(value[i], out);
+    }
+    out += ']';
+  } else if (value.is_object()) {
+    out += '{';
+    for (auto it = value.begin(); it != value.end() && out.size() <= kShown; ++it) {
+      if (it != value.begin()) out += ',';
+      out += json(it.key()).dump() + ':';
+      render(it.value(), out);
+    }
+    out += '}';
+  } else {
+    out += value.dump();
+  }
+}
+
 // A short rendering of a JSON value for error messages.
 std::string shown(const json& value) {
-  std::string text = value.dump();
-  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  std::string text;
+  render(value, text);
+  if (text.size() > kShown) text = text.substr(0, kShown - 3) + "...";
   return text;
 }
 

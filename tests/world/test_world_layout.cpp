@@ -181,6 +181,11 @@ TEST_CASE("world file: malformed documents name the key", "[unit]") {
                     Contains("format") && Contains("\"x\""));
   CHECK_THROWS_AS(world_from_json(replaced(ok, R"("radius": 1.0})", R"("radius": null})")),
                   std::runtime_error);
+  // A deeply nested value is shown elided, not dumped whole (that recursed into a stack
+  // overflow; found by tests/fuzz/fuzz_world.cpp).
+  const std::string deep = std::string(200000, '[') + std::string(200000, ']');
+  CHECK_THROWS_WITH(world_from_json(deep), Contains("'<document>' must be an object, got [[[") && Contains("..."));
+  CHECK_THROWS_WITH(world_from_json(R"({"format": )" + deep + "}"), Contains("'format'") && Contains("[[[..."));
 
   CHECK_THROWS_AS(read_world_file(temp_path("does-not-exist.json")), std::runtime_error);
   CHECK_THROWS_WITH(read_world_file(temp_path("does-not-exist.json")),
