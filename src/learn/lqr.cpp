@@ -115,7 +115,12 @@ void LqrAgent::read_state(BinaryReader in) {
   const std::int64_t horizon = in.i64("lqr.horizon");
   const std::int64_t t = in.i64("decision counter");
   in.expect_end();
-  if (horizon < 1 || horizon > std::numeric_limits<int>::max()) in.fail(detail::concat("corrupt: lqr.horizon is ", horizon));
+  // The recursion keeps two matrices per step, so the horizon is bounded before it runs: by
+  // lqr.horizon's limit in ParamTraits<LqrProblem>, the longest a problem can ask for.
+  constexpr std::int64_t kMaxHorizon = 100000000;
+  if (horizon < 1 || horizon > kMaxHorizon) {
+    in.fail(detail::concat("corrupt: lqr.horizon is ", horizon, ", not in [1, ", kMaxHorizon, "]"));
+  }
   if (t < 0 || t > std::numeric_limits<int>::max()) in.fail(detail::concat("corrupt: the decision counter is ", t));
   p.horizon = static_cast<int>(horizon);
   // The constructor checks the dimensions (against n and m, through A and B) and solves.

@@ -436,4 +436,17 @@ TEST_CASE("agent io: an lqr agent saves its problem and decision counter, in a t
   CHECK_THROWS_WITH(holder.from_bytes(pack_binary(LqrAgent::kKind, LqrAgent::kFormatVersion, w)),
                     Contains("positive definite"));
   CHECK(holder.to_bytes() == bytes);
+  // A horizon beyond lqr.horizon's limit (10^8) is refused before the recursion, which would
+  // allocate two matrices per step (up to 2^31 - 1 steps was accepted; seen triaging a fuzz run).
+  std::string long_horizon = holder.to_bytes();
+  BinaryReader payload = unpack_binary(long_horizon, LqrAgent::kKind, LqrAgent::kFormatVersion);
+  std::string raw(payload.remaining(), '\0');
+  for (char& c : raw) c = static_cast<char>(payload.u8("byte"));
+  BinaryWriter over;
+  for (std::size_t i = 0; i + 16 < raw.size(); ++i) over.u8(static_cast<std::uint8_t>(raw[i]));
+  over.i64(2147483647);
+  over.i64(0);
+  CHECK_THROWS_WITH(holder.from_bytes(pack_binary(LqrAgent::kKind, LqrAgent::kFormatVersion, over)),
+                    Contains("lqr.horizon is 2147483647, not in [1, 100000000]"));
+  CHECK(holder.to_bytes() == bytes);
 }
