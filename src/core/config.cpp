@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <fstream>
 #include <map>
@@ -73,6 +74,69 @@ std::string where(const std::string& source, std::size_t line) {
   return source.empty() ? std::string() : source + ":" + std::to_string(line ? line : 1) + ": ";
 }
 
+// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when it asks whether some
+// non-ASCII characters are whitespace (upstream issue marzer/tomlplusplus#295): it asks about a
+// character outside strings and comments, and about the first character after a line-ending
+// backslash in a multi-line basic string. TOML allows non-ASCII only inside strings and
+// comments, so the first is an error anyway and is reported here, before toml++ sees the text;
+// the second is refused as unsupported. A scan of strings and comments, nothing more.
+void check_non_ascii(const std::string& text, const std::string& source) {
+  enum class In { code, comment, basic, literal, multi_basic, multi_literal } in = In::code;
+  std::size_t line = 1;
+  const std::size_t n = text.size();
+  const auto at = [&](std::size_t i, const char* s) { return text.compare(i, std::strlen(s), s) == 0; };
+  const auto fail = [&](const char* what) { throw ConfigError(where(source, line) + what); };
+  std::size_t i = at(0, "\xEF\xBB\xBF") ? 3 : 0;  // a byte-order mark
+  for (; i < n; ++i) {
+    const char c = text[i];
+    if (c == '\n') ++line;
+    switch (in) {
+      case In::code:
+        if (c == '#') in = In::comment;
+        else if (at(i, "\"\"\"")) in = In::multi_basic, i += 2;
+        else if (c == '"') in = In::basic;
+        else if (at(i, "'''")) in = In::multi_literal, i += 2;
+        else if (c == '\'') in = In::literal;
+        else if (static_cast<unsigned char>(c) >= 0x80) fail("a non-ASCII character outside a string or comment");
+        break;
+      case In::comment:
+        if (c == '\n') in = In::code;
+        break;
+      case In::basic:
+        if (c == '\\' && i + 1 < n && text[i + 1] != '\n') ++i;
+        else if (c == '"' || c == '\n') in = In::code;
+        break;
+      case In::literal:
+        if (c == '\'' || c == '\n') in = In::code;
+        break;
+      case In::multi_basic:
+        if (c == '\\') {
+          std::size_t j = i + 1;
+          while (j < n && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
+          if (j < n && text[j] == '\n') {  // a line-ending backslash: toml++ skips the whitespace after it
+            while (j < n && std::strchr(" \t\r\n", text[j])) line += text[j++] == '\n' ? 1 : 0;
+            if (j < n && static_cast<unsigned char>(text[j]) >= 0x80) {
+              fail("a non-ASCII character right after a line-ending backslash is not supported");
+            }
+            i = j - 1;
+          } else {
+            ++i;  // an escaped character
+          }
+        } else if (at(i, "\"\"\"")) {
+          in = In::code, i += 2;
+          while (i + 1 < n && text[i + 1] == '"') ++i;  // up to two quotes may end the content
+        }
+        break;
+      case In::multi_literal:
+        if (at(i, "'''")) {
+          in = In::code, i += 2;
+          while (i + 1 < n && text[i + 1] == '\'') ++i;
+        }
+        break;
+    }
+  }
+}
+
 }  // namespace
 
 Config::Config(std::shared_ptr<Document> doc, const void* table, std::string path)
@@ -83,6 +147,7 @@ Config::Config() : Config(parse_string("", "")) {}
 Config Config::parse_string(const std::string& text, const std::string& source) {
   auto doc = std::make_shared<Document>();
   doc->source = source;
+  check_non_ascii(text, source);
   try {
     doc->root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {

@@ -117,6 +117,25 @@ TEST_CASE("config: a syntax error names the file and line", "[unit]") {
                     Equals("no/such/file.toml: cannot open the experiment file"));
 }
 
+TEST_CASE("config: non-ASCII text is refused outside strings and comments", "[unit]") {
+  // toml++ 3.3 reaches undefined behaviour classifying such characters (found by
+  // tests/fuzz/fuzz_experiment.cpp), so the reader refuses them before toml++ sees the text.
+  CHECK_THROWS_WITH(Config::parse_string("a = 1\xce\xbb\n", "x.toml"),
+                    Equals("x.toml:1: a non-ASCII character outside a string or comment"));
+  CHECK_THROWS_WITH(Config::parse_string("a = 1\nwho\xcf\xa0s = 2\n", "x.toml"), StartsWith("x.toml:2: a non-ASCII"));
+  CHECK_THROWS_WITH(Config::parse_string("s = \"\"\"\\\n  \xc2\xa7\"\"\"\n", "x.toml"),
+                    Equals("x.toml:2: a non-ASCII character right after a line-ending backslash is not supported"));
+  // In comments and strings of every kind they are TOML, and read as such.
+  const Config c = Config::parse_string(
+      "# SARSA(\xce\xbb)\na = \"caf\xc3\xa9 \\\" \xce\xbb\"\nb = 'x\xce\xbb'\n"
+      "c = \"\"\"\n\xce\xbb\\\n  x\xce\xbb\"\"\"\nd = \'\'\'\xce\xbb\'\'\'  # \xc3\xa9\n",
+      "x.toml");
+  CHECK(c.string("a", "") == "caf\xc3\xa9 \" \xce\xbb");
+  CHECK(c.string("b", "") == "x\xce\xbb");
+  CHECK(c.string("c", "") == "\xce\xbbx\xce\xbb");
+  CHECK(c.string("d", "") == "\xce\xbb");
+}
+
 TEST_CASE("config: the typed getters check numbers and arrays", "[unit]") {
   const Config c = Config::parse_string("a = 0.5\nb = 3\nc = [1.0, 2]\nd = true\ne = nan\n", "t.toml");
   CHECK(c.number("a", 0, 0, 1) == 0.5);
