@@ -23,6 +23,9 @@ else()
 endif()
 set_property(CACHE LARA_BUILD_BENCH PROPERTY STRINGS AUTO ON OFF)
 option(LARA_INSTALL "Generate the install and export rules" ${PROJECT_IS_TOP_LEVEL})
+# libFuzzer harnesses (tests/fuzz, docs/fuzzing.md; clang, the `fuzz` preset). Without it the
+# normal test build still replays their corpus.
+option(LARA_BUILD_FUZZ "Build the fuzz harnesses as libFuzzer executables" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES AND PROJECT_IS_TOP_LEVEL)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -48,6 +51,9 @@ endif()
 if(LARA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(LARA_BUILD_FUZZ)  # the fuzz preset builds the harnesses alone
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(LARA_INSTALL)
   include(laraInstall)

@@ -8,6 +8,8 @@
 #   ./setup.sh demo     dependencies + Release build + the main experiment, with its summary
 #   ./setup.sh test     dependencies + Release build + every C++ test (ctest) and Python test (pytest)
 #   ./setup.sh asan     dependencies + ASan/UBSan build + the C++ tests
+#   ./setup.sh fuzz [s] system packages + clang and libFuzzer + the `fuzz` preset, then each fuzz
+#                       harness for s seconds (default 600) through tests/fuzz/run.sh
 #
 # Idempotent: installed packages, the venv and the build trees are reused.
 set -euo pipefail
@@ -27,9 +29,14 @@ APT_PACKAGES=(
 PY_PACKAGES=("scikit-build-core>=0.10" "pybind11==3.1.0" "pybind11-stubgen==2.5.5" "numpy>=1.22" "pytest>=7"
              "gymnasium>=1.0" "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "pykdtree>=1.3")  # the last two: bench/bench_python.py baselines
 
+# Only `./setup.sh fuzz` needs these (clang 14 and its compiler-rt, which holds libFuzzer).
+FUZZ_APT_PACKAGES=(clang libclang-rt-14-dev)
+
 say() { printf '[setup] %s\n' "$*"; }
 
-install_system_packages() {
+install_system_packages() {  # install_system_packages [package...]; default APT_PACKAGES
+  local wanted=("$@")
+  if ((${#wanted[@]} == 0)); then wanted=("${APT_PACKAGES[@]}"); fi
   local id="" like=""
   if [[ -r /etc/os-release ]]; then
     id="$(. /etc/os-release && echo "${ID:-}")"
@@ -38,11 +45,11 @@ install_system_packages() {
   if [[ "$id" != debian && "$id" != ubuntu && "$like" != *debian* && "$like" != *ubuntu* ]]; then
     say "this script installs packages on Debian or Ubuntu only (found '${id:-unknown}')."
     say "install these (or your system's equivalents) by hand, then run it again with LARA_SKIP_APT=1:"
-    say "  ${APT_PACKAGES[*]}"
+    say "  ${wanted[*]}"
     exit 1
   fi
   local missing=()
-  for p in "${APT_PACKAGES[@]}"; do
+  for p in "${wanted[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if ((${#missing[@]} == 0)); then
@@ -104,8 +111,17 @@ case "$cmd" in
     build asan
     ctest --preset asan
     ;;
+  fuzz)  # C++ only: no Python environment
+    if [[ "${LARA_SKIP_APT:-0}" != 1 ]]; then
+      install_system_packages
+      install_system_packages "${FUZZ_APT_PACKAGES[@]}"
+    fi
+    build fuzz
+    ctest --preset fuzz  # the committed corpus replays cleanly before anything new is tried
+    "$ROOT/tests/fuzz/run.sh" "${2:-600}"
+    ;;
   *)
-    echo "usage: ./setup.sh [deps|demo|test|asan]" >&2
+    echo "usage: ./setup.sh [deps|demo|test|asan|fuzz [seconds]]" >&2
     exit 2
     ;;
 esac
