@@ -91,14 +91,18 @@ void check_non_ascii(const std::string& text, const std::string& source) {
     const char c = text[i];
     if (c == '\n') ++line;
     switch (in) {
-      case In::code:
+      case In::code: {
+        // A quote opens a string only where a string can start; inside a bare token (1"x) it
+        // does not, and toml++ looks ahead through such a token character by character.
+        const bool opens = i == 0 || std::strchr(" \t\r\n=[{,.", text[i - 1]) != nullptr;
         if (c == '#') in = In::comment;
-        else if (at(i, "\"\"\"")) in = In::multi_basic, i += 2;
-        else if (c == '"') in = In::basic;
-        else if (at(i, "'''")) in = In::multi_literal, i += 2;
-        else if (c == '\'') in = In::literal;
+        else if (opens && at(i, "\"\"\"")) in = In::multi_basic, i += 2;
+        else if (opens && c == '"') in = In::basic;
+        else if (opens && at(i, "'''")) in = In::multi_literal, i += 2;
+        else if (opens && c == '\'') in = In::literal;
         else if (static_cast<unsigned char>(c) >= 0x80) fail("a non-ASCII character outside a string or comment");
         break;
+      }
       case In::comment:
         if (c == '\n') in = In::code;
         break;

@@ -51,7 +51,10 @@ for h in "${HARNESSES[@]}"; do
   set -e
   elapsed=$(( $(date +%s) - start ))
   # The last status line: "#N ... cov: C ft: F corp: X ... exec/s: E" (fork mode: "#N: cov: ...").
-  last="$(grep -E '^#[0-9]+:?[[:space:]]' "$log" | grep 'cov:' | tail -n 1 || true)"
+  # In fork mode the children's lines ("#N\tNEW ...") are in the log too: take the parent's.
+  pattern='^#[0-9]+[[:space:]]'
+  if [[ "$h" == experiment ]]; then pattern='^#[0-9]+: '; fi
+  last="$(grep -E "$pattern" "$log" | grep 'cov:' | tail -n 1 || true)"
   field() { sed -nE "s/.*$1 ([^ ]+).*/\\1/p" <<<"$last"; }
   execs="$(sed -nE 's/^#([0-9]+).*/\1/p' <<<"$last")"
   if [[ "$h" != experiment ]]; then
