@@ -76,10 +76,11 @@ std::string where(const std::string& source, std::size_t line) {
 
 // toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when it asks whether some
 // non-ASCII characters are whitespace (upstream issue marzer/tomlplusplus#295): it asks about a
-// character outside strings and comments, and about the first character after a line-ending
-// backslash in a multi-line basic string. TOML allows non-ASCII only inside strings and
-// comments, so the first is an error anyway and is reported here, before toml++ sees the text;
-// the second is refused as unsupported. A scan of strings and comments, nothing more.
+// character outside strings and comments, about the character after a backslash in a basic
+// string, and about the first character after a line-ending backslash in a multi-line one.
+// TOML allows non-ASCII only inside strings and comments and has no non-ASCII escapes, so the
+// first two are errors anyway and are reported here, before toml++ sees the text; the third is
+// refused as unsupported. A scan of strings and comments, nothing more.
 void check_non_ascii(const std::string& text, const std::string& source) {
   enum class In { code, comment, basic, literal, multi_basic, multi_literal } in = In::code;
   std::size_t line = 1;
@@ -107,14 +108,22 @@ void check_non_ascii(const std::string& text, const std::string& source) {
         if (c == '\n') in = In::code;
         break;
       case In::basic:
-        if (c == '\\' && i + 1 < n && text[i + 1] != '\n') ++i;
-        else if (c == '"' || c == '\n') in = In::code;
+        if (c == '\\' && i + 1 < n) {
+          // toml++ asks whether the escaped character is whitespace; no escape is non-ASCII.
+          if (static_cast<unsigned char>(text[i + 1]) >= 0x80) fail("a non-ASCII character after a backslash");
+          if (text[i + 1] != '\n') ++i;
+        } else if (c == '"' || c == '\n') {
+          in = In::code;
+        }
         break;
       case In::literal:
         if (c == '\'' || c == '\n') in = In::code;
         break;
       case In::multi_basic:
         if (c == '\\') {
+          if (i + 1 < n && static_cast<unsigned char>(text[i + 1]) >= 0x80) {
+            fail("a non-ASCII character after a backslash");
+          }
           std::size_t j = i + 1;
           while (j < n && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
           if (j < n && text[j] == '\n') {  // a line-ending backslash: toml++ skips the whitespace after it
