@@ -87,6 +87,7 @@ void check_non_ascii(const std::string& text, const std::string& source) {
   const std::size_t n = text.size();
   const auto at = [&](std::size_t i, const char* s) { return text.compare(i, std::strlen(s), s) == 0; };
   const auto fail = [&](const char* what) { throw ConfigError(where(source, line) + what); };
+  const auto one_of = [](char c, const char* set) { return c != '\0' && std::strchr(set, c) != nullptr; };
   std::size_t i = at(0, "\xEF\xBB\xBF") ? 3 : 0;  // a byte-order mark
   for (; i < n; ++i) {
     const char c = text[i];
@@ -95,7 +96,7 @@ void check_non_ascii(const std::string& text, const std::string& source) {
       case In::code: {
         // A quote opens a string only where a string can start; inside a bare token (1"x) it
         // does not, and toml++ looks ahead through such a token character by character.
-        const bool opens = i == 0 || std::strchr(" \t\r\n=[{,.", text[i - 1]) != nullptr;
+        const bool opens = i == 0 || one_of(text[i - 1], " \t\r\n=[{,.");
         if (c == '#') in = In::comment;
         else if (opens && at(i, "\"\"\"")) in = In::multi_basic, i += 2;
         else if (opens && c == '"') in = In::basic;
@@ -127,7 +128,7 @@ void check_non_ascii(const std::string& text, const std::string& source) {
           std::size_t j = i + 1;
           while (j < n && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
           if (j < n && text[j] == '\n') {  // a line-ending backslash: toml++ skips the whitespace after it
-            while (j < n && std::strchr(" \t\r\n", text[j])) line += text[j++] == '\n' ? 1 : 0;
+            while (j < n && one_of(text[j], " \t\r\n")) line += text[j++] == '\n' ? 1 : 0;
             if (j < n && static_cast<unsigned char>(text[j]) >= 0x80) {
               fail("a non-ASCII character right after a line-ending backslash is not supported");
             }

@@ -124,6 +124,8 @@ TEST_CASE("config: non-ASCII text is refused outside strings and comments", "[un
                     Equals("x.toml:1: a non-ASCII character outside a string or comment"));
   CHECK_THROWS_WITH(Config::parse_string("a = 1\nwho\xcf\xa0s = 2\n", "x.toml"), StartsWith("x.toml:2: a non-ASCII"));
   CHECK_THROWS_WITH(Config::parse_string("a = 12x\"\xc7\xa3\"\n", "x.toml"), StartsWith("x.toml:1: a non-ASCII"));
+  CHECK_THROWS_WITH(Config::parse_string(std::string("a = +\0'\xc7\xa3'\n", 11), "x.toml"),
+                    StartsWith("x.toml:1: a non-ASCII"));
   CHECK_THROWS_WITH(Config::parse_string("a = \"\"\"x\\\xcf\xbb\"\"\"\n", "x.toml"),
                     Equals("x.toml:1: a non-ASCII character after a backslash"));
   CHECK_THROWS_WITH(Config::parse_string("a = \"x\\\xcf\xbb\"\n", "x.toml"), EndsWith("after a backslash"));
