@@ -83,6 +83,9 @@ std::string where(const std::string& source, std::size_t line) {
 // refused as unsupported. A scan of strings and comments, nothing more.
 void check_non_ascii(const std::string& text, const std::string& source) {
   enum class In { code, comment, basic, literal, multi_basic, multi_literal } in = In::code;
+  enum class Token { none, key, value } token = Token::none;  // the bare token being read, if any
+  bool value = false;     // after '=' (or in an array): a bare token is a value, not a key
+  std::vector<char> open;  // the brackets open: '[' a table header, 'a' an array, '{' a table
   std::size_t line = 1;
   const std::size_t n = text.size();
   const auto at = [&](std::size_t i, const char* s) { return text.compare(i, std::strlen(s), s) == 0; };
@@ -94,19 +97,35 @@ void check_non_ascii(const std::string& text, const std::string& source) {
     if (c == '\n') ++line;
     switch (in) {
       case In::code: {
-        // A quote opens a string only where a string can start; inside a bare token (1"x) it
-        // does not, and toml++ looks ahead through such a token character by character.
-        const bool opens = i == 0 || one_of(text[i - 1], " \t\r\n=[{,.");
+        // toml++ reads a bare value (a number, a date, or junk like 12x"...) by looking ahead
+        // to a value terminator, through quotes and brackets; a bare key ends at = . [ or a
+        // quote too. Only outside such tokens does a quote open a string.
+        const bool terminator = one_of(c, " \t\r\n],}#");
+        if (token == Token::value && !terminator) {
+          if (static_cast<unsigned char>(c) >= 0x80) fail("a non-ASCII character outside a string or comment");
+          break;
+        }
+        if (token == Token::key && !terminator && !one_of(c, "=.[{\"'")) {
+          if (static_cast<unsigned char>(c) >= 0x80) fail("a non-ASCII character outside a string or comment");
+          break;
+        }
+        token = Token::none;
         if (c == '#') in = In::comment;
-        else if (opens && at(i, "\"\"\"")) in = In::multi_basic, i += 2;
-        else if (opens && c == '"') in = In::basic;
-        else if (opens && at(i, "'''")) in = In::multi_literal, i += 2;
-        else if (opens && c == '\'') in = In::literal;
+        else if (at(i, "\"\"\"")) in = In::multi_basic, i += 2;
+        else if (c == '"') in = In::basic;
+        else if (at(i, "'''")) in = In::multi_literal, i += 2;
+        else if (c == '\'') in = In::literal;
+        else if (c == '=') value = true;
+        else if (c == '[' || c == '{') open.push_back(c == '[' && value ? 'a' : c), value = value && c == '[';
+        else if ((c == ']' || c == '}') && !open.empty()) open.pop_back();
+        else if (c == ',') value = open.empty() || open.back() != '{';
+        else if (c == '\n' && open.empty()) value = false;
         else if (static_cast<unsigned char>(c) >= 0x80) fail("a non-ASCII character outside a string or comment");
+        else if (!one_of(c, " \t\r\n.]}")) token = value ? Token::value : Token::key;
         break;
       }
       case In::comment:
-        if (c == '\n') in = In::code;
+        if (c == '\n') in = In::code, value = value && !open.empty();
         break;
       case In::basic:
         if (c == '\\' && i + 1 < n) {

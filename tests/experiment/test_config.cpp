@@ -126,6 +126,7 @@ TEST_CASE("config: non-ASCII text is refused outside strings and comments", "[un
   CHECK_THROWS_WITH(Config::parse_string("a = 12x\"\xc7\xa3\"\n", "x.toml"), StartsWith("x.toml:1: a non-ASCII"));
   CHECK_THROWS_WITH(Config::parse_string(std::string("a = +\0'\xc7\xa3'\n", 11), "x.toml"),
                     StartsWith("x.toml:1: a non-ASCII"));
+  CHECK_THROWS_WITH(Config::parse_string("a = 66[p.\"\"\"\xd1\xbd\"\"\"\n", "x.toml"), StartsWith("x.toml:1: a non-ASCII"));
   CHECK_THROWS_WITH(Config::parse_string("a = \"\"\"x\\\xcf\xbb\"\"\"\n", "x.toml"),
                     Equals("x.toml:1: a non-ASCII character after a backslash"));
   CHECK_THROWS_WITH(Config::parse_string("a = \"x\\\xcf\xbb\"\n", "x.toml"), EndsWith("after a backslash"));
@@ -140,6 +141,14 @@ TEST_CASE("config: non-ASCII text is refused outside strings and comments", "[un
   CHECK(c.string("b", "") == "x\xce\xbb");
   CHECK(c.string("c", "") == "\xce\xbbx\xce\xbb");
   CHECK(c.string("d", "") == "\xce\xbb");
+  // Quoted keys, inline tables and arrays, without spaces too.
+  const Config t = Config::parse_string(
+      "e=\"\xce\xbb\"\n[t.\"\xce\xbb\"]\nf = {g = \"\xce\xbb\", h = [1, \"\xce\xbb\"]} # \xce\xbb\n"
+      "i = [{j = 1}, '\xce\xbb']\n",
+      "x.toml");
+  CHECK(t.string("e", "") == "\xce\xbb");
+  CHECK(t.table("t").table("\xce\xbb").table("f").string("g", "") == "\xce\xbb");
+  CHECK(t.table("t").table("\xce\xbb").has("i"));
 }
 
 TEST_CASE("config: the typed getters check numbers and arrays", "[unit]") {
