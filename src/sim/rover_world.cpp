@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "lara/core/check.hpp"
@@ -142,7 +143,10 @@ void RoverWorld::Impl::step(const ConstVectorRef& u_in) {
   ++steps;
   update_state();
   update_odometry(x(RoverStateIndex::x) - px, x(RoverStateIndex::y) - py);
-  check_finite_result(x, u, "RoverWorld.step", "the state");
+  if (!x.allFinite()) {
+    throw std::domain_error(detail::concat("RoverWorld.step: the state became non-finite: ", format_vector(x),
+                                           " under the action ", format_vector(u)));
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
