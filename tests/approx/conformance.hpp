@@ -459,6 +459,20 @@ inline void run(const Spec& spec) {
     CHECK(a->to_bytes() == before);
     CHECK_NOTHROW(a->update(ActiveSet(), 0.1));
     CHECK(a->to_bytes() == before);
+    // Finite increments that would overflow a parameter are refused before anything changes,
+    // so the state stays finite and savable.
+    std::string last = before;
+    bool refused = false;
+    for (int i = 0; i < 100 && !refused; ++i) {
+      try {
+        a->update(set, 1.7e308);
+        last = a->to_bytes();  // still finite, so it saves
+      } catch (const std::domain_error&) {
+        refused = true;
+      }
+    }
+    CHECK(refused);
+    CHECK(a->to_bytes() == last);
   }
 
   SECTION("save and load round-trip bit for bit, and learning continues identically") {

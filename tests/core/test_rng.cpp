@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "lara/core/check.hpp"
 #include "lara/core/rng.hpp"
 
 using lara::Rng;
@@ -77,6 +78,7 @@ TEST_CASE("rng: uniform, below and normal have the right ranges and moments", "[
   CHECK(nsum2 / n == Approx(1.0).margin(0.02));
   for (int c : counts) CHECK(c == Approx(n / 7.0).epsilon(0.03));
   CHECK(rng.below(1) == 0);
+  CHECK_THROWS_AS(rng.below(0), std::invalid_argument);
   const double a = rng.uniform(-3.0, -1.0);
   CHECK((a >= -3.0 && a < -1.0));
 }
@@ -117,4 +119,13 @@ TEST_CASE("rng: state() and set_state() continue a generator exactly", "[unit]")
   const Rng before = b;
   CHECK_THROWS_AS(b.set_state(zero), std::invalid_argument);
   CHECK(b == before);
+}
+
+TEST_CASE("messages: echoed text is printable ASCII and elided past its limit", "[unit]") {
+  CHECK(lara::quote_for_message("plain") == "plain");
+  CHECK(lara::quote_for_message(std::string("a\xff\nb", 4)) == "a\\xff\\nb");
+  const std::string long_name(1000, 'x');
+  const std::string shown = lara::quote_for_message(long_name, 20);
+  CHECK(shown == std::string(10, 'x') + "...(1000 bytes)..." + std::string(10, 'x'));
+  CHECK(lara::cap_message(std::string(5000, 'm')).size() < 700);
 }

@@ -83,3 +83,15 @@ TEST_CASE("double integrator: bad parameters and inputs are rejected naming the 
   env.step(Eigen::VectorXd::Constant(1, 5.0));
   CHECK(env.state()(1) == Approx(0.05));
 }
+
+TEST_CASE("double integrator: a step that overflows raises, naming the states, and keeps the state", "[unit]") {
+  DoubleIntegrator env;
+  Rng rng(0);
+  const Eigen::Vector2d huge(1.7e308, 1.7e308);
+  env.reset(huge, rng);
+  const Eigen::VectorXd u = Eigen::VectorXd::Zero(1);
+  CHECK_THROWS_AS(env.step(u), std::domain_error);
+  CHECK_THROWS_WITH(env.step(u), Catch::Matchers::StartsWith("DoubleIntegrator.step: the state (p, v) became "
+                                                             "non-finite: [inf, 1.6999"));
+  CHECK((env.state().array() == huge.array()).all());
+}
