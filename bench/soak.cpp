@@ -9,9 +9,11 @@
 //   build/release/bench/soak [--steps N] [--max-cases N] [--every N] [--slack-mb X] [--seed S]
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <string>
 
@@ -26,9 +28,20 @@ double rss_mb() {
   return static_cast<double>(pages_resident) * static_cast<double>(::sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
 }
 
+// The value of option `name`, or `fallback` when absent; a value that is not a whole
+// non-negative integer ends the program with a message naming the option.
 long long arg(int argc, char** argv, const char* name, long long fallback) {
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == name) return std::atoll(argv[i + 1]);
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) != name) continue;
+    long long v = -1;
+    const char* text = i + 1 < argc ? argv[i + 1] : "";
+    const char* end = text + std::strlen(text);
+    const auto [stop, ec] = std::from_chars(text, end, v);
+    if (ec != std::errc() || stop != end || *text == '\0' || v < 0) {
+      std::fprintf(stderr, "soak: %s must be a non-negative integer, got '%s'\n", name, text);
+      std::exit(2);
+    }
+    return v;
   }
   return fallback;
 }
