@@ -443,7 +443,7 @@ class CaseBasedParams:
         eta: self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i) (default 0.05; [0, 1])
         learn_gradient: learn the local gradients (else each case is a constant) (default true)
         placement: initial positions: random, or the centres of a regular m^n grid (cases = m^n) (default "random"; random | grid)
-        seed: seed of the random placement (default 1; >= 0)
+        seed: seed of the random placement; 0 = derived from the agent's seed (each replication its own) (default 0; >= 0)
         initial_value: every case's value before learning (default 0)
     """
     __hash__: typing.ClassVar[None] = None
@@ -525,7 +525,7 @@ class CaseBasedParams:
     @property
     def seed(self) -> int:
         """
-        seed of the random placement (default 1; >= 0)
+        seed of the random placement; 0 = derived from the agent's seed (each replication its own) (default 0; >= 0)
         """
     @seed.setter
     def seed(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:

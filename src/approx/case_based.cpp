@@ -185,7 +185,9 @@ std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*
   in.expect_equal("eta", in.f64("eta"), params_.eta, "approximator");
   in.expect_equal("learn_gradient", int{in.u8("learn_gradient")}, params_.learn_gradient ? 1 : 0, "approximator");
   in.expect_equal("placement", int{in.u8("placement")}, static_cast<int>(params_.placement), "approximator");
-  in.expect_equal("seed", in.u64("seed"), std::uint64_t{params_.seed}, "approximator");
+  // The seed decided the first placement only, which the saved positions replace: it is taken
+  // from the file (an agent of another seed may continue a saved one), not compared.
+  const std::uint64_t seed = in.u64("seed");
   in.expect_equal("initial_value", in.f64("initial_value"), params_.initial_value, "approximator");
   const auto d = static_cast<std::size_t>(input_dim());
   struct State {
@@ -209,7 +211,8 @@ std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*
   }
   s->memory = detail::UnitCaseMemoryHandle(detail::make_unit_case_memory(input_dim()));
   for (std::size_t i = 0; i < params_.cases; ++i) s->memory->insert(static_cast<std::uint32_t>(i), s->positions.data() + i * d);
-  return [this, s]() noexcept {
+  return [this, s, seed]() noexcept {
+    params_.seed = seed;
     positions_.swap(s->positions);
     theta_.swap(s->theta);
     memory_.swap(s->memory);
@@ -221,7 +224,11 @@ std::function<void()> CaseBased::read_payload(BinaryReader& in, std::uint32_t /*
 LARA_REGISTRATION(approximator_case_based) {
   register_approximator(ApproximatorEntry::of<CaseBasedParams>(
       "case-based", "a fixed budget of self-organising cases with local linear models (thesis ch. 4.3)",
-      [](const CaseBasedParams& p, const BoxSpace& bounds, const Skewing& skewing) {
-        return std::make_unique<CaseBased>(bounds, p, skewing);
-      }));
+      std::function<std::unique_ptr<Approximator>(const CaseBasedParams&, const BoxSpace&, const Skewing&,
+                                                  std::uint64_t)>(
+          [](const CaseBasedParams& p, const BoxSpace& bounds, const Skewing& skewing, std::uint64_t owner_seed) {
+            CaseBasedParams own = p;
+            if (own.seed == 0) own.seed = owner_seed >> 1;  // within the field's range, [0, 2^63)
+            return std::make_unique<CaseBased>(bounds, own, skewing);
+          })));
 }

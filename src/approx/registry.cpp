@@ -65,11 +65,12 @@ ApproximatorSpec read_approximator(const Config& table, const std::string& defau
   return spec;
 }
 
-std::unique_ptr<Approximator> make_approximator(const ApproximatorSpec& spec, const BoxSpace& bounds) {
+std::unique_ptr<Approximator> make_approximator(const ApproximatorSpec& spec, const BoxSpace& bounds,
+                                               std::uint64_t owner_seed) {
   const ApproximatorEntry& entry = approximators().get(spec.kind);
   try {
     const std::any params = spec.params.has_value() ? spec.params : entry.params.read(Config());
-    return entry.build(params, bounds, make_skewing(spec.skewing, bounds));
+    return entry.build(params, bounds, make_skewing(spec.skewing, bounds), owner_seed);
   } catch (const ConfigError&) {
     throw;
   } catch (const std::invalid_argument& e) {

@@ -326,7 +326,7 @@ LARA_REGISTRATION(agent_lookahead) {
         } else {
           model = std::make_unique<LearnedTransitionModel>(env.state_space(), env.action_space(), p.model.learned);
         }
-        auto v = make_approximator(p.approximator, env.observation_space());
+        auto v = make_approximator(p.approximator, env.observation_space(), derive_seed(seed, stream_id("approximator")));
         return std::make_unique<LookaheadAgent>(std::move(v), std::move(model), env.observation_space(),
                                                 env.action_space(), p.planning, seed);
       }));

@@ -193,7 +193,8 @@ LARA_REGISTRATION(agent_sarsa) {
       "sarsa", "gradient-descent SARSA(lambda) over Q(z, u) with one-step search (adaptive; thesis ch. 4)", nullptr,
       [](const SarsaAgentParams& p, const Scenario& s, std::uint64_t seed) {
         const Environment& env = *s.environment;
-        auto q = make_approximator(p.approximator, product(env.observation_space(), env.action_space()));
+        auto q = make_approximator(p.approximator, product(env.observation_space(), env.action_space()),
+                                   derive_seed(seed, stream_id("approximator")));
         return std::make_unique<SarsaAgent>(std::move(q), env.observation_space(), env.action_space(), p.learning,
                                             seed);
       }));

@@ -14,6 +14,7 @@
 #include "../approx/conformance.hpp"
 #include "fixtures.hpp"
 #include "lara/approx/case_based.hpp"
+#include "lara/approx/registry.hpp"
 #include "lara/core/rng.hpp"
 
 using namespace lara;
@@ -203,6 +204,44 @@ TEST_CASE("case-based: placement is a seeded uniform draw or a grid of cell cent
   int near_centre = 0;
   for (std::uint32_t i = 0; i < s.size(); ++i) near_centre += std::abs(s.position(i)(0) - 0.3) < 0.1 ? 1 : 0;
   CHECK(near_centre > 50);  // an unskewed grid puts 20 there
+}
+
+TEST_CASE("case-based: seed 0 places with the owner's seed, so every replication places its own", "[unit]") {
+  ApproximatorSpec spec;
+  spec.kind = "case-based";
+  spec.params = params(200, 4, 0.1, 0.0, true);  // seed 0
+  const auto a = make_approximator(spec, box3(), 11);
+  const auto b = make_approximator(spec, box3(), 11);
+  const auto c = make_approximator(spec, box3(), 12);
+  const auto& ca = dynamic_cast<const CaseBased&>(*a);
+  const auto& cb = dynamic_cast<const CaseBased&>(*b);
+  const auto& cc = dynamic_cast<const CaseBased&>(*c);
+  int differ = 0;
+  for (std::uint32_t i = 0; i < ca.size(); ++i) {
+    CHECK(ca.unit_position(i) == cb.unit_position(i));
+    differ += ca.unit_position(i) != cc.unit_position(i) ? 1 : 0;
+  }
+  CHECK(differ == 200);
+  CHECK(ca.params().seed == 11 >> 1);
+  // A seed in the parameters wins over the owner's.
+  CaseBasedParams fixed = params(200, 4, 0.1, 0.0, true);
+  fixed.seed = 5;
+  spec.params = fixed;
+  const auto fixed11 = make_approximator(spec, box3(), 11);
+  const auto& f11 = dynamic_cast<const CaseBased&>(*fixed11);
+  const CaseBased alone(box3(), fixed);
+  CHECK(f11.params().seed == 5);
+  for (std::uint32_t i = 0; i < alone.size(); ++i) CHECK(f11.unit_position(i) == alone.unit_position(i));
+  // The seed only made the first placement: a saved memory loads into one of another seed and
+  // predicts as the saved one did.
+  CaseBased other(box3(), params(200, 4, 0.1, 0.0, true));
+  other.from_bytes(cc.to_bytes());
+  CHECK(other.params().seed == cc.params().seed);
+  Rng rng(3);
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::VectorXd q = box3().sample(rng);
+    CHECK(other.predict(q) == cc.predict(q));
+  }
 }
 
 TEST_CASE("case-based: predictions equal a brute-force local-linear kernel average", "[unit]") {

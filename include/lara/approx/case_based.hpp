@@ -21,7 +21,7 @@ namespace lara {
 /// How the cases are first placed in the skewed unit box (thesis ch. 4.3: uniform in the
 /// skewed space, so a skewing concentrates them near its centre in the input space).
 enum class CasePlacement : std::uint8_t {
-  random = 0,  ///< independent uniform positions drawn from CaseBasedParams.seed
+  random = 0,  ///< independent uniform positions drawn with CaseBasedParams.seed
   grid = 1,    ///< the centres of a regular m^n grid (cases must equal m^n)
 };
 
@@ -41,7 +41,9 @@ struct CaseBasedParams {
   double eta = 0.05;
   bool learn_gradient = true;
   CasePlacement placement = CasePlacement::random;
-  std::uint64_t seed = 1;
+  /// 0: the owner's seed (an agent derives one from its own, so every replication places its
+  /// own cases; a CaseBased built alone uses 0 itself).
+  std::uint64_t seed = 0;
   double initial_value = 0.0;
 };
 
@@ -152,7 +154,8 @@ struct ParamTraits<CaseBasedParams> {
             .doc("self-organisation rate: a visit moves each of the k nearest cases by eta w_i (q - c_i)"),
         field("learn_gradient", &P::learn_gradient).doc("learn the local gradients (else each case is a constant)"),
         field("placement", &P::placement).doc("initial positions: random, or the centres of a regular m^n grid (cases = m^n)"),
-        field("seed", &P::seed).max(9223372036854775807.0).doc("seed of the random placement"),
+        field("seed", &P::seed).max(9223372036854775807.0)
+            .doc("seed of the random placement; 0 = derived from the agent's seed (each replication its own)"),
         field("initial_value", &P::initial_value).doc("every case's value before learning"));
   }
   /// k <= cases.

@@ -28,20 +28,36 @@ struct ApproximatorEntry {
   std::string name;         ///< "cmac"
   std::string description;  ///< one line
   ParamSchema params;       ///< the kind's keys of an [approximator] table
-  /// Builds one over `bounds` (its input space) with `skewing` (one map per input, or identity).
-  std::function<std::unique_ptr<Approximator>(const std::any& params, const BoxSpace& bounds, const Skewing& skewing)>
+  /// Builds one over `bounds` (its input space) with `skewing` (one map per input, or
+  /// identity). `owner_seed` is the seed its owner (an agent) derives for it: a kind that makes
+  /// random choices uses it unless its parameters fix a seed, so that every replication of an
+  /// experiment makes its own.
+  std::function<std::unique_ptr<Approximator>(const std::any& params, const BoxSpace& bounds, const Skewing& skewing,
+                                              std::uint64_t owner_seed)>
       build;
 
-  /// An entry whose parameters are the struct P (with ParamTraits<P>).
+  /// An entry whose parameters are the struct P (with ParamTraits<P>) and that makes no random
+  /// choice.
   template <class P>
   static ApproximatorEntry of(std::string name, std::string description,
                               std::function<std::unique_ptr<Approximator>(const P&, const BoxSpace&, const Skewing&)> build) {
+    return of<P>(std::move(name), std::move(description),
+                 [build = std::move(build)](const P& p, const BoxSpace& bounds, const Skewing& skewing, std::uint64_t) {
+                   return build(p, bounds, skewing);
+                 });
+  }
+  /// The same for a kind that takes its owner's seed.
+  template <class P>
+  static ApproximatorEntry of(
+      std::string name, std::string description,
+      std::function<std::unique_ptr<Approximator>(const P&, const BoxSpace&, const Skewing&, std::uint64_t)> build) {
     ApproximatorEntry e;
     e.name = std::move(name);
     e.description = std::move(description);
     e.params = ParamSchema::of<P>();
-    e.build = [build = std::move(build)](const std::any& p, const BoxSpace& bounds, const Skewing& skewing) {
-      return build(std::any_cast<const P&>(p), bounds, skewing);
+    e.build = [build = std::move(build)](const std::any& p, const BoxSpace& bounds, const Skewing& skewing,
+                                         std::uint64_t owner_seed) {
+      return build(std::any_cast<const P&>(p), bounds, skewing, owner_seed);
     };
     return e;
   }
@@ -91,7 +107,9 @@ struct ApproximatorSpec {
 ApproximatorSpec read_approximator(const Config& table, const std::string& default_kind = "cmac");
 /// Builds the approximator of `spec` over `bounds`; a combination it rejects (e.g. a
 /// resolution of the wrong length) names the table's file and line when it was read from one.
-std::unique_ptr<Approximator> make_approximator(const ApproximatorSpec& spec, const BoxSpace& bounds);
+/// `owner_seed`: see ApproximatorEntry::build (an agent passes one derived from its own seed).
+std::unique_ptr<Approximator> make_approximator(const ApproximatorSpec& spec, const BoxSpace& bounds,
+                                               std::uint64_t owner_seed = 0);
 /// read_approximator + make_approximator.
 std::unique_ptr<Approximator> make_approximator(const Config& table, const BoxSpace& bounds);
 /// "kind=\"cmac\" <the kind's parameters> skewing.kind=..." (cache keys, reports).
