@@ -97,8 +97,8 @@ case "$cmd" in
   demo)
     deps
     build release
-    say "main job: SARSA(lambda) + case-based memory on the double integrator (experiments/double-integrator-case-skewed.toml)"
-    "$ROOT/build/release/apps/lara" run "$ROOT/experiments/double-integrator-case-skewed.toml"
+    say "main job: SARSA(lambda) + skewed CMAC on the double integrator (experiments/double-integrator-cmac-skewed.toml)"
+    "$ROOT/build/release/apps/lara" run "$ROOT/experiments/double-integrator-cmac-skewed.toml"
     ;;
   test)
     deps
