@@ -8,10 +8,14 @@
 //                 and the loop's own work (BM_EpisodeLoop)
 //   update        the rest: the TD update over the live traces, their decay, marking the pair
 // and the same full step for SARSA over instance- and case-based memories holding 10k cases,
-// with their ratio to the CMAC's step.
+// with their ratio to the CMAC's step. The headline is lara's CMAC step against the same
+// trial written as one hand-fused function (fused_cmac_sarsa.hpp), whose rewards are first
+// checked to equal lara's to the last bit.
 //   build/release/bench/bench_learn
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <cstring>
 #include <memory>
 #include <ostream>
 #include <string>
@@ -22,6 +26,7 @@
 #include "lara/core/episode.hpp"
 #include "lara/learn/registry.hpp"
 #include "lara/learn/sarsa.hpp"
+#include "fused_cmac_sarsa.hpp"
 #include "ratio_report.hpp"
 
 namespace {
@@ -103,6 +108,50 @@ BENCHMARK_CAPTURE(full_step, cmac, make_cmac_agent)->Unit(benchmark::kMicrosecon
 BENCHMARK_CAPTURE(full_step, instance_10k, make_instance_agent)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(full_step, case_10k, make_case_agent)->Unit(benchmark::kMicrosecond);
 
+// The hand-fused trial, renewed as full_step renews lara's agent.
+void full_step_fused(benchmark::State& state) {
+  auto agent = std::make_unique<lara::bench::FusedCmacSarsa>(1);
+  long long steps = 0;
+  std::uint64_t trial = 0;
+  for (auto _ : state) {
+    if (trial % 1000 == 999) {
+      state.PauseTiming();
+      agent = std::make_unique<lara::bench::FusedCmacSarsa>(1);
+      state.ResumeTiming();
+    }
+    ++trial;
+    benchmark::DoNotOptimize(agent->trial(&steps));
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["steps_per_trial"] = static_cast<double>(steps) / static_cast<double>(trial);
+}
+BENCHMARK(full_step_fused)->Name("full_step/fused")->Unit(benchmark::kMicrosecond);
+
+// The fused loop must be the same computation: the sum of the rewards of 300 learning trials
+// (and their decisions), equal bit for bit to lara's agent's.
+bool fused_matches_lara() {
+  constexpr int kTrials = 300;
+  lara::Scenario s = lara::make_problem("double-integrator");
+  auto agent = make_cmac_agent(*s.environment);
+  double lara_sum = 0.0;
+  long long lara_steps = 0;
+  for (std::uint64_t trial = 1; trial <= kTrials; ++trial) {
+    lara::Rng rng(0, trial);
+    const lara::EpisodeResult r = lara::run_episode(*s.environment, *s.task, *agent, rng);
+    lara_sum += r.total_reward;
+    lara_steps += r.steps;
+  }
+  lara::bench::FusedCmacSarsa fused(1);
+  double fused_sum = 0.0;
+  long long fused_steps = 0;
+  for (int trial = 1; trial <= kTrials; ++trial) fused_sum += fused.trial(&fused_steps);
+  std::printf("reward checksum over %d trials: lara %.17g (%lld decisions), fused loop %.17g (%lld decisions): %s\n",
+              kTrials, lara_sum, lara_steps, fused_sum, fused_steps,
+              std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps ? "equal"
+                                                                                                   : "DIFFERENT");
+  return std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps;
+}
+
 void search(benchmark::State& state, AgentFactory make) {
   lara::Scenario s = lara::make_problem("double-integrator");
   auto agent = make(*s.environment);
@@ -171,8 +220,14 @@ void print_breakdown(const lara::bench::Times& t, std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (!fused_matches_lara()) {
+    std::fprintf(stderr, "bench_learn: the fused loop is not lara's computation; its ratio would mean nothing\n");
+    return 1;
+  }
   lara::bench::Summary summary;
   summary.measure(cpu_ns_per_decision, "CPU time per decision");
+  summary.ratios("CMAC SARSA(lambda) step, lara against the hand-fused loop (baseline; goal: med/med <= 1.2x)",
+                 "full_step/fused", {"full_step/cmac"});
   summary.ratios("SARSA's full step, ratio to the CMAC agent's (baseline)", "full_step/cmac",
                  {"full_step/instance_10k", "full_step/case_10k"});
   summary.ratios("search (9 candidates), ratio to the CMAC agent's (baseline)", "search/cmac",
