@@ -3788,6 +3788,8 @@ class SarsaParams:
         lambda_: trace decay (default 0.9; [0, 1])
         traces: eligibility traces (default "replacing"; replacing | accumulating)
         trace_cutoff: traces below this are dropped (default 0.001; [0, 1))
+        alpha_decay: alpha * tau / (tau + t) after t learning trials; 0 = constant alpha (default 0; [0, 1e+09]; trials)
+        exploration_half_life: epsilon and the Boltzmann temperature halve every this many learning trials; 0 = constant (default 0; [0, 1e+09]; trials)
         search: candidate actions and exploration (a nested parameter object)
     """
     __hash__: typing.ClassVar[None] = None
@@ -3825,6 +3827,22 @@ class SarsaParams:
         """
     @alpha.setter
     def alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha_decay(self) -> float:
+        """
+        alpha * tau / (tau + t) after t learning trials; 0 = constant alpha (default 0; [0, 1e+09]; trials)
+        """
+    @alpha_decay.setter
+    def alpha_decay(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def exploration_half_life(self) -> float:
+        """
+        epsilon and the Boltzmann temperature halve every this many learning trials; 0 = constant (default 0; [0, 1e+09]; trials)
+        """
+    @exploration_half_life.setter
+    def exploration_half_life(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def gamma(self) -> float:
@@ -5239,4 +5257,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1278
+_one_line_functions: int = 1282

@@ -52,6 +52,12 @@ OneStepSearch::OneStepSearch(BoxSpace actions, const ActionSearchParams& params)
   step_.resize(m);
 }
 
+void OneStepSearch::set_exploration_scale(double scale) {
+  LARA_CHECK(std::isfinite(scale) && scale >= 0.0, "search: the exploration scale must be finite and >= 0, got ",
+             scale);
+  scale_ = scale;
+}
+
 void OneStepSearch::fill_random(Rng& rng) {
   for (Eigen::Index i = 0; i < candidates_.cols(); ++i) {
     for (Eigen::Index d = 0; d < candidates_.rows(); ++d) {

@@ -72,13 +72,25 @@ void SarsaAgent::begin_pair(const ConstVectorRef& z, const ConstVectorRef& u) {
 }
 
 void SarsaAgent::apply(double delta) {
-  q_->update(traces_.indices(), traces_.values(), traces_.size(),
-             params_.alpha * q_->step_size_scale() * delta);
+  q_->update(traces_.indices(), traces_.values(), traces_.size(), alpha_ * q_->step_size_scale() * delta);
 }
+
+double SarsaAgent::scheduled_alpha() const noexcept {
+  const double t = static_cast<double>(learning_trials_);
+  return params_.alpha_decay > 0.0 ? params_.alpha * params_.alpha_decay / (params_.alpha_decay + t) : params_.alpha;
+}
+
+double SarsaAgent::current_alpha() const noexcept { return in_trial_ ? alpha_ : scheduled_alpha(); }
 
 void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
   traces_.clear();
   in_trial_ = true;
+  // The schedules change between trials only (a trial's updates share one step size).
+  alpha_ = scheduled_alpha();
+  if (params_.exploration_half_life > 0.0) {
+    search_.set_exploration_scale(
+        std::exp2(-static_cast<double>(learning_trials_) / params_.exploration_half_life));
+  }
   choose(z, u, learning_);
   begin_pair(z, u);
 }
@@ -89,7 +101,7 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
     const double delta = reward + params_.gamma * q_next - q_->predict_mapped(u_sa_);
-    const double alpha_delta = params_.alpha * q_->step_size_scale() * delta;
+    const double alpha_delta = alpha_ * q_->step_size_scale() * delta;
     const double factor = params_.gamma * params_.lambda;
     if (double* theta = q_->linear_parameters()) {
       // The traces' indices come from q_'s own active sets, so only the increment needs the
@@ -108,6 +120,7 @@ void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
   LARA_CHECK(in_trial_, "sarsa: end() before start() of a trial (or after its end())");
   in_trial_ = false;
   if (!learning_) return;
+  ++learning_trials_;
   double target = reward;
   if (outcome == Outcome::Truncated) {
     // The time limit is not part of the task's state: the last state keeps its value.
@@ -130,14 +143,17 @@ BinaryWriter SarsaAgent::write_state() const {
   out.f64(params_.lambda);
   out.i64(static_cast<std::int64_t>(params_.traces));
   out.f64(params_.trace_cutoff);
+  out.f64(params_.alpha_decay);
+  out.f64(params_.exploration_half_life);
   detail::write_search(out, params_.search);
   out.u8(learning_ ? 1 : 0);
+  out.i64(learning_trials_);
   detail::write_rng(out, rng_);
   out.str(q_->to_bytes());
   return out;
 }
 
-void SarsaAgent::read_state(BinaryReader in) {
+void SarsaAgent::read_state(BinaryReader in, std::uint32_t version) {
   detail::expect_box(in, observations_, "observations");
   detail::expect_box(in, actions_, "actions");
   detail::expect_f64(in, params_.alpha, "sarsa.alpha");
@@ -145,8 +161,15 @@ void SarsaAgent::read_state(BinaryReader in) {
   detail::expect_f64(in, params_.lambda, "sarsa.lambda");
   detail::expect_i64(in, static_cast<std::int64_t>(params_.traces), "sarsa.traces");
   detail::expect_f64(in, params_.trace_cutoff, "sarsa.trace_cutoff");
+  // Version 1 predates the schedules: it is an agent with constant alpha and exploration.
+  const double alpha_decay = version >= 2 ? in.f64("sarsa.alpha_decay") : 0.0;
+  in.expect_equal("sarsa.alpha_decay", alpha_decay, params_.alpha_decay, "agent");
+  const double half_life = version >= 2 ? in.f64("sarsa.exploration_half_life") : 0.0;
+  in.expect_equal("sarsa.exploration_half_life", half_life, params_.exploration_half_life, "agent");
   detail::expect_search(in, params_.search, "sarsa.search");
   const bool learning = detail::read_flag(in, "learning flag");
+  const std::int64_t learning_trials = version >= 2 ? in.i64("learning trials") : 0;
+  if (learning_trials < 0) in.fail("learning trials: " + std::to_string(learning_trials) + " is negative");
   const Rng::State rng = detail::read_rng(in);
   const std::string q_bytes = in.str("Q approximator");
   in.expect_end();
@@ -161,6 +184,7 @@ void SarsaAgent::read_state(BinaryReader in) {
   // Commit (nothing below throws: the state was validated by read_rng).
   rng_.set_state(rng);
   learning_ = learning;
+  learning_trials_ = learning_trials;
   traces_.clear();
   in_trial_ = false;
 }
@@ -168,12 +192,18 @@ void SarsaAgent::read_state(BinaryReader in) {
 std::string SarsaAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
 
 void SarsaAgent::from_bytes(const std::string& bytes) {
-  read_state(unpack_binary(bytes, kKind, kFormatVersion, nullptr, "bytes"));
+  std::uint32_t version = 0;
+  BinaryReader in = unpack_binary(bytes, kKind, kFormatVersion, &version, "bytes");
+  read_state(std::move(in), version);
 }
 
 void SarsaAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
 
-void SarsaAgent::load(const std::string& path) { read_state(load_binary(path, kKind, kFormatVersion)); }
+void SarsaAgent::load(const std::string& path) {
+  std::uint32_t version = 0;
+  BinaryReader in = load_binary(path, kKind, kFormatVersion, &version);
+  read_state(std::move(in), version);
+}
 
 std::optional<double> SarsaAgent::state_value(const ConstVectorRef& z) const {
   const RegularGrid grid(actions_, 21);

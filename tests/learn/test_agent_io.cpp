@@ -450,3 +450,55 @@ TEST_CASE("agent io: an lqr agent saves its problem and decision counter, in a t
                     Contains("lqr.horizon is 2147483647, not in [1, 100000000]"));
   CHECK(holder.to_bytes() == bytes);
 }
+
+TEST_CASE("agent io: the schedules' trial count is saved, and a loaded agent continues them bit for bit",
+          "[unit]") {
+  Scenario s = make_problem("double-integrator");
+  SarsaParams p = exploring();
+  p.alpha_decay = 3.0;
+  p.exploration_half_life = 2.0;
+  const QFactory q = [](const BoxSpace& b) { return cmac(b); };
+  SarsaAgent original = sarsa(s, q, p, 7);
+  run(original, s, 1, 3);
+  CHECK(original.learning_trials() == 3);
+  SarsaAgent loaded = sarsa(s, q, p, 99);
+  loaded.from_bytes(original.to_bytes());
+  CHECK(loaded.learning_trials() == 3);
+  CHECK(loaded.current_alpha() == original.current_alpha());
+  CHECK(run(original, s, 4, 8) == run(loaded, s, 4, 8));
+  // Another schedule is another agent.
+  SarsaParams other = p;
+  other.alpha_decay = 4.0;
+  SarsaAgent different = sarsa(s, q, other, 7);
+  CHECK_THROWS_WITH(different.from_bytes(original.to_bytes()), Contains("sarsa.alpha_decay"));
+}
+
+TEST_CASE("agent io: a version-1 sarsa file (before the schedules) still loads, with no trials counted",
+          "[unit]") {
+  // tests/fuzz/corpus/binary/sarsa-1: the fuzz seed of a sarsa agent after 3 trials, written by
+  // version 1 (tests/fuzz/binary_targets.cpp: kSarsa on the double integrator, agent seed 1).
+  const std::string path = std::string(LARA_TEST_DATA_DIR) + "/../fuzz/corpus/binary/sarsa-1";
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  REQUIRE(f != nullptr);
+  std::string bytes;
+  char buffer[4096];
+  for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, f)) > 0;) bytes.append(buffer, n);
+  std::fclose(f);
+  // A fuzz input's first byte picks the target; the file proper follows.
+  bytes.erase(0, 1);
+  REQUIRE(bytes.compare(0, 7, "LARAbin") == 0);
+  REQUIRE(bytes.find("sarsa-agent") != std::string::npos);
+  Scenario s = make_problem("double-integrator");
+  std::unique_ptr<Agent> a = make_agent("sarsa", s,
+                                        Config::parse_string("alpha = 0.3\n[search]\ncount = 3\nepsilon = 0.2\n"
+                                                             "[approximator]\nkind = \"cmac\"\ntilings = 4\n"
+                                                             "resolution = [6]\n",
+                                                             ""),
+                                        1);
+  auto& agent = dynamic_cast<SarsaAgent&>(*a);
+  agent.from_bytes(bytes);
+  CHECK(agent.learning_trials() == 0);
+  CHECK(agent.current_alpha() == 0.3);
+  run(agent, s, 1, 2);
+  CHECK(agent.learning_trials() == 2);
+}

@@ -142,6 +142,40 @@ TEST_CASE("search: Boltzmann selection follows the softmax of the scores", "[uni
   CHECK(counts[2] / double(n) == Approx(std::exp(2.0) / z).margin(0.01));
 }
 
+TEST_CASE("search: the exploration scale multiplies epsilon and the temperature", "[unit]") {
+  auto score = [](const Eigen::Ref<const Eigen::VectorXd>& c) { return c(0) == 2.0 ? 1.0 : 0.0; };
+  const auto best_fraction = [&](ActionSearchParams p, double scale) {
+    OneStepSearch search(BoxSpace::cube(1, 0.0, 4.0), p);
+    search.set_exploration_scale(scale);
+    CHECK(search.exploration_scale() == scale);
+    Rng rng(6);
+    Eigen::VectorXd u(1);
+    int best = 0;
+    for (int i = 0; i < 20000; ++i) {
+      search.select(score, rng, u);
+      best += u(0) == 2.0;
+    }
+    return best / 20000.0;
+  };
+  ActionSearchParams eps;
+  eps.count = 5;
+  eps.epsilon = 0.8;
+  // P(best) = 1 - epsilon s + epsilon s / K.
+  CHECK(best_fraction(eps, 1.0) == Approx(1 - 0.8 + 0.8 / 5).margin(0.015));
+  CHECK(best_fraction(eps, 0.25) == Approx(1 - 0.2 + 0.2 / 5).margin(0.015));
+  CHECK(best_fraction(eps, 0.0) == 1.0);
+  ActionSearchParams boltzmann = eps;
+  boltzmann.exploration = ExplorationKind::Boltzmann;
+  boltzmann.temperature = 1.0;
+  // exp(1 / T s) / (exp(1 / T s) + 4).
+  CHECK(best_fraction(boltzmann, 1.0) == Approx(std::exp(1.0) / (std::exp(1.0) + 4)).margin(0.015));
+  CHECK(best_fraction(boltzmann, 0.5) == Approx(std::exp(2.0) / (std::exp(2.0) + 4)).margin(0.015));
+  CHECK(best_fraction(boltzmann, 0.0) == 1.0);  // a vanishing temperature is greedy
+  OneStepSearch search(BoxSpace::cube(1, 0.0, 4.0), eps);
+  CHECK_THROWS_WITH(search.set_exploration_scale(-1.0), Contains("exploration scale"));
+  CHECK_THROWS_WITH(search.set_exploration_scale(NAN), Contains("exploration scale"));
+}
+
 TEST_CASE("search: bad parameters are rejected naming the field", "[unit]") {
   ActionSearchParams p;
   p.count = 1;

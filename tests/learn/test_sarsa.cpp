@@ -174,6 +174,48 @@ TEST_CASE("sarsa: a CMAC agent learns the double integrator below the do-nothing
   CHECK(in_box >= 25);
 }
 
+TEST_CASE("sarsa: alpha decays as alpha tau / (tau + t) and exploration halves every half-life", "[unit]") {
+  HalfStepper env;
+  MinusOne task(1.5);
+  SarsaParams p;
+  p.alpha = 0.5;
+  p.lambda = 0.0;
+  p.alpha_decay = 1.0;
+  p.exploration_half_life = 2.0;
+  p.search.count = 2;
+  p.search.epsilon = 0.5;
+  SarsaAgent agent = table_agent(env, {4, 1}, p);
+  // x = 0, 0.5, 1.0 and the terminal 1.5: the pair at x = 1.0 is updated toward -1 alone,
+  // with the trial's step size: -0.5 after the first trial (alpha 0.5), then -0.5 + 0.25 * (-1
+  // + 0.5) after the second (alpha 0.5 * 1 / (1 + 1)).
+  const double expected[] = {-0.5, -0.625, -0.625 + (0.5 / 3.0) * (-1.0 + 0.625)};
+  for (int t = 0; t < 3; ++t) {
+    CHECK(agent.learning_trials() == t);
+    CHECK(agent.current_alpha() == 0.5 * 1.0 / (1.0 + t));
+    Rng rng(1, static_cast<std::uint64_t>(t));
+    run_episode(env, task, agent, rng);
+    CHECK(agent.exploration_scale() == std::exp2(-static_cast<double>(t) / 2.0));
+    CHECK(cell(agent, 1.0, 0.5) == expected[t]);
+  }
+  // Without the schedules alpha stays and the scale is 1.
+  SarsaParams constant = p;
+  constant.alpha_decay = 0.0;
+  constant.exploration_half_life = 0.0;
+  SarsaAgent plain = table_agent(env, {4, 1}, constant);
+  for (int t = 0; t < 3; ++t) {
+    Rng rng(1, static_cast<std::uint64_t>(t));
+    run_episode(env, task, plain, rng);
+  }
+  CHECK(plain.current_alpha() == 0.5);
+  CHECK(plain.exploration_scale() == 1.0);
+  CHECK(cell(plain, 1.0, 0.5) == -0.875);  // -0.5, -0.75, -0.875
+  // A learning-off trial does not advance the schedules.
+  agent.set_learning(false);
+  Rng rng(1, 9);
+  run_episode(env, task, agent, rng);
+  CHECK(agent.learning_trials() == 3);
+}
+
 TEST_CASE("sarsa: a decision allocates nothing in steady state", "[unit]") {
   Scenario s = make_problem("double-integrator");
   const Environment& env = *s.environment;

@@ -96,6 +96,10 @@ class OneStepSearch {
   const Eigen::MatrixXd& candidates() const noexcept { return candidates_; }
   /// Candidates scored per decision (before refinement).
   int candidate_count() const noexcept { return static_cast<int>(candidates_.cols()); }
+  /// Multiplies epsilon and the temperature from now on (a fading exploration schedule sets
+  /// it between trials); 1 by default. A temperature scaled below 1e-300 chooses greedily.
+  void set_exploration_scale(double scale);
+  double exploration_scale() const noexcept { return scale_; }
 
   /// Scores every candidate with `score(u) -> double` (higher is better), chooses one under
   /// the exploration rule (or greedily when `explore` is false), refines a greedy choice when
@@ -120,6 +124,7 @@ class OneStepSearch {
   std::vector<double> values_;
   std::vector<int> ties_;
   Eigen::VectorXd trial_, step_;
+  double scale_ = 1.0;
 };
 
 template <class Score>
@@ -141,16 +146,18 @@ double OneStepSearch::select_batched(const ScoreAll& score_all, const Score& sco
   double best = -INFINITY;
   for (int i = 0; i < n; ++i) best = std::max(best, values_[static_cast<std::size_t>(i)]);
   int chosen = -1;
-  if (explore && params_.exploration == ExplorationKind::EpsilonGreedy && params_.epsilon > 0.0 &&
-      rng.uniform() < params_.epsilon) {
+  const double epsilon = params_.epsilon * scale_;
+  const double temperature = params_.temperature * scale_;
+  if (explore && params_.exploration == ExplorationKind::EpsilonGreedy && epsilon > 0.0 &&
+      rng.uniform() < epsilon) {
     chosen = static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
-  } else if (explore && params_.exploration == ExplorationKind::Boltzmann) {
+  } else if (explore && params_.exploration == ExplorationKind::Boltzmann && temperature >= 1e-300) {
     double total = 0.0;
-    for (int i = 0; i < n; ++i) total += std::exp((values_[static_cast<std::size_t>(i)] - best) / params_.temperature);
+    for (int i = 0; i < n; ++i) total += std::exp((values_[static_cast<std::size_t>(i)] - best) / temperature);
     double pick = rng.uniform() * total;
     chosen = n - 1;
     for (int i = 0; i < n; ++i) {
-      pick -= std::exp((values_[static_cast<std::size_t>(i)] - best) / params_.temperature);
+      pick -= std::exp((values_[static_cast<std::size_t>(i)] - best) / temperature);
       if (pick < 0.0) {
         chosen = i;
         break;

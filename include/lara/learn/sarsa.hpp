@@ -34,6 +34,14 @@ struct SarsaParams {
   double lambda = 0.9;
   TraceKind traces = TraceKind::Replacing;
   double trace_cutoff = 1e-3;
+  /// Trials over which the step size falls to half: alpha_t = alpha * tau / (tau + t) after t
+  /// learning trials (a schedule whose sum diverges and whose squares' sum converges, so the
+  /// estimate can settle); 0 keeps alpha constant (the thesis's algorithm).
+  double alpha_decay = 0.0;
+  /// Learning trials after which epsilon (epsilon-greedy) and the temperature (Boltzmann) are
+  /// halved: exploration fades geometrically, so early trials explore and late ones act
+  /// nearly greedily; 0 keeps them constant.
+  double exploration_half_life = 0.0;
   ActionSearchParams search;
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
@@ -50,6 +58,10 @@ struct ParamTraits<SarsaParams> {
         field("lambda", &P::lambda).min(0).max(1).doc("trace decay"),
         field("traces", &P::traces).doc("eligibility traces"),
         field("trace_cutoff", &P::trace_cutoff).min(0).below(1).doc("traces below this are dropped"),
+        field("alpha_decay", &P::alpha_decay).min(0).max(1e9).unit("trials")
+            .doc("alpha * tau / (tau + t) after t learning trials; 0 = constant alpha"),
+        field("exploration_half_life", &P::exploration_half_life).min(0).max(1e9).unit("trials")
+            .doc("epsilon and the Boltzmann temperature halve every this many learning trials; 0 = constant"),
         field("search", &P::search).doc("candidate actions and exploration"));
   }
 };
@@ -104,20 +116,29 @@ class SarsaAgent final : public Agent {
   const EligibilityTraces& traces() const noexcept { return traces_; }
   /// True between start() and end(): a trial is in progress.
   bool in_trial() const noexcept { return in_trial_; }
+  /// Learning trials ended so far (the t of the alpha and exploration schedules).
+  std::int64_t learning_trials() const noexcept { return learning_trials_; }
+  /// The step size of the next trial, or of the current one during a trial (alpha under its
+  /// schedule).
+  double current_alpha() const noexcept;
+  /// The factor on epsilon and the temperature set at the start of the last trial
+  /// (2^(-t / exploration_half_life), 1 without a half-life).
+  double exploration_scale() const noexcept { return search_.exploration_scale(); }
 
   // ---- persistence ------------------------------------------------------------------------------
 
   /// The kind of the agent's save files and byte strings.
   static constexpr std::string_view kKind = "sarsa-agent";
-  /// The format version written (and the newest read).
-  static constexpr std::uint32_t kFormatVersion = 1;
+  /// The format version written (and the newest read). Version 2 adds the schedule
+  /// parameters and the count of learning trials; version 1 files load with a count of 0.
+  static constexpr std::uint32_t kFormatVersion = 2;
 
   /// The agent between trials as a lara binary container (binary_io.hpp) of kind kKind: the
   /// observation and action boxes and every parameter (for checking), the learning flag, the
-  /// exploration generator's exact state and Q's own to_bytes(). Nothing of a trial is stored:
-  /// between trials the eligibility traces are empty and the current pair is dead, so a loaded
-  /// agent's next start() continues exactly as the saved one's would (same actions, same
-  /// updates, bit for bit). Throws std::invalid_argument during a trial (between start() and
+  /// exploration generator's exact state, the count of learning trials and Q's own
+  /// to_bytes(). Nothing of a trial is stored: between trials the eligibility traces are
+  /// empty and the current pair is dead, so a loaded agent's next start() continues exactly as
+  /// the saved one's would (same actions, same updates, bit for bit). Throws std::invalid_argument during a trial (between start() and
   /// end()), when the traces and the current pair would be lost.
   std::string to_bytes() const;
   /// Restores a state written by to_bytes() into this agent, which must have the same shape:
@@ -133,10 +154,11 @@ class SarsaAgent final : public Agent {
 
  private:
   BinaryWriter write_state() const;
-  void read_state(BinaryReader in);
+  void read_state(BinaryReader in, std::uint32_t version);
   double choose(const ConstVectorRef& z, VectorRef u, bool explore);
   void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u);
   void apply(double delta);
+  double scheduled_alpha() const noexcept;  // alpha after learning_trials_ trials
 
   std::unique_ptr<Approximator> q_;
   std::unique_ptr<PreparedTails> grid_;  // the fixed grid of candidates, prepared for q_
@@ -152,6 +174,8 @@ class SarsaAgent final : public Agent {
   Eigen::VectorXd u_next_;
   bool learning_ = true;
   bool in_trial_ = false;
+  std::int64_t learning_trials_ = 0;
+  double alpha_ = 0.0;  // params_.alpha under its schedule, fixed for the trial
 };
 
 }  // namespace lara
