@@ -145,11 +145,10 @@ bool fused_matches_lara() {
   double fused_sum = 0.0;
   long long fused_steps = 0;
   for (int trial = 1; trial <= kTrials; ++trial) fused_sum += fused.trial(&fused_steps);
+  const bool equal = std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps;
   std::printf("reward checksum over %d trials: lara %.17g (%lld decisions), fused loop %.17g (%lld decisions): %s\n",
-              kTrials, lara_sum, lara_steps, fused_sum, fused_steps,
-              std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps ? "equal"
-                                                                                                   : "DIFFERENT");
-  return std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps;
+              kTrials, lara_sum, lara_steps, fused_sum, fused_steps, equal ? "equal" : "DIFFERENT");
+  return equal;
 }
 
 void search(benchmark::State& state, AgentFactory make) {

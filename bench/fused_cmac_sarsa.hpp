@@ -64,15 +64,14 @@ class FusedCmacSarsa {
       // RK4 of p' = v, v' = u, in the integrator's order of operations.
       const double a = std::clamp(u, -1.0, 1.0) / 1.0;
       for (int s = 0; s < 4; ++s) {
+        // Only the velocity of the intermediate states is read (p' = v).
         const double k1p = v, k1v = a;
-        const double t2p = p + (0.5 * kH) * k1p;
         const double t2v = v + (0.5 * kH) * k1v;
         const double k2p = t2v, k2v = a;
         const double t3v = v + (0.5 * kH) * k2v;
         const double k3p = t3v, k3v = a;
         const double t4v = v + kH * k3v;
         const double k4p = t4v, k4v = a;
-        static_cast<void>(t2p);
         p += (kH / 6.0) * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
         v += (kH / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
       }

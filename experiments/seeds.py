@@ -109,12 +109,12 @@ def main() -> None:
     if args.replications:
         table["experiment"]["replications"] = args.replications
     table.pop("output", None)  # no value maps or trajectories: only trials.csv is read
-    window = tuple(parse_range(args.window)[::len(parse_range(args.window)) - 1]) if args.window \
-        else (max(1, trials - 10), trials)
-    mean_window = None
-    if args.mean_window:
-        r = parse_range(args.mean_window)
-        mean_window = (r[0], r[-1])
+    def bounds(text: str) -> tuple[int, int]:
+        r = parse_range(text)
+        return r[0], r[-1]
+
+    window = bounds(args.window) if args.window else (max(1, trials - 10), trials)
+    mean_window = bounds(args.mean_window) if args.mean_window else None
 
     scratch = args.out or pathlib.Path(tempfile.mkdtemp(prefix="lara-seeds-"))
     scratch.mkdir(parents=True, exist_ok=True)
