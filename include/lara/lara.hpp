@@ -40,6 +40,7 @@
 #include "lara/approx/tile_coder.hpp"
 
 #include "lara/sim/double_integrator.hpp"
+#include "lara/sim/unknown_mass.hpp"
 #include "lara/sim/integrator.hpp"
 #include "lara/sim/pendulum.hpp"
 #include "lara/sim/ray_caster.hpp"
@@ -49,6 +50,10 @@
 #include "lara/sim/world_svg.hpp"
 
 #include "lara/nav/motor_schemas.hpp"
+
+#include "lara/dual/belief.hpp"
+#include "lara/dual/belief_dp.hpp"
+#include "lara/dual/belief_lqr.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"
