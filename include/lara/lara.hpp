@@ -54,6 +54,7 @@
 #include "lara/dual/belief.hpp"
 #include "lara/dual/belief_dp.hpp"
 #include "lara/dual/belief_lqr.hpp"
+#include "lara/dual/dual_agent.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'generate_world', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'mass_moments', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -272,6 +272,85 @@ class Approximator:
         """
         Factor applied to alpha before update (1/T for a CMAC, 1 otherwise).
         """
+class BeliefDpParams:
+    """
+    Grid and rule of the belief value iteration (dual/belief_dp.hpp).
+    
+    Fields (keyword arguments of the constructor):
+        position_nodes: grid nodes along p (default 41; [2, 1001])
+        velocity_nodes: grid nodes along v (default 41; [2, 1001])
+        belief_nodes: grid nodes along P(light) in [0, 1] (default 41; [2, 1001])
+        actions: candidate forces, evenly spaced over the force box (default 21; [2, 1001])
+        quadrature: Gauss-Hermite nodes of the expectation over the noise (default 7; [1, 64])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: BeliefDpParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def actions(self) -> int:
+        """
+        candidate forces, evenly spaced over the force box (default 21; [2, 1001])
+        """
+    @actions.setter
+    def actions(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def belief_nodes(self) -> int:
+        """
+        grid nodes along P(light) in [0, 1] (default 41; [2, 1001])
+        """
+    @belief_nodes.setter
+    def belief_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def position_nodes(self) -> int:
+        """
+        grid nodes along p (default 41; [2, 1001])
+        """
+    @position_nodes.setter
+    def position_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def quadrature(self) -> int:
+        """
+        Gauss-Hermite nodes of the expectation over the noise (default 7; [1, 64])
+        """
+    @quadrature.setter
+    def quadrature(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def velocity_nodes(self) -> int:
+        """
+        grid nodes along v (default 41; [2, 1001])
+        """
+    @velocity_nodes.setter
+    def velocity_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class BoxSpace:
     """
     A box [low, high] in R^n with optional dimension names.
@@ -1454,6 +1533,28 @@ class FiniteHorizonParams:
     @horizon.setter
     def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class HypothesesValueIteration:
+    """
+    The Bayes-optimal values of a two-hypothesis unknown-mass problem over (p, v, P(light)).
+    """
+    def __init__(self, scenario: Scenario, params: BeliefDpParams = ...) -> None:
+        """
+        Solves the scenario's problem (its prior must be "hypotheses"; the GIL is released).
+        """
+    def value(self, p: typing.SupportsFloat | typing.SupportsIndex, v: typing.SupportsFloat | typing.SupportsIndex, light: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
+        """
+        V_t(p, v, P(light)): minus the expected cost to go from decision t (trilinear interpolation).
+        """
+    @property
+    def forces(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The candidate forces.
+        """
+    @property
+    def horizon(self) -> int:
+        """
+        N, the problem's time limit.
+        """
 class InstanceBased(Approximator):
     """
     A growing memory of instances (q_i, v_i) in a k-d tree; f is the normalised-kernel average of the k nearest (thesis ch. 4.3).
@@ -5178,9 +5279,17 @@ def finite_horizon_value_iteration(table: TransitionTable, params: FiniteHorizon
     """
     N sweeps of value iteration (GIL released).
     """
+def gauss_hermite(n: typing.SupportsInt | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+    """
+    (nodes, weights) of the n-point Gauss-Hermite rule for the standard normal (weights sum to 1).
+    """
 def generate_world(params: WorldGeneratorParams, seed: typing.SupportsInt | typing.SupportsIndex) -> WorldLayout:
     """
     A world from the seeded generator (same seed, same world, bit for bit).
+    """
+def mass_moments(mean: typing.SupportsFloat | typing.SupportsIndex, std: typing.SupportsFloat | typing.SupportsIndex, theta_low: typing.SupportsFloat | typing.SupportsIndex, theta_high: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    """
+    (mean, std) of the mass m = 1/theta for theta ~ N(mean, std^2) restricted to [theta_low, theta_high].
     """
 def pendulum_upright(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
     """
@@ -5193,6 +5302,14 @@ def pendulum_wrap_angle(theta: typing.SupportsFloat | typing.SupportsIndex) -> f
 def policy_iteration(table: TransitionTable, params: PolicyIterationParams = ...) -> DpSolution:
     """
     Discounted policy iteration (GIL released).
+    """
+def posterior_inverse_mass(mean: typing.SupportsFloat | typing.SupportsIndex, std: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex, dv: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    """
+    One conjugate (Kalman) step of the Gaussian belief N(mean, std^2) over theta = 1/m: (mean, std).
+    """
+def posterior_light(prior_light: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex, dv: typing.SupportsFloat | typing.SupportsIndex, light_mass: typing.SupportsFloat | typing.SupportsIndex, heavy_mass: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    One Bayes step of P(light) for the velocity change dv after the regressor h = Delta u (dual/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].
     """
 def problem_names() -> list[str]:
     """
@@ -5257,4 +5374,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1282
+_one_line_functions: int = 1310

@@ -93,6 +93,7 @@ def _draw_rover_world(env: "LaraEnv") -> np.ndarray:
 # parameters and their registration all come from the registry).
 _DRAWINGS: Dict[str, Callable[["LaraEnv"], np.ndarray]] = {
     "double-integrator": _draw_double_integrator,
+    "double-integrator-unknown-mass": _draw_double_integrator,
     "pendulum": _draw_pendulum,
     "rover-navigation": _draw_rover_world,
 }

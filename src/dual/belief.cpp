@@ -9,7 +9,22 @@
 
 namespace lara {
 
+namespace {
+
+void check_observation(double h, double dv, double noise) {
+  LARA_CHECK(std::isfinite(h) && std::isfinite(dv), "belief update: h and dv must be finite, got h = ", h, ", dv = ",
+             dv);
+  LARA_CHECK(noise > 0.0 && std::isfinite(noise), "belief update: noise must be positive and finite, got ", noise);
+}
+
+}  // namespace
+
 double posterior_light(double prior_light, double h, double dv, double light_mass, double heavy_mass, double noise) {
+  check_observation(h, dv, noise);
+  LARA_CHECK(prior_light >= 0.0 && prior_light <= 1.0, "belief update: prior_light must be in [0, 1], got ",
+             prior_light);
+  LARA_CHECK(light_mass > 0.0 && heavy_mass > 0.0 && std::isfinite(light_mass) && std::isfinite(heavy_mass),
+             "belief update: the masses must be positive and finite, got ", light_mass, " and ", heavy_mass);
   // Certainty stays certainty: the odds form below would divide by zero.
   if (prior_light <= 0.0) return 0.0;
   if (prior_light >= 1.0) return 1.0;
@@ -22,6 +37,10 @@ double posterior_light(double prior_light, double h, double dv, double light_mas
 }
 
 InverseMassBelief posterior_inverse_mass(const InverseMassBelief& prior, double h, double dv, double noise) {
+  check_observation(h, dv, noise);
+  LARA_CHECK(std::isfinite(prior.mean) && prior.std >= 0.0 && std::isfinite(prior.std),
+             "belief update: the prior must have a finite mean and a finite std >= 0, got N(", prior.mean, ", ",
+             prior.std, "^2)");
   const double s2 = prior.std * prior.std, n2 = noise * noise;
   const double denom = h * h * s2 + n2;
   const double gain = s2 * h / denom;

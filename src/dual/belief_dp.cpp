@@ -228,13 +228,28 @@ std::shared_ptr<const HypothesesValueIteration> solve_hypotheses(const UnknownMa
   return solution;
 }
 
-BeliefGreedyAgent::BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution)
-    : solution_(std::move(solution)), belief_(std::make_unique<MassHypothesesPerception>(solution_->problem())),
+BeliefGreedyAgent::BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution,
+                                     BeliefAssumption assume)
+    : solution_(std::move(solution)), assume_(assume), belief_(std::make_unique<MassHypothesesPerception>(solution_->problem())),
       s_(3) {}
+
+double BeliefGreedyAgent::assumed_light() const {
+  switch (assume_) {
+    case BeliefAssumption::MostLikely:
+      return s_(2) >= 0.5 ? 1.0 : 0.0;
+    case BeliefAssumption::Light:
+      return 1.0;
+    case BeliefAssumption::Heavy:
+      return 0.0;
+    case BeliefAssumption::Belief:
+      break;
+  }
+  return s_(2);
+}
 
 void BeliefGreedyAgent::act(VectorRef u) {
   const int t = std::min(t_, solution_->horizon() - 1);
-  solution_->action_values(s_, t, q_);
+  solution_->action_values(Eigen::Vector3d(s_(0), s_(1), assumed_light()), t, q_);
   Eigen::Index best = 0;
   for (Eigen::Index a = 1; a < q_.size(); ++a) {
     if (q_(a) > q_(best)) best = a;
@@ -260,7 +275,7 @@ void BeliefGreedyAgent::end(double, const ConstVectorRef& z, Outcome) {
 }
 
 std::optional<double> BeliefGreedyAgent::state_value(const ConstVectorRef& z) const {
-  const Eigen::Vector3d s(z(0), z(1), s_(2));
+  const Eigen::Vector3d s(z(0), z(1), assumed_light());
   return solution_->value(s, std::min(t_, solution_->horizon()));
 }
 
@@ -283,6 +298,7 @@ LARA_REGISTRATION(agent_belief_value_iteration) {
       "belief-value-iteration",
       "Bayes-optimal for two mass hypotheses: greedy on value iteration over (p, v, P(light)) (thesis ch. 6 reference)",
       lara::needs_two_hypotheses, [](const lara::BeliefDpAgentParams& p, const lara::Scenario& s, std::uint64_t) {
-        return std::make_unique<lara::BeliefGreedyAgent>(lara::solve_hypotheses(*s.find<lara::UnknownMassProblem>(), p.grid));
+        return std::make_unique<lara::BeliefGreedyAgent>(lara::solve_hypotheses(*s.find<lara::UnknownMassProblem>(), p.grid),
+                                                         p.assume);
       }));
 }

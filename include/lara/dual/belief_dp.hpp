@@ -104,15 +104,40 @@ class HypothesesValueIteration {
   std::vector<Eigen::VectorXd> values_;  // V_0 ... V_N
 };
 
+/// What the greedy agent takes its belief to be when it scores the forces. The known-mass
+/// policies are the optimal ones of the noisy problem in the box (the LQR is not: it ignores the
+/// box, and its trials with the heavy car leave it often).
+enum class BeliefAssumption {
+  Belief,      ///< the exact belief: Bayes-optimal
+  MostLikely,  ///< certainty in the more likely hypothesis (certainty equivalence, box-aware)
+  Light,       ///< the light mass known (optimal-light)
+  Heavy,       ///< the heavy mass known (optimal-heavy)
+};
+
+template <>
+struct EnumNames<BeliefAssumption> {
+  static constexpr std::array<std::pair<BeliefAssumption, const char*>, 4> values{
+      {{BeliefAssumption::Belief, "belief"},
+       {BeliefAssumption::MostLikely, "most-likely"},
+       {BeliefAssumption::Light, "light"},
+       {BeliefAssumption::Heavy, "heavy"}}};
+};
+
 /// The keys of a `belief-value-iteration` [agent] table.
 struct BeliefDpAgentParams {
   BeliefDpParams grid;
+  BeliefAssumption assume = BeliefAssumption::Belief;
 };
 
 template <>
 struct ParamTraits<BeliefDpAgentParams> {
   static constexpr const char* name = "belief_value_iteration";
-  static auto fields() { return std::make_tuple(field("grid", &BeliefDpAgentParams::grid).flatten()); }
+  static auto fields() {
+    using P = BeliefDpAgentParams;
+    return std::make_tuple(field("grid", &P::grid).flatten(),
+                           field("assume", &P::assume)
+                               .doc("the belief it acts on: the exact one, certainty in the likelier mass, or a known mass"));
+  }
 };
 
 /// The solution of a problem (cached per problem and grid: agents of the same configuration
@@ -121,10 +146,13 @@ std::shared_ptr<const HypothesesValueIteration> solve_hypotheses(const UnknownMa
                                                                  const BeliefDpParams& params);
 
 /// Acts greedily on the solution: keeps the exact belief (MassHypothesesPerception) and takes
-/// the candidate of the highest backed-up value at its decision count (the first of ties).
+/// the candidate of the highest backed-up value at its decision count (the first of ties), with
+/// P(light) replaced as `assume` says (1 or 0 stays put in the backup, so a certain belief
+/// scores with the known-mass optimum).
 class BeliefGreedyAgent final : public Agent {
  public:
-  explicit BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution);
+  explicit BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution,
+                             BeliefAssumption assume = BeliefAssumption::Belief);
   void start(const ConstVectorRef& z, VectorRef u) override;
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
@@ -136,7 +164,10 @@ class BeliefGreedyAgent final : public Agent {
 
  private:
   void act(VectorRef u);
+  // P(light) as the agent scores with it.
+  double assumed_light() const;
   std::shared_ptr<const HypothesesValueIteration> solution_;
+  BeliefAssumption assume_;
   std::unique_ptr<Perception> belief_;
   Eigen::VectorXd s_, q_;
   double u_prev_ = 0.0;

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// The dual learning agent of the unknown-mass problem (SPEC section 8; thesis ch. 6): it learns
+/// V over its internal state (p, v, belief, time) with any approximator (case-based by default)
+/// and picks forces by looking ahead through both the physical and the belief dynamics, with an
+/// expectation over what it will observe. A push that will teach it the mass moves the belief
+/// in the lookahead, and V values the belief, so the agent probes where information pays.
+///
+/// **Lookahead.** A candidate force u is held for H' = min(horizon, decisions left) decisions.
+/// The belief predicts the summed velocity change S over the hold: for two hypotheses a mixture,
+/// S ~ N(H' h theta_i, H' sigma^2) with weights b and 1 - b (h = Delta u); for the Gaussian
+/// belief S ~ N(H' h mu, (H' h s)^2 + H' sigma^2). S is a sufficient statistic of the hold's
+/// observations, so the successor belief is one exact update with the regressor H' h, the
+/// observation S and the noise sigma sqrt(H') (dual/belief.hpp). Each component is integrated
+/// by an n-point Gauss-Hermite rule. The motion follows the hold's mean path given S (each
+/// decision's velocity change S / H'): exact for the velocity and the belief at the end of the
+/// hold, an approximation of the position (it ignores the spread of the path within the hold,
+/// a second-order effect over a few decisions). The score of u is the expected sum of the
+/// rewards along the path (the exit reward where it leaves the box) plus V at the successor.
+///
+/// **Learning.** At each decision V(s, t / N) moves toward the best score by alpha (real-time DP
+/// backups at the visited internal states); V at the horizon is 0. Time is an input because the
+/// task is finite and noisy: without it the running cost of the gusts would drive a stationary
+/// V down without bound. Actions are greedy (ties: the first candidate); exploration comes from
+/// V's optimistic start (0 where every trial costs more), as in learn/lookahead.hpp.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "lara/approx/approximator.hpp"
+#include "lara/approx/registry.hpp"
+#include "lara/core/agent.hpp"
+#include "lara/core/params.hpp"
+#include "lara/dual/belief.hpp"
+#include "lara/dual/belief_dp.hpp"
+
+namespace lara {
+
+/// Lookahead and learning parameters. Fields and limits: the table below.
+struct DualParams {
+  double alpha = 0.5;
+  int horizon = 5;
+  int forces = 9;
+  int quadrature = 5;
+};
+
+template <>
+struct ParamTraits<DualParams> {
+  static constexpr const char* name = "dual";
+  static auto fields() {
+    using P = DualParams;
+    return std::make_tuple(
+        field("alpha", &P::alpha).above(0).max(1).doc("step of the backup V(s) += alpha * (best score - V(s))"),
+        field("horizon", &P::horizon).min(1).max(1000).doc("decisions each candidate force is held for in the lookahead"),
+        field("forces", &P::forces).min(2).max(1001).doc("candidate forces, evenly spaced over the force box"),
+        field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Hermite nodes per component of the predicted observation"));
+  }
+};
+
+/// The keys of a `dual` [agent] table.
+struct DualAgentParams {
+  DualParams planning;
+  /// A case-based memory with its defaults (lara show case-based).
+  ApproximatorSpec approximator{"case-based", {}, {}, std::nullopt};
+};
+
+template <>
+struct ParamTraits<DualAgentParams> {
+  static constexpr const char* name = "dual";
+  static auto fields() {
+    using P = DualAgentParams;
+    return std::make_tuple(field("planning", &P::planning).flatten(),
+                           field("approximator", &P::approximator)
+                               .doc("V over (p, v, belief, time): kind, its keys (lara show <kind>) and a [skewing] table"));
+  }
+};
+
+/// The dual learning agent (see the file comment).
+class DualAgent final : public Agent {
+ public:
+  /// `v` must be built over value_box(problem).
+  DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params);
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
+  std::string name() const override { return "dual"; }
+  std::size_t memory_size() const override { return v_->size(); }
+  /// V at (z, the current belief, the current decision).
+  std::optional<double> state_value(const ConstVectorRef& z) const override;
+
+  /// The box V lives on: (p, v) of the problem, the belief's statistics, and time in [0, 1].
+  static BoxSpace value_box(const UnknownMassProblem& problem);
+  /// The internal state (p, v, belief...).
+  const Eigen::VectorXd& internal_state() const noexcept { return s_; }
+  /// The scores of the candidate forces at the last decision (candidate order) and the forces.
+  const Eigen::VectorXd& scores() const noexcept { return scores_; }
+  const Eigen::VectorXd& forces() const noexcept { return forces_; }
+  const Approximator& value_function() const noexcept { return *v_; }
+
+ private:
+  void act(VectorRef u);
+  double score(double u);
+  double value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
+
+  UnknownMassProblem problem_;
+  std::unique_ptr<Approximator> v_;
+  DualParams params_;
+  std::unique_ptr<Perception> belief_;
+  GaussHermite rule_;
+  Eigen::VectorXd forces_, scores_, s_, s_next_, input_;
+  mutable Eigen::VectorXd scratch_;  // value_at's input
+  ActiveSet active_;
+  double u_prev_ = 0.0;
+  int t_ = 0;
+};
+
+}  // namespace lara

@@ -1,0 +1,71 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "params.hpp"
+#include "repr.hpp"
+#include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
+#include "lara/dual/belief.hpp"
+#include "lara/dual/belief_dp.hpp"
+
+namespace py = pybind11;
+
+namespace lara::python {
+
+void bind_dual(py::module_& m) {
+  m.def("posterior_light", &posterior_light, py::arg("prior_light"), py::arg("h"), py::arg("dv"),
+        py::arg("light_mass"), py::arg("heavy_mass"), py::arg("noise"),
+        "One Bayes step of P(light) for the velocity change dv after the regressor h = Delta u "
+        "(dual/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].");
+  m.def(
+      "posterior_inverse_mass",
+      [](double mean, double std, double h, double dv, double noise) {
+        const InverseMassBelief b = posterior_inverse_mass({mean, std}, h, dv, noise);
+        return std::make_pair(b.mean, b.std);
+      },
+      py::arg("mean"), py::arg("std"), py::arg("h"), py::arg("dv"), py::arg("noise"),
+      "One conjugate (Kalman) step of the Gaussian belief N(mean, std^2) over theta = 1/m: (mean, std).");
+  m.def(
+      "mass_moments",
+      [](double mean, double std, double theta_low, double theta_high) {
+        return mass_moments({mean, std}, theta_low, theta_high);
+      },
+      py::arg("mean"), py::arg("std"), py::arg("theta_low"), py::arg("theta_high"),
+      "(mean, std) of the mass m = 1/theta for theta ~ N(mean, std^2) restricted to [theta_low, theta_high].");
+  m.def(
+      "gauss_hermite",
+      [](int n) {
+        GaussHermite rule = gauss_hermite(n);
+        return std::make_pair(rule.nodes, rule.weights);
+      },
+      py::arg("n"), "(nodes, weights) of the n-point Gauss-Hermite rule for the standard normal (weights sum to 1).");
+
+  py::class_<BeliefDpParams> grid(m, "BeliefDpParams");
+  def_params(grid, "Grid and rule of the belief value iteration (dual/belief_dp.hpp).");
+  py::class_<HypothesesValueIteration, std::shared_ptr<HypothesesValueIteration>>(
+      m, "HypothesesValueIteration",
+      "The Bayes-optimal values of a two-hypothesis unknown-mass problem over (p, v, P(light)).")
+      .def(py::init([](const Scenario& scenario, const BeliefDpParams& params) {
+             const auto* problem = scenario.find<UnknownMassProblem>();
+             LARA_CHECK(problem, "HypothesesValueIteration: the scenario is not a double integrator with an unknown mass");
+             py::gil_scoped_release release;
+             return std::make_shared<HypothesesValueIteration>(*problem, params);
+           }),
+           py::arg("scenario"), py::arg("params") = BeliefDpParams{},
+           "Solves the scenario's problem (its prior must be \"hypotheses\"; the GIL is released).")
+      .def(
+          "value",
+          [](const HypothesesValueIteration& vi, double p, double v, double light, int t) {
+            return vi.value(Eigen::Vector3d(p, v, light), t);
+          },
+          py::arg("p"), py::arg("v"), py::arg("light"), py::arg("t") = 0,
+          "V_t(p, v, P(light)): minus the expected cost to go from decision t (trilinear interpolation).")
+      .def_property_readonly("forces", &HypothesesValueIteration::forces, "The candidate forces.")
+      .def_property_readonly("horizon", &HypothesesValueIteration::horizon, "N, the problem's time limit.")
+      .def("__repr__", attrs_repr({"horizon", "forces"}));
+}
+
+}  // namespace lara::python

@@ -1,0 +1,166 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/dual/dual_agent.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lara/core/check.hpp"
+#include "lara/learn/registry.hpp"
+
+namespace lara {
+
+BoxSpace DualAgent::value_box(const UnknownMassProblem& problem) {
+  const BoxSpace belief = make_mass_belief(problem)->state_space();
+  const Eigen::Index n = belief.dim();
+  Eigen::VectorXd low(n + 1), high(n + 1);
+  low << belief.low(), 0.0;
+  high << belief.high(), 1.0;
+  std::vector<std::string> names;
+  for (Eigen::Index i = 0; i < n; ++i) names.push_back(belief.name(i));
+  names.push_back("t / N");
+  return BoxSpace(low, high, std::move(names));
+}
+
+DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params)
+    : problem_(problem), v_(std::move(v)), params_(params), belief_(make_mass_belief(problem)),
+      rule_(gauss_hermite(params.quadrature)) {
+  validate_params(params_);
+  LARA_CHECK(v_, "dual: the value function is missing");
+  const BoxSpace box = value_box(problem_);
+  LARA_CHECK(v_->input_dim() == box.dim(), "dual: V must take ", box.dim(), " inputs (p, v, belief, time), got ",
+             v_->input_dim());
+  forces_ = Eigen::VectorXd::LinSpaced(params_.forces, -problem_.force_bound, problem_.force_bound);
+  scores_ = Eigen::VectorXd::Zero(params_.forces);
+  s_.resize(belief_->state_space().dim());
+  s_next_.resize(s_.size());
+  input_.resize(box.dim());
+  scratch_.resize(box.dim());
+}
+
+double DualAgent::value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
+  if (t >= problem_.task.time_limit) return 0.0;
+  scratch_ << s, static_cast<double>(t) / problem_.task.time_limit;
+  return v_->predict(scratch_);
+}
+
+double DualAgent::score(double u) {
+  const MassUncertainty& m = problem_.mass;
+  const double dt = problem_.decision_interval, sigma = m.velocity_noise;
+  const double pb = problem_.position_bound, vb = problem_.velocity_bound;
+  const DoubleIntegratorTaskParams& task = problem_.task;
+  const int hold = std::min(params_.horizon, task.time_limit - t_);
+  const double h = dt * u, steps = hold;
+  const double action_cost = task.action_weight * u * u * dt;
+  // The components of the predicted sum S of the hold's velocity changes: weight, mean, sd.
+  struct Component {
+    double weight, mean, sd;
+  };
+  Component parts[2];
+  int count = 0;
+  if (m.prior == MassPrior::Hypotheses) {
+    const double b = std::clamp(s_(2), 0.0, 1.0);
+    parts[count++] = {b, steps * h / m.light_mass, sigma * std::sqrt(steps)};
+    parts[count++] = {1.0 - b, steps * h / m.heavy_mass, sigma * std::sqrt(steps)};
+  } else {
+    parts[count++] = {1.0, steps * h * s_(2), std::sqrt(steps * h * s_(3) * steps * h * s_(3) + steps * sigma * sigma)};
+  }
+  double total = 0.0;
+  for (int c = 0; c < count; ++c) {
+    if (parts[c].weight == 0.0) continue;
+    double expected = 0.0;
+    for (Eigen::Index j = 0; j < rule_.nodes.size(); ++j) {
+      const double sum = parts[c].mean + parts[c].sd * rule_.nodes(j);
+      const double dv = sum / steps;
+      // The hold's mean path given S.
+      double p = s_(0), v = s_(1), rewards = 0.0;
+      bool exited = false;
+      for (int k = 0; k < hold; ++k) {
+        const double v_next = v + dv;
+        const double p_next = p + dt * 0.5 * (v + v_next);
+        if (!(std::abs(p_next) <= pb && std::abs(v_next) <= vb)) {
+          rewards += task.exit_reward;
+          exited = true;
+          break;
+        }
+        rewards -= task.position_weight * p * p * dt + action_cost;
+        p = p_next, v = v_next;
+      }
+      if (!exited) {
+        s_next_(0) = p, s_next_(1) = v;
+        if (m.prior == MassPrior::Hypotheses) {
+          s_next_(2) = posterior_light(s_(2), steps * h, sum, m.light_mass, m.heavy_mass, sigma * std::sqrt(steps));
+        } else {
+          const InverseMassBelief next = posterior_inverse_mass({s_(2), s_(3)}, steps * h, sum, sigma * std::sqrt(steps));
+          s_next_(2) = next.mean, s_next_(3) = next.std;
+        }
+        rewards += value_at(s_next_, t_ + hold);
+      }
+      expected += rule_.weights(j) * rewards;
+    }
+    total += parts[c].weight * expected;
+  }
+  return total;
+}
+
+void DualAgent::act(VectorRef u) {
+  Eigen::Index best = 0;
+  for (Eigen::Index a = 0; a < forces_.size(); ++a) {
+    scores_(a) = score(forces_(a));
+    if (scores_(a) > scores_(best)) best = a;
+  }
+  // Real-time DP: V(s, t) toward the best score.
+  input_ << s_, static_cast<double>(std::min(t_, problem_.task.time_limit)) / problem_.task.time_limit;
+  v_->visit(input_);
+  const double f = v_->evaluate(input_, active_);
+  v_->update(active_, params_.alpha * v_->step_size_scale() * (scores_(best) - f));
+  u(0) = forces_(best);
+  u_prev_ = u(0);
+  ++t_;
+}
+
+void DualAgent::start(const ConstVectorRef& z, VectorRef u) {
+  t_ = 0;
+  belief_->start(z, s_);
+  act(u);
+}
+
+void DualAgent::step(double, const ConstVectorRef& z, VectorRef u) {
+  belief_->update(Eigen::VectorXd::Constant(1, u_prev_), z, s_);
+  act(u);
+}
+
+void DualAgent::end(double, const ConstVectorRef& z, Outcome) {
+  belief_->update(Eigen::VectorXd::Constant(1, u_prev_), z, s_);
+}
+
+std::optional<double> DualAgent::state_value(const ConstVectorRef& z) const {
+  Eigen::VectorXd s = s_;
+  s.head<2>() = z.head<2>();
+  return value_at(s, t_);
+}
+
+}  // namespace lara
+
+namespace lara {
+namespace {
+
+std::string needs_unknown_mass_problem(const Scenario& s) {
+  return s.find<UnknownMassProblem>() ? "" : "needs a double integrator with an unknown mass";
+}
+
+}  // namespace
+}  // namespace lara
+
+LARA_REGISTRATION(agent_dual) {
+  lara::register_agent(lara::AgentEntry::of<lara::DualAgentParams>(
+      "dual",
+      "learns V over (p, v, belief, time) and looks ahead through the motion and the belief, probing where "
+      "information pays (thesis ch. 6's dual learning agents)",
+      lara::needs_unknown_mass_problem, [](const lara::DualAgentParams& p, const lara::Scenario& s, std::uint64_t seed) {
+        const auto& problem = *s.find<lara::UnknownMassProblem>();
+        auto v = lara::make_approximator(p.approximator, lara::DualAgent::value_box(problem),
+                                         lara::derive_seed(seed, lara::stream_id("approximator")));
+        return std::make_unique<lara::DualAgent>(problem, std::move(v), p.planning);
+      }));
+}
