@@ -15,7 +15,7 @@ pybind11_add_module(_core MODULE
   src/bind_approx.cpp
   src/bind_memory.cpp
   src/bind_learn.cpp
-  src/bind_gym.cpp src/bind_dual.cpp src/errors.cpp)
+  src/bind_gym.cpp src/bind_belief.cpp src/errors.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")

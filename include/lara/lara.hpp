@@ -51,10 +51,10 @@
 
 #include "lara/nav/motor_schemas.hpp"
 
-#include "lara/dual/belief.hpp"
-#include "lara/dual/belief_dp.hpp"
-#include "lara/dual/belief_lqr.hpp"
-#include "lara/dual/dual_agent.hpp"
+#include "lara/belief/belief.hpp"
+#include "lara/belief/belief_dp.hpp"
+#include "lara/belief/belief_lqr.hpp"
+#include "lara/belief/dual_agent.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"

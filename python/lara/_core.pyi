@@ -274,7 +274,7 @@ class Approximator:
         """
 class BeliefDpParams:
     """
-    Grid and rule of the belief value iteration (dual/belief_dp.hpp).
+    Grid and rule of the belief value iteration (belief/belief_dp.hpp).
     
     Fields (keyword arguments of the constructor):
         position_nodes: grid nodes along p (default 41; [2, 1001])
@@ -1541,6 +1541,8 @@ class HypothesesValueIteration:
         """
         Solves the scenario's problem (its prior must be "hypotheses"; the GIL is released).
         """
+    def __repr__(self) -> str:
+        ...
     def value(self, p: typing.SupportsFloat | typing.SupportsIndex, v: typing.SupportsFloat | typing.SupportsIndex, light: typing.SupportsFloat | typing.SupportsIndex, t: typing.SupportsInt | typing.SupportsIndex = 0) -> float:
         """
         V_t(p, v, P(light)): minus the expected cost to go from decision t (trilinear interpolation).
@@ -5309,7 +5311,7 @@ def posterior_inverse_mass(mean: typing.SupportsFloat | typing.SupportsIndex, st
     """
 def posterior_light(prior_light: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex, dv: typing.SupportsFloat | typing.SupportsIndex, light_mass: typing.SupportsFloat | typing.SupportsIndex, heavy_mass: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
-    One Bayes step of P(light) for the velocity change dv after the regressor h = Delta u (dual/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].
+    One Bayes step of P(light) for the velocity change dv after the regressor h = Delta u (belief/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].
     """
 def problem_names() -> list[str]:
     """
@@ -5374,4 +5376,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1310
+_one_line_functions: int = 1311

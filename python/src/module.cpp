@@ -18,6 +18,6 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_experiment(m);
   lara::python::bind_world(m);
   lara::python::bind_gym(m);
-  lara::python::bind_dual(m);
+  lara::python::bind_belief(m);
   lara::python::install_error_handling(m);
 }

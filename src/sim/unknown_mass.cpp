@@ -17,14 +17,19 @@ void ParamTraits<MassUncertainty>::check(const MassUncertainty& p) {
              p.inverse_mass_std);
 }
 
+std::pair<double, double> inverse_mass_range(const MassUncertainty& mass) {
+  return {mass.inverse_mass_mean - 4.0 * mass.inverse_mass_std, mass.inverse_mass_mean + 4.0 * mass.inverse_mass_std};
+}
+
 namespace {
 
 // The range of masses a trial can meet: the state box's last dimension.
 std::pair<double, double> mass_range(const MassUncertainty& p) {
   double lo = p.light_mass, hi = p.heavy_mass;
   if (p.prior == MassPrior::Gaussian) {
-    lo = 1.0 / (p.inverse_mass_mean + 4.0 * p.inverse_mass_std);
-    hi = 1.0 / (p.inverse_mass_mean - 4.0 * p.inverse_mass_std);
+    const auto [theta_low, theta_high] = inverse_mass_range(p);
+    lo = 1.0 / theta_high;
+    hi = 1.0 / theta_low;
   }
   if (p.true_mass > 0.0) lo = std::min(lo, p.true_mass), hi = std::max(hi, p.true_mass);
   return {lo, hi};
@@ -94,10 +99,11 @@ UnknownMassTask::UnknownMassTask(const UnknownMassProblem& params)
 double UnknownMassTask::draw_mass(Rng& rng) const {
   const MassUncertainty& p = params_.mass;
   if (p.prior == MassPrior::Hypotheses) return rng.bernoulli(p.prior_light) ? p.light_mass : p.heavy_mass;
-  // Truncated to mean +- 4 std by rejection (accepts with probability 1 - 6e-5).
+  // Restricted to inverse_mass_range by rejection (accepts with probability 1 - 6e-5).
+  const auto [theta_low, theta_high] = inverse_mass_range(p);
   for (;;) {
-    const double z = rng.normal();
-    if (std::abs(z) <= 4.0) return 1.0 / (p.inverse_mass_mean + p.inverse_mass_std * z);
+    const double theta = p.inverse_mass_mean + p.inverse_mass_std * rng.normal();
+    if (theta >= theta_low && theta <= theta_high) return 1.0 / theta;
   }
 }
 

@@ -21,21 +21,21 @@
 /// So the velocity change dv = v' - v = (Delta u) theta + w is a linear observation of theta
 /// with known Gaussian noise, and the position adds nothing to it (p' follows from v and v').
 /// That is what makes Bayes' rule for two masses and a scalar Kalman step for a Gaussian
-/// theta exact (learn/belief.hpp). Without the noise one push would reveal the mass.
+/// theta exact (belief/belief.hpp). Without the noise one push would reveal the mass.
 ///
 /// **State and sensation.** The state is (p, v, m): the mass is a state variable that never
 /// changes and is never sensed; the sensation is (p, v). The task draws m with the start
 /// state (from the trial's initial-state stream), or fixes it (`true_mass`), so trials with the
 /// same seed meet the same mass whichever agent runs, and the per-trial metric `mass` records
 /// it. Agents that read the sensation as the state refuse the problem (the mass is missing);
-/// the agents of learn/dual_control.hpp keep a belief over it.
+/// the agents of belief/ keep a belief over it (belief/belief.hpp, belief/dual_agent.hpp).
 ///
 /// **Noise level and defaults.** Identification must take many decisions for the value of
 /// information to matter: with masses 0.5 and 2, a force bound of 1 and a noise of 0.02, one
 /// full push tells the masses apart (its velocity changes differ by 3.75 noise deviations) and
 /// the Bayes-optimal cost equals the mean of the known-mass optima. More noise makes the
 /// heavy car's trials end at the box, which swamps the rest. The defaults (noise 0.1, force
-/// bound 2, start (0.5, 0), 60 decisions) are where the exact solver (dual/belief_dp.hpp)
+/// bound 2, start (0.5, 0), 60 decisions) are where the exact solver (belief/belief_dp.hpp)
 /// found the largest value of information in a first scan; docs/results-chapter6.md gives the
 /// figures and says what is still open.
 #pragma once
@@ -95,12 +95,15 @@ struct ParamTraits<MassUncertainty> {
         field("inverse_mass_std", &P::inverse_mass_std).above(0).unit("1/kg")
             .doc("gaussian: the prior standard deviation of theta (below mean / 4)"),
         field("true_mass", &P::true_mass).min(0).max(1e6).unit("kg")
-            .doc("0: drawn per trial from the prior; otherwise the mass of every trial"),
-        field("velocity_noise", &P::velocity_noise).above(0).max(1e3).unit("m/s")
+            .doc("0: drawn per trial from the prior; otherwise the mass of every trial (any mass: one outside the prior tests a misspecified belief)"),
+        field("velocity_noise", &P::velocity_noise).min(1e-9).max(1e3).unit("m/s")
             .doc("standard deviation of the random velocity change w per decision"));
   }
   static void check(const MassUncertainty& p);
 };
+
+/// The range of theta = 1/m under a Gaussian prior: mean +- 4 std, where draws are restricted.
+std::pair<double, double> inverse_mass_range(const MassUncertainty& mass);
 
 /// The keys of the `double-integrator-unknown-mass` problem's [problem] table. The dynamics'
 /// `mass`, `substeps` and `integrator` are not read: the mass is the unknown, and the motion

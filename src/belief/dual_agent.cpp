@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/dual/dual_agent.hpp"
+#include "lara/belief/dual_agent.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,15 +23,15 @@ BoxSpace DualAgent::value_box(const UnknownMassProblem& problem) {
 }
 
 DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params)
-    : problem_(problem), v_(std::move(v)), params_(params), belief_(make_mass_belief(problem)),
-      rule_(gauss_hermite(params.quadrature)) {
-  validate_params(params_);
+    : problem_(problem), v_(std::move(v)), params_((validate_params(params), params)),
+      belief_(make_mass_belief(problem)), rule_(gauss_legendre(params.quadrature)) {
   LARA_CHECK(v_, "dual: the value function is missing");
   const BoxSpace box = value_box(problem_);
   LARA_CHECK(v_->input_dim() == box.dim(), "dual: V must take ", box.dim(), " inputs (p, v, belief, time), got ",
              v_->input_dim());
   forces_ = Eigen::VectorXd::LinSpaced(params_.forces, -problem_.force_bound, problem_.force_bound);
   scores_ = Eigen::VectorXd::Zero(params_.forces);
+  node_weight_.resize(rule_.nodes.size());
   s_.resize(belief_->state_space().dim());
   s_next_.resize(s_.size());
   input_.resize(box.dim());
@@ -52,7 +52,17 @@ double DualAgent::score(double u) {
   const int hold = std::min(params_.horizon, task.time_limit - t_);
   const double h = dt * u, steps = hold;
   const double action_cost = task.action_weight * u * u * dt;
-  // The components of the predicted sum S of the hold's velocity changes: weight, mean, sd.
+  const double p0 = s_(0), v0 = s_(1);
+  // Along the mean path given the summed velocity change S, v_k = v0 + k S / H and
+  // p_k = p0 + Delta (k v0 + k^2 S / (2 H)): each bound of each step is an interval in S, so the
+  // trial stays in the box over the hold exactly for S in [low, high].
+  double low = -INFINITY, high = INFINITY;
+  for (int k = 1; k <= hold; ++k) {
+    const double vk = k / steps, pk = dt * k * k / (2.0 * steps), pc = p0 + dt * k * v0;
+    low = std::max({low, (-vb - v0) / vk, (-pb - pc) / pk});
+    high = std::min({high, (vb - v0) / vk, (pb - pc) / pk});
+  }
+  // The components of the predicted S: weight, mean, sd.
   struct Component {
     double weight, mean, sd;
   };
@@ -63,30 +73,39 @@ double DualAgent::score(double u) {
     parts[count++] = {b, steps * h / m.light_mass, sigma * std::sqrt(steps)};
     parts[count++] = {1.0 - b, steps * h / m.heavy_mass, sigma * std::sqrt(steps)};
   } else {
-    parts[count++] = {1.0, steps * h * s_(2), std::sqrt(steps * h * s_(3) * steps * h * s_(3) + steps * sigma * sigma)};
+    const double spread = steps * h * s_(3);
+    parts[count++] = {1.0, steps * h * s_(2), std::sqrt(spread * spread + steps * sigma * sigma)};
   }
+  constexpr double kTail = 6.0;  // standard deviations integrated on either side
   double total = 0.0;
   for (int c = 0; c < count; ++c) {
-    if (parts[c].weight == 0.0) continue;
-    double expected = 0.0;
-    for (Eigen::Index j = 0; j < rule_.nodes.size(); ++j) {
-      const double sum = parts[c].mean + parts[c].sd * rule_.nodes(j);
-      const double dv = sum / steps;
-      // The hold's mean path given S.
-      double p = s_(0), v = s_(1), rewards = 0.0;
-      bool exited = false;
-      for (int k = 0; k < hold; ++k) {
-        const double v_next = v + dv;
-        const double p_next = p + dt * 0.5 * (v + v_next);
-        if (!(std::abs(p_next) <= pb && std::abs(v_next) <= vb)) {
-          rewards += task.exit_reward;
-          exited = true;
-          break;
-        }
-        rewards -= task.position_weight * p * p * dt + action_cost;
-        p = p_next, v = v_next;
+    const Component& part = parts[c];
+    if (part.weight == 0.0) continue;
+    const double za = std::max((low - part.mean) / part.sd, -kTail), zb = std::min((high - part.mean) / part.sd, kTail);
+    // P(stay) = Phi(zb) - Phi(za); leaving is worth the exit reward (the running cost of the
+    // decisions before it is left out: at most a hold's worth against the exit's 50).
+    const double stay = za < zb ? 0.5 * (std::erfc(-zb / std::sqrt(2.0)) - std::erfc(-za / std::sqrt(2.0))) : 0.0;
+    double expected = (1.0 - stay) * task.exit_reward;
+    if (za < zb) {
+      // The staying part by Gauss-Legendre on [za, zb] against the normal density, its weights
+      // rescaled to sum to P(stay) exactly (a few nodes over a wide range misjudge the mass).
+      double mass = 0.0;
+      for (Eigen::Index j = 0; j < rule_.nodes.size(); ++j) {
+        const double z = 0.5 * (za + zb) + 0.5 * (zb - za) * rule_.nodes(j);
+        node_weight_(j) = rule_.weights(j) * std::exp(-0.5 * z * z);
+        mass += node_weight_(j);
       }
-      if (!exited) {
+      for (Eigen::Index j = 0; j < rule_.nodes.size(); ++j) {
+        const double z = 0.5 * (za + zb) + 0.5 * (zb - za) * rule_.nodes(j);
+        const double weight = stay * node_weight_(j) / mass;
+        const double sum = part.mean + part.sd * z, dv = sum / steps;
+        double p = p0, v = v0, rewards = 0.0;
+        for (int k = 0; k < hold; ++k) {
+          const double v_next = v + dv;
+          rewards -= task.position_weight * p * p * dt + action_cost;
+          p += dt * 0.5 * (v + v_next);
+          v = v_next;
+        }
         s_next_(0) = p, s_next_(1) = v;
         if (m.prior == MassPrior::Hypotheses) {
           s_next_(2) = posterior_light(s_(2), steps * h, sum, m.light_mass, m.heavy_mass, sigma * std::sqrt(steps));
@@ -94,11 +113,10 @@ double DualAgent::score(double u) {
           const InverseMassBelief next = posterior_inverse_mass({s_(2), s_(3)}, steps * h, sum, sigma * std::sqrt(steps));
           s_next_(2) = next.mean, s_next_(3) = next.std;
         }
-        rewards += value_at(s_next_, t_ + hold);
+        expected += weight * (rewards + value_at(s_next_, t_ + hold));
       }
-      expected += rule_.weights(j) * rewards;
     }
-    total += parts[c].weight * expected;
+    total += part.weight * expected;
   }
   return total;
 }
@@ -142,22 +160,12 @@ std::optional<double> DualAgent::state_value(const ConstVectorRef& z) const {
 
 }  // namespace lara
 
-namespace lara {
-namespace {
-
-std::string needs_unknown_mass_problem(const Scenario& s) {
-  return s.find<UnknownMassProblem>() ? "" : "needs a double integrator with an unknown mass";
-}
-
-}  // namespace
-}  // namespace lara
-
 LARA_REGISTRATION(agent_dual) {
   lara::register_agent(lara::AgentEntry::of<lara::DualAgentParams>(
       "dual",
       "learns V over (p, v, belief, time) and looks ahead through the motion and the belief, probing where "
       "information pays (thesis ch. 6's dual learning agents)",
-      lara::needs_unknown_mass_problem, [](const lara::DualAgentParams& p, const lara::Scenario& s, std::uint64_t seed) {
+      lara::needs_unknown_mass, [](const lara::DualAgentParams& p, const lara::Scenario& s, std::uint64_t seed) {
         const auto& problem = *s.find<lara::UnknownMassProblem>();
         auto v = lara::make_approximator(p.approximator, lara::DualAgent::value_box(problem),
                                          lara::derive_seed(seed, lara::stream_id("approximator")));

@@ -12,12 +12,18 @@
 /// S ~ N(H' h theta_i, H' sigma^2) with weights b and 1 - b (h = Delta u); for the Gaussian
 /// belief S ~ N(H' h mu, (H' h s)^2 + H' sigma^2). S is a sufficient statistic of the hold's
 /// observations, so the successor belief is one exact update with the regressor H' h, the
-/// observation S and the noise sigma sqrt(H') (dual/belief.hpp). Each component is integrated
-/// by an n-point Gauss-Hermite rule. The motion follows the hold's mean path given S (each
-/// decision's velocity change S / H'): exact for the velocity and the belief at the end of the
-/// hold, an approximation of the position (it ignores the spread of the path within the hold,
-/// a second-order effect over a few decisions). The score of u is the expected sum of the
-/// rewards along the path (the exit reward where it leaves the box) plus V at the successor.
+/// observation S and the noise sigma sqrt(H') (belief/belief.hpp). The motion follows the hold's
+/// mean path given S (each decision's velocity change S / H'): exact for the velocity and the
+/// belief at the end of the hold, an approximation of the position (it ignores the spread of
+/// the path within the hold, a second-order effect over a few decisions). Along that path every
+/// bound of every decision is linear in S, so the trial stays in the box exactly for S in one
+/// interval: leaving has the exact Gaussian probability of S outside it and is worth the exit
+/// reward (the running cost of the decisions before the exit is left out), and the staying
+/// part is integrated by an n-point Gauss-Legendre rule over the interval (within 6 sd of the
+/// component's mean) against the normal density, its weights rescaled to sum to P(stay). (A Gauss-Hermite rule over all of S does not
+/// converge here: the exit is a jump in the integrand, and 5, 9, 15 and 31 nodes gave -8.98,
+/// -11.19, -4.63 and -7.72 for a score whose rollouts give -6.59 +- 0.11.) The score of u is the
+/// expected sum of the rewards along the path plus V at the successor.
 ///
 /// **Learning.** At each decision V(s, t / N) moves toward the best score by alpha (real-time DP
 /// backups at the visited internal states); V at the horizon is 0. Time is an input because the
@@ -36,8 +42,8 @@
 #include "lara/approx/registry.hpp"
 #include "lara/core/agent.hpp"
 #include "lara/core/params.hpp"
-#include "lara/dual/belief.hpp"
-#include "lara/dual/belief_dp.hpp"
+#include "lara/belief/belief.hpp"
+#include "lara/belief/belief_dp.hpp"
 
 namespace lara {
 
@@ -46,7 +52,7 @@ struct DualParams {
   double alpha = 0.5;
   int horizon = 5;
   int forces = 9;
-  int quadrature = 5;
+  int quadrature = 12;
 };
 
 template <>
@@ -58,7 +64,7 @@ struct ParamTraits<DualParams> {
         field("alpha", &P::alpha).above(0).max(1).doc("step of the backup V(s) += alpha * (best score - V(s))"),
         field("horizon", &P::horizon).min(1).max(1000).doc("decisions each candidate force is held for in the lookahead"),
         field("forces", &P::forces).min(2).max(1001).doc("candidate forces, evenly spaced over the force box"),
-        field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Hermite nodes per component of the predicted observation"));
+        field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Legendre nodes per component of the predicted observation, over its staying range"));
   }
 };
 
@@ -111,9 +117,10 @@ class DualAgent final : public Agent {
   std::unique_ptr<Approximator> v_;
   DualParams params_;
   std::unique_ptr<Perception> belief_;
-  GaussHermite rule_;
+  QuadratureRule rule_;
   Eigen::VectorXd forces_, scores_, s_, s_next_, input_;
   mutable Eigen::VectorXd scratch_;  // value_at's input
+  Eigen::VectorXd node_weight_;      // score's unnormalised rule weights
   ActiveSet active_;
   double u_prev_ = 0.0;
   int t_ = 0;

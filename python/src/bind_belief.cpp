@@ -8,18 +8,18 @@
 #include "repr.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/scenario.hpp"
-#include "lara/dual/belief.hpp"
-#include "lara/dual/belief_dp.hpp"
+#include "lara/belief/belief.hpp"
+#include "lara/belief/belief_dp.hpp"
 
 namespace py = pybind11;
 
 namespace lara::python {
 
-void bind_dual(py::module_& m) {
+void bind_belief(py::module_& m) {
   m.def("posterior_light", &posterior_light, py::arg("prior_light"), py::arg("h"), py::arg("dv"),
         py::arg("light_mass"), py::arg("heavy_mass"), py::arg("noise"),
         "One Bayes step of P(light) for the velocity change dv after the regressor h = Delta u "
-        "(dual/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].");
+        "(belief/belief.hpp); ValueError for a non-finite input, a noise <= 0 or a prior outside [0, 1].");
   m.def(
       "posterior_inverse_mass",
       [](double mean, double std, double h, double dv, double noise) {
@@ -38,13 +38,13 @@ void bind_dual(py::module_& m) {
   m.def(
       "gauss_hermite",
       [](int n) {
-        GaussHermite rule = gauss_hermite(n);
+        QuadratureRule rule = gauss_hermite(n);
         return std::make_pair(rule.nodes, rule.weights);
       },
       py::arg("n"), "(nodes, weights) of the n-point Gauss-Hermite rule for the standard normal (weights sum to 1).");
 
   py::class_<BeliefDpParams> grid(m, "BeliefDpParams");
-  def_params(grid, "Grid and rule of the belief value iteration (dual/belief_dp.hpp).");
+  def_params(grid, "Grid and rule of the belief value iteration (belief/belief_dp.hpp).");
   py::class_<HypothesesValueIteration, std::shared_ptr<HypothesesValueIteration>>(
       m, "HypothesesValueIteration",
       "The Bayes-optimal values of a two-hypothesis unknown-mass problem over (p, v, P(light)).")

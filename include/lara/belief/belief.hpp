@@ -88,6 +88,11 @@ class InverseMassPerception final : public Perception {
   BoxSpace states_;
 };
 
+/// The requirement of the agents that keep a belief over the mass: "" when the scenario is a
+/// double integrator with an unknown mass sensed exactly, else why not (a `sensor` table would
+/// make the velocity change a noisy witness, and the updates would no longer be exact).
+std::string needs_unknown_mass(const Scenario& scenario);
+
 /// The belief of the problem's prior kind: MassHypothesesPerception or InverseMassPerception.
 std::unique_ptr<Perception> make_mass_belief(const UnknownMassProblem& problem);
 

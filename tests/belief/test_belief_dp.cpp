@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "lara/core/episode.hpp"
-#include "lara/dual/belief_dp.hpp"
+#include "lara/belief/belief_dp.hpp"
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/registry.hpp"
 
@@ -14,7 +14,7 @@ using Catch::Matchers::Contains;
 
 TEST_CASE("belief DP: the Gauss-Hermite rule integrates polynomials of degree < 2n exactly", "[unit]") {
   for (int n : {1, 2, 5, 7, 12}) {
-    const GaussHermite rule = gauss_hermite(n);
+    const QuadratureRule rule = gauss_hermite(n);
     REQUIRE(rule.nodes.size() == n);
     for (int k = 0; k < 2 * n; ++k) {
       double e = 0.0;
@@ -77,7 +77,7 @@ TEST_CASE("belief DP: the greedy agent's simulated cost is the solved value", "[
   // Trials with the mass drawn from the prior, as the value assumes.
   UnknownMassDoubleIntegrator env(p);
   UnknownMassTask task(p);
-  BeliefGreedyAgent agent(vi);
+  BeliefGreedyAgent agent(vi, p);
   const int n = 2000;
   double sum = 0.0, sum2 = 0.0;
   for (int i = 0; i < n; ++i) {
@@ -92,6 +92,20 @@ TEST_CASE("belief DP: the greedy agent's simulated cost is the solved value", "[
   // against 1.423 +- 0.079 on 25 x 25 x 25 and 1.379 against 1.465 +- 0.107 on 61 x 61 x 61
   // (21 forces, 7 nodes).
   CHECK(std::abs(mean - predicted) < 3 * se + 0.05 * predicted);
+}
+
+TEST_CASE("belief DP: agents sharing a solve start from their own prior", "[unit]") {
+  // The solution is cached without the prior; each agent must still begin at its scenario's.
+  for (const double prior : {0.01, 0.99, 0.01}) {
+    Scenario s = make_problem("double-integrator-unknown-mass",
+                              Config::parse_string("prior_light = " + std::to_string(prior) + "\ntime_limit = 5\n"));
+    auto agent = make_agent("belief-value-iteration", s,
+                            Config::parse_string("position_nodes = 5\nvelocity_nodes = 5\nbelief_nodes = 5\n"
+                                                 "actions = 3\nquadrature = 2\n"));
+    Eigen::VectorXd u(1);
+    agent->start(Eigen::Vector2d(0.5, 0.0), u);
+    CHECK(dynamic_cast<BeliefGreedyAgent&>(*agent).internal_state()(2) == Approx(prior));
+  }
 }
 
 TEST_CASE("belief DP: one solve per problem whatever the prior, start and true mass", "[unit]") {
@@ -115,4 +129,9 @@ TEST_CASE("belief DP: one solve per problem whatever the prior, start and true m
                     Contains("needs the unknown mass's prior = \"hypotheses\""));
   g.belief_nodes = 1;
   CHECK_THROWS_WITH(HypothesesValueIteration(UnknownMassProblem(), g), Contains("belief_nodes"));
+  // 4.2e6 nodes over 60 decisions: 2 GB of values; 1001 forces x 2 x 64 nodes: 80 GB of tables.
+  g.belief_nodes = g.position_nodes = g.velocity_nodes = 161;
+  g.actions = 1001;
+  g.quadrature = 64;
+  CHECK_THROWS_WITH(HypothesesValueIteration(UnknownMassProblem(), g), Contains("GB; at most 8 GB"));
 }

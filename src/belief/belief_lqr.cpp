@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/dual/belief_lqr.hpp"
+#include "lara/belief/belief_lqr.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -103,10 +103,6 @@ std::optional<double> BeliefLqrAgent::state_value(const ConstVectorRef& z) const
 
 namespace lara {
 namespace {
-
-std::string needs_unknown_mass(const Scenario& s) {
-  return s.find<UnknownMassProblem>() ? "" : "needs a double integrator with an unknown mass";
-}
 
 AgentEntry belief_lqr_entry(BeliefControl control, std::string description) {
   return AgentEntry::of<BeliefLqrParams>(

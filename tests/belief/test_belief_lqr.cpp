@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "lara/core/episode.hpp"
-#include "lara/dual/belief_lqr.hpp"
+#include "lara/belief/belief_lqr.hpp"
 #include "lara/learn/lqr.hpp"
 #include "lara/learn/registry.hpp"
 
@@ -103,4 +103,11 @@ TEST_CASE("belief LQR: registered agents are deterministic per seed; dither foll
   CHECK(a != cost("certainty-equivalence", "exploration_noise = 0.3\n", 2));
   CHECK_THROWS_WITH(make_agent("cautious", make_problem("double-integrator")),
                     Catch::Matchers::Contains("needs a double integrator with an unknown mass"));
+  // A noisy sensor would make the belief updates wrong: every belief agent refuses it.
+  Scenario sensed = make_problem("double-integrator-unknown-mass",
+                                 Config::parse_string("sensor = { keep = [0, 1], noise = [0.0, 0.05] }\n", "inline"));
+  for (const char* name : {"certainty-equivalence", "cautious", "dual", "belief-value-iteration"}) {
+    INFO(name);
+    CHECK_THROWS_WITH(make_agent(name, sensed), Catch::Matchers::Contains("needs the exact sensation (p, v)"));
+  }
 }

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-#include "lara/dual/belief.hpp"
+#include "lara/belief/belief.hpp"
 
 using namespace lara;
 using Catch::Matchers::Contains;
@@ -122,6 +122,11 @@ TEST_CASE("belief: no push teaches nothing; certainty stays; huge evidence stays
   // 1e4 noise deviations either way: the belief saturates without NaN.
   CHECK(posterior_light(0.5, 0.1, 1e3, 0.5, 2.0, 0.1) == 1.0);
   CHECK(posterior_light(0.5, 0.1, -1e3, 0.5, 2.0, 0.1) == 0.0);
+  // A noise far below the squared-noise underflow stays finite.
+  CHECK(posterior_light(0.5, 0.05, 0.1, 0.5, 2.0, 1e-200) == 1.0);
+  CHECK(posterior_light(0.5, 0.0, 0.1, 0.5, 2.0, 1e-200) == 0.5);
+  CHECK(posterior_inverse_mass({1.25, 0.3}, 0.0, 0.1, 1e-200).mean == 1.25);
+  CHECK(std::isfinite(posterior_inverse_mass({1.25, 0.3}, 0.05, 0.1, 1e-200).mean));
   // A push whose outcome lies halfway between the hypotheses' predictions is no evidence.
   const double h = 0.1, halfway = 0.5 * h * (2.0 + 0.5);
   CHECK(posterior_light(0.4, h, halfway, 0.5, 2.0, 0.1) == Approx(0.4).epsilon(1e-12));
@@ -152,6 +157,17 @@ TEST_CASE("belief: the mass moments are those of the restricted posterior", "[un
   CHECK(m == Approx(1.0).epsilon(1e-9));
   CHECK(sd == Approx(1e-6).epsilon(1e-3));
   CHECK(mass_moments({5.0, 0.01}, 0.5, 2.0).first == 0.5);
+  // Narrower than rounding: the point mass at the mean, not at a bound.
+  CHECK(mass_moments({1.25, 1e-18}, 0.05, 2.45).first == Approx(0.8).epsilon(1e-12));
+  // Off-centre, cut by the lower bound of theta: against a direct Riemann sum.
+  const auto [m_off, sd_off] = mass_moments({0.6, 0.1}, 0.5, 2.0);
+  double z = 0, m1 = 0, m2 = 0;
+  for (int i = 0; i < 400000; ++i) {
+    const double theta = 0.5 + 1.5 * (i + 0.5) / 400000, d = (theta - 0.6) / 0.1, w = std::exp(-0.5 * d * d);
+    z += w, m1 += w / theta, m2 += w / (theta * theta);
+  }
+  CHECK(m_off == Approx(m1 / z).epsilon(1e-8));
+  CHECK(sd_off == Approx(std::sqrt(m2 / z - (m1 / z) * (m1 / z))).epsilon(1e-6));
   CHECK_THROWS_WITH(mass_moments({1.0, 0.1}, 0.0, 2.0), Contains("0 < low < high"));
   CHECK_THROWS_WITH(mass_moments({1.0, 0.0}, 0.5, 2.0), Contains("positive std"));
 }

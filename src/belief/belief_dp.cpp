@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/dual/belief_dp.hpp"
+#include "lara/belief/belief_dp.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -10,12 +10,12 @@
 #include <Eigen/Eigenvalues>
 
 #include "lara/core/check.hpp"
-#include "lara/dual/belief.hpp"
+#include "lara/belief/belief.hpp"
 #include "lara/learn/registry.hpp"
 
 namespace lara {
 
-GaussHermite gauss_hermite(int n) {
+QuadratureRule gauss_hermite(int n) {
   LARA_CHECK(n >= 1 && n <= 64, "gauss_hermite: the number of nodes must be in [1, 64], got ", n);
   // The Jacobi matrix of the monic probabilists' Hermite polynomials: zero diagonal,
   // off-diagonal sqrt(k). Its eigenvalues are the nodes; the squared first components of its
@@ -23,8 +23,19 @@ GaussHermite gauss_hermite(int n) {
   Eigen::MatrixXd jacobi = Eigen::MatrixXd::Zero(n, n);
   for (int k = 1; k < n; ++k) jacobi(k - 1, k) = jacobi(k, k - 1) = std::sqrt(static_cast<double>(k));
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(jacobi);
-  GaussHermite rule{eigen.eigenvalues(), eigen.eigenvectors().row(0).transpose().array().square()};
+  QuadratureRule rule{eigen.eigenvalues(), eigen.eigenvectors().row(0).transpose().array().square()};
   rule.weights /= rule.weights.sum();
+  return rule;
+}
+
+QuadratureRule gauss_legendre(int n) {
+  LARA_CHECK(n >= 1 && n <= 64, "gauss_legendre: the number of nodes must be in [1, 64], got ", n);
+  Eigen::MatrixXd jacobi = Eigen::MatrixXd::Zero(n, n);
+  for (int k = 1; k < n; ++k) {
+    jacobi(k - 1, k) = jacobi(k, k - 1) = k / std::sqrt(4.0 * k * k - 1.0);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(jacobi);
+  QuadratureRule rule{eigen.eigenvalues(), 2.0 * eigen.eigenvectors().row(0).transpose().array().square()};
   return rule;
 }
 
@@ -36,6 +47,7 @@ void ParamTraits<BeliefDpParams>::check(const BeliefDpParams& p) {
 namespace {
 
 constexpr int kHypotheses = 2;  // light, heavy
+constexpr double kMaxBytes = 8e9;  // what a solve may hold
 
 // Where one successor of a (p, v) node lands: the cell's lowest corner in the (p, v) grid and
 // the fractions, or base = -1 when it leaves the box.
@@ -53,6 +65,14 @@ struct BeliefSuccessor {
 RegularGrid belief_grid(const UnknownMassProblem& p, const BeliefDpParams& g) {
   validate_params(p);
   validate_params(g);
+  // What the solve holds: V_0 ... V_N and the motion and belief tables.
+  const double nodes = static_cast<double>(g.position_nodes) * g.velocity_nodes * g.belief_nodes;
+  const double pairs = static_cast<double>(g.position_nodes) * g.velocity_nodes * g.actions * 2.0 * g.quadrature;
+  const double bytes = (p.task.time_limit + 1.0) * nodes * sizeof(double) + pairs * sizeof(MotionSuccessor) +
+                       static_cast<double>(g.belief_nodes) * g.actions * 2.0 * g.quadrature * sizeof(BeliefSuccessor);
+  LARA_CHECK(bytes <= kMaxBytes, "belief_dp: the grid (", nodes, " nodes), actions (", g.actions, "), quadrature (",
+             g.quadrature, ") and time_limit (", p.task.time_limit, ") need ", bytes / 1e9,
+             " GB; at most ", kMaxBytes / 1e9, " GB");
   return RegularGrid(BoxSpace(Eigen::Vector3d(-p.position_bound, -p.velocity_bound, 0.0),
                               Eigen::Vector3d(p.position_bound, p.velocity_bound, 1.0), {"p", "v", "P(light)"}),
                      {g.position_nodes, g.velocity_nodes, g.belief_nodes});
@@ -204,6 +224,7 @@ void HypothesesValueIteration::action_values(const Eigen::Vector3d& s, int t, Ei
   }
 }
 
+// The value arrays only: the tables are freed after the solve.
 std::size_t HypothesesValueIteration::memory_bytes() const noexcept {
   return values_.size() * static_cast<std::size_t>(grid_.size()) * sizeof(double);
 }
@@ -229,8 +250,8 @@ std::shared_ptr<const HypothesesValueIteration> solve_hypotheses(const UnknownMa
 }
 
 BeliefGreedyAgent::BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution,
-                                     BeliefAssumption assume)
-    : solution_(std::move(solution)), assume_(assume), belief_(std::make_unique<MassHypothesesPerception>(solution_->problem())),
+                                     const UnknownMassProblem& problem, BeliefAssumption assume)
+    : solution_(std::move(solution)), assume_(assume), belief_(std::make_unique<MassHypothesesPerception>(problem)),
       s_(3) {}
 
 double BeliefGreedyAgent::assumed_light() const {
@@ -285,9 +306,10 @@ namespace lara {
 namespace {
 
 std::string needs_two_hypotheses(const Scenario& s) {
-  const auto* p = s.find<UnknownMassProblem>();
-  if (!p) return "needs a double integrator with an unknown mass";
-  return p->mass.prior == MassPrior::Hypotheses ? "" : "needs the unknown mass's prior = \"hypotheses\"";
+  if (std::string why = needs_unknown_mass(s); !why.empty()) return why;
+  return s.find<UnknownMassProblem>()->mass.prior == MassPrior::Hypotheses
+             ? ""
+             : "needs the unknown mass's prior = \"hypotheses\"";
 }
 
 }  // namespace
@@ -298,7 +320,7 @@ LARA_REGISTRATION(agent_belief_value_iteration) {
       "belief-value-iteration",
       "Bayes-optimal for two mass hypotheses: greedy on value iteration over (p, v, P(light)) (thesis ch. 6 reference)",
       lara::needs_two_hypotheses, [](const lara::BeliefDpAgentParams& p, const lara::Scenario& s, std::uint64_t) {
-        return std::make_unique<lara::BeliefGreedyAgent>(lara::solve_hypotheses(*s.find<lara::UnknownMassProblem>(), p.grid),
-                                                         p.assume);
+        const auto& problem = *s.find<lara::UnknownMassProblem>();
+        return std::make_unique<lara::BeliefGreedyAgent>(lara::solve_hypotheses(problem, p.grid), problem, p.assume);
       }));
 }

@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: MIT
 // SPDX-FileCopyrightText: lara contributors
-#include "lara/dual/belief.hpp"
+#include "lara/belief/belief.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
 
 namespace lara {
 
@@ -25,11 +26,13 @@ double posterior_light(double prior_light, double h, double dv, double light_mas
              prior_light);
   LARA_CHECK(light_mass > 0.0 && heavy_mass > 0.0 && std::isfinite(light_mass) && std::isfinite(heavy_mass),
              "belief update: the masses must be positive and finite, got ", light_mass, " and ", heavy_mass);
-  // Certainty stays certainty: the odds form below would divide by zero.
+  // Certainty stays certainty: the odds form below would divide by zero. No push, no evidence.
   if (prior_light <= 0.0) return 0.0;
   if (prior_light >= 1.0) return 1.0;
+  if (h == 0.0) return prior_light;
   const double theta_l = 1.0 / light_mass, theta_h = 1.0 / heavy_mass;
-  const double log_ratio = h * (theta_l - theta_h) * (dv - 0.5 * h * (theta_l + theta_h)) / (noise * noise);
+  // Divided by the noise twice rather than by its square, which underflows for tiny noises.
+  const double log_ratio = (h / noise) * ((theta_l - theta_h) / noise) * (dv - 0.5 * h * (theta_l + theta_h));
   // P(light) = 1 / (1 + odds(heavy) exp(-log_ratio)), in log space so no factor overflows.
   const double log_heavy_odds = std::log1p(-prior_light) - std::log(prior_light) - log_ratio;
   return log_heavy_odds > 0.0 ? std::exp(-log_heavy_odds) / (1.0 + std::exp(-log_heavy_odds))
@@ -41,6 +44,7 @@ InverseMassBelief posterior_inverse_mass(const InverseMassBelief& prior, double 
   LARA_CHECK(std::isfinite(prior.mean) && prior.std >= 0.0 && std::isfinite(prior.std),
              "belief update: the prior must have a finite mean and a finite std >= 0, got N(", prior.mean, ", ",
              prior.std, "^2)");
+  if (h == 0.0) return prior;
   const double s2 = prior.std * prior.std, n2 = noise * noise;
   const double denom = h * h * s2 + n2;
   const double gain = s2 * h / denom;
@@ -55,11 +59,9 @@ std::pair<double, double> mass_moments(const InverseMassBelief& belief, double t
              belief.std, "^2)");
   const double lo = std::max(theta_low, belief.mean - 10.0 * belief.std);
   const double hi = std::min(theta_high, belief.mean + 10.0 * belief.std);
-  // The whole belief lies beyond a bound: it is the bound's point mass in the limit.
-  if (!(hi > lo)) {
-    const double m = 1.0 / (belief.mean < theta_low ? theta_low : theta_high);
-    return {m, 0.0};
-  }
+  // A belief narrower than rounding, or lying wholly beyond a bound: the point mass at its
+  // mean, clamped into the range.
+  if (!(hi > lo)) return {1.0 / std::clamp(belief.mean, theta_low, theta_high), 0.0};
   constexpr int kIntervals = 2048;
   const double step = (hi - lo) / kIntervals;
   // Moments of m - c with c = 1 / (the middle of the range), so that a narrow belief's variance
@@ -131,8 +133,8 @@ InverseMassPerception::InverseMassPerception(const UnknownMassProblem& problem) 
   validate_params(problem_);
   LARA_CHECK(problem_.mass.prior == MassPrior::Gaussian,
              "inverse-mass needs the problem's prior = \"gaussian\", got \"", enum_name(problem_.mass.prior), "\"");
-  const double mu = problem_.mass.inverse_mass_mean, sd = problem_.mass.inverse_mass_std;
-  states_ = belief_box(problem_, Eigen::Vector2d(mu - 4.0 * sd, 0.0), Eigen::Vector2d(mu + 4.0 * sd, sd),
+  const auto [theta_low, theta_high] = inverse_mass_range(problem_.mass);
+  states_ = belief_box(problem_, Eigen::Vector2d(theta_low, 0.0), Eigen::Vector2d(theta_high, problem_.mass.inverse_mass_std),
                        {"theta mean", "theta std"});
 }
 
@@ -149,8 +151,16 @@ void InverseMassPerception::update(const ConstVectorRef& u, const ConstVectorRef
 }
 
 std::pair<double, double> InverseMassPerception::mass_belief(const ConstVectorRef& s) const {
-  const double mu = problem_.mass.inverse_mass_mean, sd = problem_.mass.inverse_mass_std;
-  return mass_moments({s(2), s(3)}, mu - 4.0 * sd, mu + 4.0 * sd);
+  const auto [theta_low, theta_high] = inverse_mass_range(problem_.mass);
+  return mass_moments({s(2), s(3)}, theta_low, theta_high);
+}
+
+std::string needs_unknown_mass(const Scenario& s) {
+  if (!s.find<UnknownMassProblem>()) return "needs a double integrator with an unknown mass";
+  if (s.config && !s.config->sensor.keep.empty()) {
+    return "needs the exact sensation (p, v): its belief updates assume it (remove the problem's sensor table)";
+  }
+  return "";
 }
 
 std::unique_ptr<Perception> make_mass_belief(const UnknownMassProblem& problem) {

@@ -3,7 +3,7 @@
 /// \file
 /// The non-dual controllers of the unknown-mass double integrator (SPEC section 8; thesis
 /// ch. 6): linear-quadratic regulators that act on the current belief over theta = 1/m
-/// (dual/belief.hpp) but never plan to learn.
+/// (belief/belief.hpp) but never plan to learn.
 ///
 /// With the belief's mean mu and variance s^2 of theta (for two hypotheses, mu = b theta_L +
 /// (1 - b) theta_H and s^2 = b (1 - b) (theta_L - theta_H)^2), the input matrix is B = theta b0,
@@ -12,8 +12,9 @@
 ///
 /// * **certainty equivalence** (`certainty-equivalence`): theta = mu, as if the mean were the
 ///   truth: K = mu b0' P A / (R + mu^2 b0' P b0);
-/// * **cautious control** (`cautious`): the expected cost with theta ~ N(mu, s^2) held fixed
-///   over the future, E[(A x + B u)' P (A x + B u)] = ... + (mu^2 + s^2) u^2 b0' P b0, so
+/// * **cautious control** (`cautious`): the expected cost when every future decision draws
+///   theta afresh from the current belief N(mu, s^2), which never updates (the reading under
+///   which the recursion below holds): E[(A x + B u)' P (A x + B u)] = ... + (mu^2 + s^2) u^2 b0' P b0, so
 ///   K = mu b0' P A / (R + (mu^2 + s^2) b0' P b0) and
 ///   P <- Q + A' P A - mu^2 (A' P b0)(b0' P A) / (R + (mu^2 + s^2) b0' P b0).
 ///   The more uncertain, the gentler the push, which can starve the belief of information
@@ -38,7 +39,7 @@
 #include "lara/core/agent.hpp"
 #include "lara/core/params.hpp"
 #include "lara/core/rng.hpp"
-#include "lara/dual/belief.hpp"
+#include "lara/belief/belief.hpp"
 #include "lara/learn/perception.hpp"
 
 namespace lara {

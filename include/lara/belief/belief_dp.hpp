@@ -9,7 +9,7 @@
 /// dv = Delta theta u + w: with probability b under theta_L, 1 - b under theta_H, and w by an
 /// n-point Gauss-Hermite rule for N(0, sigma^2). Each (hypothesis, node of the rule) gives the
 /// successor (p', v') of the exact motion and the successor belief b' = posterior_light(b,
-/// Delta u, dv) (dual/belief.hpp); the value there is the trilinear interpolation of V_{t+1}.
+/// Delta u, dv) (belief/belief.hpp); the value there is the trilinear interpolation of V_{t+1}.
 /// Leaving the box pays the exit reward and ends the trial:
 ///
 ///     V_t(p, v, b) = max_u  sum_h P(h) sum_j omega_j [ exit ? exit_reward : r(p, u) + V_{t+1}(p', v', b') ].
@@ -21,9 +21,10 @@
 /// with 21 forces and 7 quadrature nodes takes about 20 M successors per stage.
 ///
 /// **Errors.** Interpolation in b of a value that is convex in b biases V upwards (optimistic)
-/// by O(h_b^2); in (p, v) the bias is O(h^2) as in learn/dynamic_programming.hpp; the rule is
-/// exact for polynomial integrands of degree < 2n. docs/results-chapter6.md reports the grid
-/// convergence.
+/// by O(h_b^2); in (p, v), of a concave value, downwards, O(h^2) as in
+/// learn/dynamic_programming.hpp. At the defaults the second wins: the grid's cost falls as the
+/// grid refines (docs/results-chapter6.md). The rule is exact for polynomial integrands of
+/// degree < 2n; it is not for the exit, a jump, which it resolves to the nodes' weights.
 #pragma once
 
 #include <cstdint>
@@ -41,14 +42,21 @@
 
 namespace lara {
 
+/// The nodes and weights of a quadrature rule.
+struct QuadratureRule {
+  Eigen::VectorXd nodes, weights;
+};
+
 /// Nodes and weights (summing to 1) of the n-point Gauss-Hermite rule for the standard normal:
 /// E[f(X)] ~ sum_j weight_j f(node_j), exact for polynomials of degree < 2n. From the
 /// eigen-decomposition of the Jacobi matrix of the probabilists' Hermite polynomials.
-struct GaussHermite {
-  Eigen::VectorXd nodes, weights;
-};
 /// The rule with n points, 1 <= n <= 64 (std::invalid_argument otherwise).
-GaussHermite gauss_hermite(int n);
+QuadratureRule gauss_hermite(int n);
+
+/// Nodes in [-1, 1] and weights (summing to 2) of the n-point Gauss-Legendre rule: the integral
+/// of f over [-1, 1] ~ sum_j weight_j f(node_j), exact for polynomials of degree < 2n. From the
+/// Jacobi matrix of the Legendre polynomials (off-diagonal k / sqrt(4 k^2 - 1)); 1 <= n <= 64.
+QuadratureRule gauss_legendre(int n);
 
 /// Grid and rule of the belief value iteration. Fields and limits: the table below.
 struct BeliefDpParams {
@@ -78,7 +86,8 @@ struct ParamTraits<BeliefDpParams> {
 class HypothesesValueIteration {
  public:
   /// Solves the problem's two-hypothesis belief MDP over its time limit. Throws
-  /// std::invalid_argument when the problem's prior is not "hypotheses".
+  /// std::invalid_argument when the problem's prior is not "hypotheses", or when the values and
+  /// tables would need more than 8 GB (naming the grid, actions, quadrature and time_limit).
   HypothesesValueIteration(const UnknownMassProblem& problem, const BeliefDpParams& params);
 
   /// V_t(p, v, b) by trilinear interpolation (the point clamped into the grid); t in [0, N].
@@ -92,14 +101,14 @@ class HypothesesValueIteration {
   int horizon() const noexcept { return static_cast<int>(values_.size()) - 1; }
   const RegularGrid& grid() const noexcept { return grid_; }
   const UnknownMassProblem& problem() const noexcept { return problem_; }
-  /// Bytes of the value arrays and tables.
+  /// Bytes of the value arrays V_0 ... V_N (the tables of the solve are freed when it ends).
   std::size_t memory_bytes() const noexcept;
 
  private:
   UnknownMassProblem problem_;
   BeliefDpParams params_;
   RegularGrid grid_;
-  GaussHermite rule_;
+  QuadratureRule rule_;
   Eigen::VectorXd forces_;
   std::vector<Eigen::VectorXd> values_;  // V_0 ... V_N
 };
@@ -151,8 +160,10 @@ std::shared_ptr<const HypothesesValueIteration> solve_hypotheses(const UnknownMa
 /// scores with the known-mass optimum).
 class BeliefGreedyAgent final : public Agent {
  public:
-  explicit BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution,
-                             BeliefAssumption assume = BeliefAssumption::Belief);
+  /// `problem` is the scenario's own (its prior and start), which may differ from the one the
+  /// shared solution was solved for in what the solution does not depend on.
+  BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution, const UnknownMassProblem& problem,
+                    BeliefAssumption assume = BeliefAssumption::Belief);
   void start(const ConstVectorRef& z, VectorRef u) override;
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;

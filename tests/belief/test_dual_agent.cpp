@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "lara/core/episode.hpp"
+#include "lara/belief/dual_agent.hpp"
+#include "lara/learn/registry.hpp"
+
+using namespace lara;
+using Catch::Matchers::Contains;
+
+namespace {
+
+Scenario problem(const std::string& text) {
+  return make_problem("double-integrator-unknown-mass", Config::parse_string(text, "inline"));
+}
+
+std::vector<double> costs(Scenario& s, Agent& agent, int trials, std::uint64_t seed) {
+  std::vector<double> out;
+  for (int i = 0; i < trials; ++i) {
+    Rng rng(seed, static_cast<std::uint64_t>(i));
+    out.push_back(run_episode(*s.environment, *s.task, agent, rng).cost());
+  }
+  return out;
+}
+
+double mean(const std::vector<double>& x, std::size_t from, std::size_t to) {
+  double sum = 0.0;
+  for (std::size_t i = from; i < to; ++i) sum += x[i];
+  return sum / static_cast<double>(to - from);
+}
+
+}  // namespace
+
+namespace {
+
+// Rollouts of the real environment holding each of the agent's forces for `hold` decisions from
+// (p0, 0), the mass drawn from the prior P(light) = 0.7: the mean reward and its standard error.
+std::pair<double, double> rollouts(const Scenario& s, double force, double p0, int hold, int n) {
+  const UnknownMassProblem& p = *s.find<UnknownMassProblem>();
+  UnknownMassDoubleIntegrator env(p);
+  double sum = 0.0, sum2 = 0.0;
+  for (int i = 0; i < n; ++i) {
+    Rng rng(7, static_cast<std::uint64_t>(i));
+    const double m = rng.bernoulli(0.7) ? p.mass.light_mass : p.mass.heavy_mass;
+    env.reset(Eigen::Vector3d(p0, 0.0, m), rng);
+    double r = 0.0;
+    for (int k = 0; k < hold; ++k) {
+      const Eigen::VectorXd x = env.state();
+      env.step(Eigen::VectorXd::Constant(1, force));
+      r += s.task->reward(x, Eigen::VectorXd::Constant(1, force), env.state());
+      if (s.task->is_terminal(env.state())) break;
+    }
+    sum += r, sum2 += r * r;
+  }
+  const double mean = sum / n;
+  return {mean, std::sqrt((sum2 / n - mean * mean) / n)};
+}
+
+}  // namespace
+
+TEST_CASE("dual: the first scores are the expected rewards of holding each force", "[oracle]") {
+  // Before any backup V is 0 everywhere, so a score is the expected reward over the hold.
+  SECTION("in a box too large to leave: the motion and the mixture") {
+    // The agent's mean path given the summed gust ignores the path's spread within the hold.
+    Scenario s = problem("prior_light = 0.7\nposition_bound = 5\nvelocity_bound = 5\nstart = [0.2, 0.0]\n");
+    auto agent = make_agent("dual", s, Config::parse_string("horizon = 4\nforces = 5\n", "inline"), 1);
+    auto& dual = dynamic_cast<DualAgent&>(*agent);
+    Eigen::VectorXd u(1);
+    dual.start(Eigen::Vector2d(0.2, 0.0), u);
+    for (Eigen::Index a = 0; a < dual.forces().size(); ++a) {
+      const auto [mc, se] = rollouts(s, dual.forces()(a), 0.2, 4, 20000);
+      INFO("force " << dual.forces()(a) << " score " << dual.scores()(a) << " rollouts " << mc << " +- " << se);
+      // Measured: within 8e-6 at every force (the spread of the path within the hold).
+      CHECK(std::abs(dual.scores()(a) - mc) < 4 * se + 2e-5);
+    }
+  }
+  SECTION("next to the box: the chance of leaving") {
+    // From (0.5, 0) with up to 2 N the light car leaves in a good share of the holds. The
+    // agent leaves out the running cost of the decisions before an exit (about 0.1 here).
+    Scenario s = problem("prior_light = 0.7\n");
+    auto agent = make_agent("dual", s, Config::parse_string("horizon = 4\nforces = 5\n", "inline"), 1);
+    auto& dual = dynamic_cast<DualAgent&>(*agent);
+    Eigen::VectorXd u(1);
+    dual.start(Eigen::Vector2d(0.5, 0.0), u);
+    for (Eigen::Index a = 0; a < dual.forces().size(); ++a) {
+      const auto [mc, se] = rollouts(s, dual.forces()(a), 0.5, 4, 100000);
+      INFO("force " << dual.forces()(a) << " score " << dual.scores()(a) << " rollouts " << mc << " +- " << se);
+      // Measured: -6.307 against -6.415 +- 0.050 at -2 N, within 0.013 at the other forces.
+      CHECK(std::abs(dual.scores()(a) - mc) < 4 * se + 0.15);
+    }
+  }
+}
+
+TEST_CASE("dual: deterministic per seed, and it learns on both presets", "[learning]") {
+  for (const char* preset : {"multiple-hypotheses", "unknown-parameter"}) {
+    Scenario s = problem(std::string("preset = \"") + preset + "\"\ntrue_mass = 0.5\n");
+    auto a = make_agent("dual", s, Config(), 1);
+    auto b = make_agent("dual", s, Config(), 1);
+    const std::vector<double> ca = costs(s, *a, 40, 3), cb = costs(s, *b, 40, 3);
+    CHECK(ca == cb);
+    INFO(preset << ": trials 1-10 " << mean(ca, 0, 10) << ", trials 31-40 " << mean(ca, 30, 40));
+    // Measured at this seed: 1.11 -> 0.62 (hypotheses) and 1.05 -> 0.64 (unknown parameter).
+    CHECK(mean(ca, 30, 40) < 0.7 * mean(ca, 0, 10));
+    auto& dual = dynamic_cast<DualAgent&>(*a);
+    CHECK(dual.value_function().size() > 0);
+  }
+}
+
+TEST_CASE("dual: refuses problems without an unknown mass, names a bad parameter", "[unit]") {
+  CHECK_THROWS_WITH(make_agent("dual", make_problem("double-integrator")), Contains("needs a double integrator with an unknown mass"));
+  CHECK_THROWS_WITH(make_agent("dual", problem(""), Config::parse_string("forces = 1\n", "inline")), Contains("forces"));
+  const BoxSpace box = DualAgent::value_box(*problem("preset = \"unknown-parameter\"\n").find<UnknownMassProblem>());
+  CHECK(box.dim() == 5);
+  CHECK(box.name(4) == "t / N");
+}

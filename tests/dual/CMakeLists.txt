@@ -1,3 +1,0 @@
-# SPDX-License-Identifier: MIT
-# SPDX-FileCopyrightText: lara contributors
-lara_add_test_area(dual test_belief.cpp test_belief_lqr.cpp test_belief_dp.cpp test_dual_agent.cpp)
