@@ -20,6 +20,7 @@ lara.posterior_inverse_mass and lara.mass_moments: the functions the agents use)
 Python module) and matplotlib; the lara command from --lara or $LARA_CLI.
 """
 import argparse
+import json
 import os
 import pathlib
 import subprocess
@@ -49,19 +50,20 @@ def record(name: str, file: str, overrides: list[str], seed: int, trial: int, sc
     config.write_text(dump_toml(table))
     if not (folder / "trials.csv").exists():
         subprocess.run([cli, "run", str(config), "-o", str(folder), "-q"], check=True)
+    # The problem's resolved parameters (defaults included), as the run recorded them.
+    problem = json.loads((folder / "manifest.json").read_text())["config"]["problem"]
     runs = []
     for rep in range(2):
         cols, _, _ = read_trajectory(folder / "trajectories" / f"rep-{rep:04d}-trial-{trial:04d}.csv")
-        runs.append({"name": name, "rep": rep, "problem": table["problem"], **cols})
+        runs.append({"name": name, "rep": rep, "problem": problem, **cols})
     return runs
 
 
 def light_beliefs(run: dict) -> list[float]:
     p = run["problem"]
-    light, heavy = p.get("light_mass", 0.5), p.get("heavy_mass", 2.0)
-    noise, dt = p.get("velocity_noise", 0.1), p.get("decision_interval", 0.05)
-    bound = p.get("force_bound", 2.0)
-    b = [p.get("prior_light", 0.5)]
+    light, heavy, noise = p["light_mass"], p["heavy_mass"], p["velocity_noise"]
+    dt, bound = p["decision_interval"], p["force_bound"]
+    b = [p["prior_light"]]
     for k in range(len(run["u"]) - 1):
         u = max(-bound, min(bound, run["u"][k]))
         b.append(lara.posterior_light(b[-1], dt * u, run["v"][k + 1] - run["v"][k], light, heavy, noise))
@@ -70,9 +72,8 @@ def light_beliefs(run: dict) -> list[float]:
 
 def mass_beliefs(run: dict) -> tuple[list[float], list[float]]:
     p = run["problem"]
-    mu0, s0 = p.get("inverse_mass_mean", 1.25), p.get("inverse_mass_std", 0.3)
-    noise, dt = p.get("velocity_noise", 0.1), p.get("decision_interval", 0.05)
-    bound = p.get("force_bound", 2.0)
+    mu0, s0, noise = p["inverse_mass_mean"], p["inverse_mass_std"], p["velocity_noise"]
+    dt, bound = p["decision_interval"], p["force_bound"]
     mu, s = mu0, s0
     means, sds = [], []
     for k in range(len(run["u"])):

@@ -18,13 +18,13 @@ Stdlib only; the runs go to --out (default a temporary folder).
 """
 import argparse
 import csv
+import json
 import os
 import pathlib
 import statistics
 import subprocess
 import sys
 import tempfile
-import tomllib
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from seeds import parse_range  # noqa: E402
@@ -56,12 +56,16 @@ def seed_response(folder: pathlib.Path, window: tuple[int, int], split: float) -
             "left": sum(r["outcome"] == "terminated" for r in rows) / len(rows)}
 
 
+def split_mass(folder: pathlib.Path) -> float:
+    """Where light ends: between the hypotheses, or at the Gaussian prior's median mass, from
+    the problem's resolved parameters in the run's manifest."""
+    problem = json.loads((folder / "manifest.json").read_text())["config"]["problem"]
+    if problem["prior"] == "gaussian":
+        return 1.0 / problem["inverse_mass_mean"]
+    return 0.5 * (problem["light_mass"] + problem["heavy_mass"])
+
+
 def run_file(path: pathlib.Path, seeds: list[int], window, scratch: pathlib.Path, lara: str) -> dict:
-    problem = tomllib.loads(path.read_text())["problem"]
-    gaussian = problem.get("preset") == "unknown-parameter" or problem.get("prior") == "gaussian"
-    # The light/heavy split: between the hypotheses, or at the prior's median mass.
-    split = 1.0 / problem.get("inverse_mass_mean", 1.25) if gaussian else \
-        0.5 * (problem.get("light_mass", 0.5) + problem.get("heavy_mass", 2.0))
     out = {}
     for seed in seeds:
         folder = scratch / path.stem / f"seed-{seed}"
@@ -69,7 +73,7 @@ def run_file(path: pathlib.Path, seeds: list[int], window, scratch: pathlib.Path
             done = subprocess.run([lara, "run", str(path), "--seed", str(seed), "-o", str(folder), "-q"])
             if done.returncode != 0:
                 sys.exit(f"lara run {path} failed at seed {seed} (exit {done.returncode})")
-        out[seed] = seed_response(folder, window, split)
+        out[seed] = seed_response(folder, window, split_mass(folder))
     return out
 
 
