@@ -112,7 +112,7 @@ TEST_CASE("belief: the Kalman step equals the posterior by quadrature", "[proper
   }
 }
 
-TEST_CASE("belief: no push teaches nothing; certainty stays; huge evidence stays finite", "[unit]") {
+TEST_CASE("belief: no push teaches nothing, certainty stays, huge evidence stays finite", "[unit]") {
   CHECK(posterior_light(0.3, 0.0, 0.7, 0.5, 2.0, 0.1) == Approx(0.3).epsilon(1e-15));
   const InverseMassBelief same = posterior_inverse_mass({1.2, 0.3}, 0.0, 5.0, 0.1);
   CHECK(same.mean == 1.2);

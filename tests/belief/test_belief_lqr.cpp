@@ -64,7 +64,7 @@ TEST_CASE("belief LQR: certainty equivalence acts on the mean, caution shrinks t
   CHECK(*cautious.state_value(Eigen::Vector2d(0.5, 0.0)) < *ce.state_value(Eigen::Vector2d(0.5, 0.0)));
 }
 
-TEST_CASE("belief LQR: learning moves the belief towards the true mass; a fixed policy keeps the prior", "[unit]") {
+TEST_CASE("belief LQR: learning moves the belief towards the true mass, a fixed policy keeps the prior", "[unit]") {
   for (const double mass : {0.5, 2.0}) {
     Scenario s = make_problem("double-integrator-unknown-mass",
                               Config::parse_string("true_mass = " + std::to_string(mass) + "\n", "inline"));
@@ -89,7 +89,7 @@ TEST_CASE("belief LQR: learning moves the belief towards the true mass; a fixed 
   }
 }
 
-TEST_CASE("belief LQR: registered agents are deterministic per seed; dither follows the seed", "[unit]") {
+TEST_CASE("belief LQR: registered agents are deterministic per seed, dither follows the seed", "[unit]") {
   Scenario s = make_problem("double-integrator-unknown-mass");
   auto cost = [&](const char* name, const char* params, std::uint64_t seed) {
     auto agent = make_agent(name, s, Config::parse_string(params, "inline"), seed);
