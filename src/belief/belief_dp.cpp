@@ -81,7 +81,8 @@ RegularGrid belief_grid(const UnknownMassProblem& p, const BeliefDpParams& g) {
 }  // namespace
 
 HypothesesValueIteration::HypothesesValueIteration(const UnknownMassProblem& problem, const BeliefDpParams& params)
-    : problem_(problem), params_(params), grid_(belief_grid(problem, params)), rule_(gauss_hermite(params.quadrature)) {
+    : problem_(problem), params_(params), grid_(belief_grid(problem, params)), rule_(gauss_hermite(params.quadrature)),
+      task_(problem.dynamics(1.0), problem.task) {
   LARA_CHECK(problem_.mass.prior == MassPrior::Hypotheses,
              "belief value iteration needs the problem's prior = \"hypotheses\", got \"", enum_name(problem_.mass.prior),
              "\"");
@@ -93,7 +94,7 @@ HypothesesValueIteration::HypothesesValueIteration(const UnknownMassProblem& pro
   forces_ = Eigen::VectorXd::LinSpaced(na, -problem_.force_bound, problem_.force_bound);
   const RegularGrid motion(BoxSpace(grid_.box().low().head<2>(), grid_.box().high().head<2>()), {np, nv});
   const RegularGrid beliefs(BoxSpace(Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1)), {nb});
-  const DoubleIntegratorTask task(problem_.dynamics(1.0), problem_.task);
+  const DoubleIntegratorTask& task = task_;
 
   // The tables: motion successors per ((p, v) node, force, hypothesis, rule node), belief
   // successors per (belief node, force, hypothesis, rule node), rewards per ((p, v) node, force).
@@ -194,7 +195,7 @@ void HypothesesValueIteration::action_values(const Eigen::Vector3d& s, int t, Ei
   const double theta[kHypotheses] = {1.0 / m.light_mass, 1.0 / m.heavy_mass};
   const double b = std::clamp(s(2), 0.0, 1.0);
   const double weight[kHypotheses] = {b, 1.0 - b};
-  const DoubleIntegratorTask task(problem_.dynamics(1.0), problem_.task);
+  const DoubleIntegratorTask& task = task_;
   const Eigen::VectorXd& next = values_[static_cast<std::size_t>(t) + 1];
   q.resize(forces_.size());
   GridCorners corners;

@@ -109,6 +109,7 @@ class HypothesesValueIteration {
   BeliefDpParams params_;
   RegularGrid grid_;
   QuadratureRule rule_;
+  DoubleIntegratorTask task_;  // the rewards and the box, built once
   Eigen::VectorXd forces_;
   std::vector<Eigen::VectorXd> values_;  // V_0 ... V_N
 };
