@@ -29,7 +29,7 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
                                                  const std::atomic<bool>* cancel, const std::string& results_dir,
                                                  std::atomic<long long>* trials_counter) {
   const std::uint64_t seed = replication_seed(spec, replication);
-  const Scenario scenario = make_problem(spec.problem, seed);
+  Scenario scenario = make_problem(spec.problem, seed);
   auto agent = make_agent(*spec.agent, scenario, derive_seed(seed, stream_id("agent")));
   const ProblemEntry& problem = *spec.problem->entry;
   std::vector<TrialRecord> rows;
@@ -42,6 +42,7 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
     const bool record = std::find(spec.record_trials.begin(), spec.record_trials.end(), t) != spec.record_trials.end();
     EpisodeOptions options;
     if (record || metrics) options.recorder = &recorder;
+    if (scenario.begin_trial) scenario.begin_trial(t);
     Rng rng(seed, static_cast<std::uint64_t>(t));
     const auto start = std::chrono::steady_clock::now();
     const EpisodeResult r = run_episode(*scenario.environment, *scenario.task, *agent, rng, options);

@@ -118,21 +118,79 @@ std::vector<double> navigation_metrics(const TrajectoryRecorder& trajectory, con
 }  // namespace
 }  // namespace lara
 
+namespace lara {
+
+void ParamTraits<RoverNavigationProblem>::check(const RoverNavigationProblem& p) {
+  const Eigen::MatrixXd& q = p.world_sequence;
+  if (q.size() == 0) return;
+  LARA_CHECK(q.cols() == 2, "rover_navigation.world_sequence must be rows of [first seed, count], got rows of ",
+             q.cols(), " entries");
+  LARA_CHECK(p.world_file.empty(), "rover_navigation.world_sequence generates its worlds: leave world_file empty, got '",
+             p.world_file, "'");
+  LARA_CHECK(p.world_seed == -1, "rover_navigation.world_sequence gives the world seeds: leave world_seed at -1, got ",
+             p.world_seed);
+  double total = 0.0;
+  for (Eigen::Index r = 0; r < q.rows(); ++r) {
+    const double first = q(r, 0), count = q(r, 1);
+    LARA_CHECK(first >= 0 && first <= 9.0e15 && first == std::floor(first), "rover_navigation.world_sequence[", r,
+               "][0] (first seed) must be a whole number in [0, 9e15], got ", first);
+    LARA_CHECK(count >= 1 && count <= 1.0e6 && count == std::floor(count), "rover_navigation.world_sequence[", r,
+               "][1] (count) must be a whole number in [1, 1000000], got ", count);
+    total += count;
+  }
+  LARA_CHECK(total <= 1.0e6, "rover_navigation.world_sequence holds at most 1000000 worlds, got ", total);
+}
+
+WorldLayout navigation_world(const RoverNavigationProblem& p, std::uint64_t seed) {
+  switch (p.scenery) {
+    case WorldScenery::BoxCanyon: return generate_trap_world(TrapKind::BoxCanyon, p.world, seed);
+    case WorldScenery::NarrowGap: return generate_trap_world(TrapKind::NarrowGap, p.world, seed);
+    case WorldScenery::Random: break;
+  }
+  return generate_world(p.world, seed);
+}
+
+namespace {
+
+// The world seed of trial t (1-based) of a world sequence: the t-th seed of the concatenated
+// ranges, cycling.
+std::uint64_t sequence_seed(const Eigen::MatrixXd& q, int trial) {
+  double total = q.col(1).sum();
+  auto k = static_cast<double>((static_cast<long long>(trial) - 1) % static_cast<long long>(total));
+  for (Eigen::Index r = 0;; ++r) {
+    if (k < q(r, 1)) return static_cast<std::uint64_t>(q(r, 0) + k);
+    k -= q(r, 1);
+  }
+}
+
+}  // namespace
+}  // namespace lara
+
 LARA_REGISTRATION(problem_rover_navigation) {
   ProblemEntry entry = ProblemEntry::of<RoverNavigationProblem>(
       "rover-navigation",
       "a rover crosses a cluttered Box2D world from start to goal (SPEC sections 6 and 7; thesis ch. 5)",
       [](const RoverNavigationProblem& p, std::uint64_t seed, Scenario& s) {
         const bool generated = p.world_file.empty();
+        const bool sequence = p.world_sequence.size() > 0;
         const std::uint64_t world_seed =
-            p.world_seed >= 0 ? static_cast<std::uint64_t>(p.world_seed) : derive_seed(seed, stream_id("world"));
-        auto world = std::make_unique<RoverWorld>(generated ? generate_world(p.world, world_seed)
+            sequence ? sequence_seed(p.world_sequence, 1)
+            : p.world_seed >= 0 ? static_cast<std::uint64_t>(p.world_seed) : derive_seed(seed, stream_id("world"));
+        auto world = std::make_unique<RoverWorld>(generated ? navigation_world(p, world_seed)
                                                             : read_world_file(p.world_file),
                                                   p.rover_world);
         auto task = std::make_unique<NavigationTask>(*world, p.task);
+        if (sequence) {
+          // Every world of the sequence has the generator's site count, so the observation
+          // layout (and what agents were built for) stays the same.
+          s.begin_trial = [p, w = world.get(), t = task.get()](int trial) {
+            *w = RoverWorld(navigation_world(p, sequence_seed(p.world_sequence, trial)), p.rover_world);
+            *t = NavigationTask(*w, p.task);
+          };
+        }
         const RoverObservationLayout& layout = world->observation_layout();
         s.provide(layout);
-        s.seeded = generated && p.world_seed < 0;
+        s.seeded = generated && p.world_seed < 0 && !sequence;
         // Odometry drifts without bound: the estimated pose and goal vector have no bounds.
         s.observation_low = world->observation_space().low();
         s.observation_high = world->observation_space().high();

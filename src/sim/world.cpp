@@ -191,4 +191,114 @@ WorldLayout generate_world(const WorldGeneratorParams& params, std::uint64_t see
   return w;
 }
 
+namespace {
+
+constexpr double kTrapDiscRadius = 0.35;
+constexpr double kTrapDiscSpacing = 0.6;
+
+// Discs along the segment a-b, centres at most kTrapDiscSpacing apart, both ends included.
+void add_disc_wall(std::vector<Disc>& out, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / kTrapDiscSpacing)));
+  for (int i = 0; i <= n; ++i) out.push_back(Disc{a + (b - a) * (static_cast<double>(i) / n), kTrapDiscRadius});
+}
+
+// True when p is within `clearance` of the surface of any disc of `discs` (or inside one).
+bool near_discs(const std::vector<Disc>& discs, const Eigen::Vector2d& p, double clearance) {
+  for (const Disc& d : discs) {
+    if ((p - d.center).norm() < d.radius + clearance) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+WorldLayout generate_trap_world(TrapKind kind, const WorldGeneratorParams& params, std::uint64_t seed) {
+  params.validate();
+  LARA_CHECK(params.size.x() >= 12.0 && params.size.y() >= 12.0,
+             "world generator: a trap world needs size at least [12, 12] m, got ", format_vector(params.size));
+  Rng rng(seed, stream_id(kind == TrapKind::BoxCanyon ? "box-canyon" : "narrow-gap"));
+  WorldLayout w;
+  w.lower = Eigen::Vector2d::Zero();
+  w.upper = params.size;
+  const double fr = params.free_radius;
+  const double width = params.size.x(), height = params.size.y();
+  const double start_x = std::max(2.0, std::max(fr, params.base_radius));
+  w.start = {start_x, height / 2 + rng.uniform(-2.0, 2.0)};
+  w.goal = {width - std::max(2.0, fr), height / 2 + rng.uniform(-2.0, 2.0)};
+  w.base = Disc{w.start, params.base_radius};
+
+  std::vector<Disc> trap;
+  // Inside of the canyon (where no background obstacle goes): a rectangle in the frame of the
+  // start-goal direction.
+  Eigen::Vector2d along = (w.goal - w.start).normalized(), across(-along.y(), along.x());
+  double back = 0.0, half_width = 0.0, depth = 0.0;
+  if (kind == TrapKind::BoxCanyon) {
+    back = rng.uniform(0.45, 0.6) * (w.goal - w.start).norm();
+    half_width = rng.uniform(1.5, 2.5);
+    depth = rng.uniform(2.0, 3.5);
+    const Eigen::Vector2d c = w.start + back * along;
+    add_disc_wall(trap, c - half_width * across, c + half_width * across);
+    add_disc_wall(trap, c - half_width * across - depth * along, c - half_width * across);
+    add_disc_wall(trap, c + half_width * across - depth * along, c + half_width * across);
+  } else {
+    const double gap_center = rng.uniform(5.0, height - 5.0);
+    const double gap = rng.uniform(0.8, 1.2) + 2 * kTrapDiscRadius;  // centre to centre
+    const double x = width / 2;
+    add_disc_wall(trap, {x, kTrapDiscRadius}, {x, gap_center - gap / 2});
+    add_disc_wall(trap, {x, gap_center + gap / 2}, {x, height - kTrapDiscRadius});
+  }
+  const auto inside_canyon = [&](const Eigen::Vector2d& p, double margin) {
+    if (kind != TrapKind::BoxCanyon) return false;
+    const Eigen::Vector2d d = p - w.start;
+    const double a = d.dot(along), b = d.dot(across);
+    return a > back - depth - margin && a < back + margin && std::abs(b) < half_width + margin;
+  };
+
+  double prior_sum = 0.0;
+  for (int k = 0; k < params.sites; ++k) {
+    TargetSite site;
+    site.radius = params.site_radius;
+    bool placed = false;
+    const double margin = std::max(fr, params.site_radius);
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      site.center = uniform_point(rng, w.lower, w.upper, margin);
+      placed = (site.center - w.start).norm() >= 2 * fr && (site.center - w.goal).norm() >= 2 * fr &&
+               !near_discs(trap, site.center, fr) && !inside_canyon(site.center, 0.0);
+      for (const TargetSite& other : w.sites) placed = placed && (site.center - other.center).norm() >= 2 * fr;
+    }
+    if (!placed) give_up(params, "a target site");
+    site.prior = rng.uniform(0.2, 1.0);
+    prior_sum += site.prior;
+    w.sites.push_back(site);
+  }
+  for (TargetSite& site : w.sites) site.prior /= prior_sum;
+
+  const double target_area = params.clutter * w.area();
+  std::vector<double> radii;
+  for (double area = 0.0; area < target_area;) {
+    radii.push_back(rng.uniform(params.min_obstacle_radius, params.max_obstacle_radius));
+    area += kPi * radii.back() * radii.back();
+  }
+  std::sort(radii.begin(), radii.end(), [](double a, double b) { return a > b; });
+  w.obstacles = trap;
+  for (const double r : radii) {
+    bool placed = false;
+    Disc o{Eigen::Vector2d::Zero(), r};
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      o.center = uniform_point(rng, w.lower, w.upper, r);
+      placed = (o.center - w.start).norm() >= r + fr && (o.center - w.goal).norm() >= r + fr &&
+               !near_discs(trap, o.center, r + fr) && !inside_canyon(o.center, r);
+      for (std::size_t k = 0; placed && k < w.sites.size(); ++k) placed = (o.center - w.sites[k].center).norm() >= r + fr;
+      for (std::size_t j = trap.size(); placed && j < w.obstacles.size(); ++j) {
+        const Disc& other = w.obstacles[j];
+        placed = (o.center - other.center).norm() >= r + other.radius + params.obstacle_gap;
+      }
+    }
+    if (!placed) give_up(params, "an obstacle");
+    w.obstacles.push_back(o);
+  }
+  w.validate(fr);
+  return w;
+}
+
 }  // namespace lara

@@ -84,6 +84,10 @@ struct Scenario {
   std::string reference;
   /// True when the instance depends on the seed (e.g. a generated world).
   bool seeded = false;
+  /// Called by the runner before trial t (1-based) when set: a problem whose instance changes
+  /// between trials (a sequence of worlds) switches it here. A scenario used without the runner
+  /// stays the instance it was built as (trial 1's).
+  std::function<void(int trial)> begin_trial;
   /// Bounds no observation leaves (may be infinite; the observation space bounds where the
   /// sensation is meant to be, e.g. the double integrator's box, which the exit step leaves).
   Eigen::VectorXd observation_low, observation_high;

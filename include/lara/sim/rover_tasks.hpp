@@ -149,12 +149,32 @@ class RoverMissionTask final : public Task {
   double dt_;
 };
 
+/// What kind of world the `rover-navigation` problem generates.
+enum class WorldScenery {
+  Random,     ///< generate_world: obstacles scattered at the clutter level
+  BoxCanyon,  ///< generate_trap_world(TrapKind::BoxCanyon), clutter added around the canyon
+  NarrowGap,  ///< generate_trap_world(TrapKind::NarrowGap)
+};
+
+template <>
+struct EnumNames<WorldScenery> {
+  static constexpr std::array<std::pair<WorldScenery, const char*>, 3> values{
+      {{WorldScenery::Random, "random"}, {WorldScenery::BoxCanyon, "box-canyon"}, {WorldScenery::NarrowGap, "narrow-gap"}}};
+};
+
 /// The keys of the `rover-navigation` problem's [problem] table: the world (generated, or
 /// read from a world file), the rover world's parameters (sub-tables rover, physics, rays,
 /// detector, odometry) and the navigation task.
+///
+/// **World sequences.** `world_sequence = [[first, count], ...]` makes trial t cross the t-th
+/// world of the concatenated seed ranges first, first + 1, ..., first + count - 1 (cycling
+/// when there are more trials): e.g. [[0, 100], [1000, 100]] is 100 training worlds, then 100
+/// held-out test worlds, the same for every replication.
 struct RoverNavigationProblem {
   std::string world_file;
   std::int64_t world_seed = -1;
+  WorldScenery scenery = WorldScenery::Random;
+  Eigen::MatrixXd world_sequence = Eigen::MatrixXd(0, 2);
   WorldGeneratorParams world;
   RoverWorldParams rover_world;
   NavigationTaskParams task;
@@ -169,9 +189,17 @@ struct ParamTraits<RoverNavigationProblem> {
         field("world_file", &P::world_file).doc("a JSON world file (relative to the working directory); empty: generate one"),
         field("world_seed", &P::world_seed).min(-1)
             .doc("seed of the generated world; -1: drawn from the problem's seed (each replication its own world)"),
+        field("scenery", &P::scenery).doc("random: scattered obstacles; box-canyon, narrow-gap: a trap between start and goal"),
+        field("world_sequence", &P::world_sequence)
+            .doc("[[first seed, count], ...]: trial t crosses the t-th world of these seed ranges (empty: one world)"),
         field("world", &P::world).flatten(), field("rover_world", &P::rover_world).flatten(),
         field("task", &P::task).flatten());
   }
+  /// World sequences are whole, non-negative seed ranges of generated worlds.
+  static void check(const RoverNavigationProblem& p);
 };
+
+/// The layout of world seed `seed` of the problem's generator and scenery.
+WorldLayout navigation_world(const RoverNavigationProblem& p, std::uint64_t seed);
 
 }  // namespace lara

@@ -140,6 +140,31 @@ struct ParamTraits<WorldGeneratorParams> {
 /// `WorldLayout::validate(free_radius)`.
 WorldLayout generate_world(const WorldGeneratorParams& params, std::uint64_t seed);
 
+/// Worlds built around a trap for a reactive navigator (thesis ch. 5: where fixed motor
+/// schemas fail). Both put the start near the middle of the left wall and the goal near the
+/// middle of the right wall (each offset by up to 2 m vertically), so the straight line between
+/// them meets the trap.
+enum class TrapKind {
+  BoxCanyon,  ///< a U of touching discs between start and goal, open towards the start
+  NarrowGap,  ///< a wall of touching discs across the terrain with one gap 0.8-1.2 m wide
+};
+
+template <>
+struct EnumNames<TrapKind> {
+  static constexpr std::array<std::pair<TrapKind, const char*>, 2> values{
+      {{TrapKind::BoxCanyon, "box-canyon"}, {TrapKind::NarrowGap, "narrow-gap"}}};
+};
+
+/// A trap world from `seed` (the same seed gives the same layout bit for bit). The trap is made
+/// of overlapping discs of radius 0.35 m, centres 0.6 m apart (no gap between them). Box canyon: back wall across the start-goal line at 45-60 % of the way, 3-5 m
+/// wide, side walls 2-3.5 m long towards the start. Narrow gap: a wall across the whole height at
+/// the middle of the terrain, the gap's centre uniform in [5 m, height - 5 m]. The generator's
+/// `clutter` then adds obstacles as `generate_world` does (radii, largest first), kept
+/// `free_radius` from start, goal, sites and the trap's discs and out of the canyon's inside;
+/// the sites are placed as `generate_world` places them, also clear of the trap. `size` must be
+/// at least 12 m x 12 m. Satisfies `WorldLayout::validate(free_radius)`.
+WorldLayout generate_trap_world(TrapKind kind, const WorldGeneratorParams& params, std::uint64_t seed);
+
 /// The layout as a JSON world file (see the file comment); doubles are written so that they
 /// read back bit for bit.
 std::string world_to_json(const WorldLayout& layout);

@@ -1,0 +1,312 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/nav/case_perception.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lara/core/check.hpp"
+
+namespace lara {
+
+void CasePerceptionParams::validate() const {
+  validate_params(*this);
+}
+
+CasePerception::CasePerception(Eigen::Index input_dim, Eigen::Index output_dim, int values_per_position,
+                               const CasePerceptionParams& params)
+    : input_dim_(input_dim),
+      output_dim_(output_dim),
+      values_(values_per_position),
+      params_(params),
+      index_(std::max<Eigen::Index>(1, input_dim) * params.window) {
+  params_.validate();
+  LARA_CHECK(input_dim >= 1 && input_dim <= 4096, "case_perception: input_dim must be in [1, 4096], got ", input_dim);
+  LARA_CHECK(output_dim >= 0 && output_dim <= 4096, "case_perception: output_dim must be in [0, 4096], got ",
+             output_dim);
+  LARA_CHECK(values_per_position >= 0 && values_per_position <= 100000,
+             "case_perception: values_per_position must be in [0, 100000], got ", values_per_position);
+  scratch_.resize(input_dim_ * params_.window);
+  query_.resize(input_dim_ * params_.window);
+}
+
+void CasePerception::begin() {
+  history_in_.clear();
+  history_out_.clear();
+  observed_ = false;
+  match_ = CaseMatch{};
+}
+
+int CasePerception::case_length(int c) const {
+  LARA_CHECK(c >= 0 && c < case_count(), "case_perception: case ", c, " out of range [0, ", case_count(), ")");
+  return cases_[static_cast<std::size_t>(c)].length;
+}
+
+namespace {
+
+void check_finite(const ConstVectorRef& v, Eigen::Index dim, const char* what) {
+  LARA_CHECK(v.size() == dim, "case_perception: ", what, " must have ", dim, " entries, got ", v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    LARA_CHECK(std::isfinite(v(i)), "case_perception: ", what, "[", i, "] must be finite, got ", v(i));
+  }
+}
+
+}  // namespace
+
+void CasePerception::window_of(int c, int j, Eigen::VectorXd& out) const {
+  const Case& k = cases_[static_cast<std::size_t>(c)];
+  const int w = params_.window;
+  // Oldest first: slot s holds position j - (w - 1 - s), padded with position 0.
+  for (int s = 0; s < w; ++s) {
+    const int p = std::max(0, j - (w - 1 - s));
+    for (Eigen::Index d = 0; d < input_dim_; ++d) out(s * input_dim_ + d) = k.in[static_cast<std::size_t>(p * input_dim_ + d)];
+  }
+}
+
+void CasePerception::history_window(Eigen::VectorXd& out) const {
+  const int w = params_.window;
+  const int n = static_cast<int>(history_in_.size());
+  for (int s = 0; s < w; ++s) {
+    // Slot s holds h_{t - (w - 1 - s)}, padded with the oldest entry kept.
+    const int back = w - 1 - s;
+    const int i = std::max(0, n - 1 - back);
+    out.segment(s * input_dim_, input_dim_) = history_in_[static_cast<std::size_t>(i)];
+  }
+}
+
+double CasePerception::distance(int c, int j) const {
+  LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
+             "case_perception: no position ", j, " in case ", c);
+  LARA_CHECK(!history_in_.empty(), "case_perception: distance needs a history (call observe first)");
+  window_of(c, j, scratch_);
+  history_window(query_);
+  return std::sqrt((scratch_ - query_).squaredNorm() / params_.window);
+}
+
+double CasePerception::similarity(double distance) const {
+  const double r = distance / params_.match_threshold;
+  return std::exp(-r * r);
+}
+
+// The history without its newest input against the case's last positions, as if the newest
+// input were position `length` (file comment, "extending").
+double CasePerception::extension_distance(int c) const {
+  const Case& k = cases_[static_cast<std::size_t>(c)];
+  const int n = static_cast<int>(history_in_.size());
+  if (n < 2) return std::numeric_limits<double>::infinity();
+  const int terms = std::max(1, params_.window - 1);
+  double sum = 0.0;
+  for (int back = 1; back <= terms; ++back) {
+    const int i = std::max(0, n - 1 - back);
+    const int p = std::max(0, k.length - back);
+    const double* in = &k.in[static_cast<std::size_t>(p * input_dim_)];
+    for (Eigen::Index d = 0; d < input_dim_; ++d) {
+      const double e = history_in_[static_cast<std::size_t>(i)](d) - in[d];
+      sum += e * e;
+    }
+  }
+  return std::sqrt(sum / terms);
+}
+
+const CaseMatch& CasePerception::observe(const ConstVectorRef& input, bool learning) {
+  check_finite(input, input_dim_, "input");
+  LARA_CHECK(!observed_, "case_perception: observe called twice without learn or record in between");
+  // Keep at least two inputs so that an extension of a one-input window can be checked.
+  const std::size_t capacity = static_cast<std::size_t>(std::max(2, params_.window));
+  if (history_in_.size() == capacity) {
+    history_in_.erase(history_in_.begin());
+    history_out_.erase(history_out_.begin());
+  }
+  history_in_.push_back(input);
+  pending_ = input;
+  observed_ = true;
+
+  const CaseMatch previous = match_;
+  match_ = CaseMatch{};
+  if (cases_.empty()) {
+    match_.distance = std::numeric_limits<double>::infinity();
+    return match_;
+  }
+  if (previous.case_index >= 0 && previous.matched) {
+    const int c = previous.case_index;
+    const int next = previous.position + 1;
+    const Case& k = cases_[static_cast<std::size_t>(c)];
+    if (next < k.length) {
+      const double d = distance(c, next);
+      if (d <= params_.keep_threshold) {
+        match_ = CaseMatch{c, next, d, true, true, false};
+        return match_;
+      }
+    } else if (learning && k.length < params_.max_case_length) {
+      const double d = extension_distance(c);
+      if (d <= params_.keep_threshold) {
+        match_ = CaseMatch{c, k.length, d, true, true, true};
+        return match_;
+      }
+    }
+  }
+  history_window(query_);
+  index_.k_nearest(query_, 1, found_);
+  const auto id = found_.front().id;
+  const auto length = static_cast<std::uint64_t>(params_.max_case_length);
+  match_.case_index = static_cast<int>(id / length);
+  match_.position = static_cast<int>(id % length);
+  match_.distance = std::sqrt(found_.front().squared_distance / params_.window);
+  match_.matched = match_.distance <= params_.match_threshold;
+  return match_;
+}
+
+CaseMatch CasePerception::best_match_brute_force() const {
+  LARA_CHECK(!history_in_.empty(), "case_perception: best_match_brute_force needs a history (call observe first)");
+  CaseMatch best;
+  best.distance = std::numeric_limits<double>::infinity();
+  double best_squared = std::numeric_limits<double>::infinity();
+  history_window(query_);
+  for (int c = 0; c < case_count(); ++c) {
+    for (int j = 0; j < cases_[static_cast<std::size_t>(c)].length; ++j) {
+      window_of(c, j, scratch_);
+      // Dimension order, as the case memory accumulates it: the same bits.
+      double s = 0.0;
+      for (Eigen::Index i = 0; i < query_.size(); ++i) s += (query_(i) - scratch_(i)) * (query_(i) - scratch_(i));
+      if (s < best_squared) {
+        best_squared = s;
+        best.case_index = c;
+        best.position = j;
+      }
+    }
+  }
+  if (best.case_index >= 0) {
+    best.distance = std::sqrt(best_squared / params_.window);
+    best.matched = best.distance <= params_.match_threshold;
+  }
+  return best;
+}
+
+void CasePerception::reindex(int c, int first, int last) {
+  for (int j = std::max(0, first); j <= last; ++j) {
+    window_of(c, j, scratch_);
+    index_.move(id_of(c, j), scratch_);
+  }
+}
+
+int CasePerception::append_position(int c, const double* input, const double* output, const double* values) {
+  Case& k = cases_[static_cast<std::size_t>(c)];
+  k.in.insert(k.in.end(), input, input + input_dim_);
+  k.out.insert(k.out.end(), output, output + output_dim_);
+  if (values) {
+    k.values.insert(k.values.end(), values, values + values_);
+  } else {
+    k.values.insert(k.values.end(), static_cast<std::size_t>(values_), params_.initial_value);
+  }
+  const int j = k.length++;
+  window_of(c, j, scratch_);
+  index_.insert(id_of(c, j), scratch_);
+  return j;
+}
+
+CaseEvent CasePerception::learn(const ConstVectorRef& output) {
+  check_finite(output, output_dim_, "output");
+  LARA_CHECK(observed_, "case_perception: learn needs an observe first");
+  observed_ = false;
+  history_out_.push_back(output);
+
+  if (match_.extending) {
+    const int c = match_.case_index;
+    // The values of the position before, copied before the append reallocates.
+    const Eigen::VectorXd before = values(c, match_.position - 1);
+    append_position(c, pending_.data(), output.data(), before.data());
+    match_.extending = false;
+    return CaseEvent::Extended;
+  }
+  if (!match_.matched && case_count() < params_.max_cases) {
+    Eigen::VectorXd inherited;
+    const bool inherit = params_.inherit_values && match_.case_index >= 0;
+    if (inherit) inherited = values(match_.case_index, match_.position);
+    const int c = case_count();
+    cases_.push_back(Case{});
+    const int n = std::min(params_.window, static_cast<int>(history_in_.size()));
+    const std::size_t first = history_in_.size() - static_cast<std::size_t>(n);
+    for (std::size_t i = first; i < history_in_.size(); ++i) {
+      append_position(c, history_in_[i].data(), history_out_[i].data(), inherit ? inherited.data() : nullptr);
+    }
+    match_ = CaseMatch{c, n - 1, 0.0, true, false, false};
+    return CaseEvent::Created;
+  }
+  if (match_.matched && params_.adaptation_rate > 0.0) {
+    const int c = match_.case_index, j = match_.position;
+    Case& k = cases_[static_cast<std::size_t>(c)];
+    const int n = static_cast<int>(history_in_.size());
+    const int span = std::min({params_.window, n, j + 1});
+    for (int back = 0; back < span; ++back) {
+      double* in = &k.in[static_cast<std::size_t>((j - back) * input_dim_)];
+      const Eigen::VectorXd& h = history_in_[static_cast<std::size_t>(n - 1 - back)];
+      for (Eigen::Index d = 0; d < input_dim_; ++d) in[d] += params_.adaptation_rate * (h(d) - in[d]);
+    }
+    std::copy(output.data(), output.data() + output_dim_, &k.out[static_cast<std::size_t>(j * output_dim_)]);
+    reindex(c, j - span + 1, std::min(k.length - 1, j + params_.window - 1));
+    return CaseEvent::Adapted;
+  }
+  return CaseEvent::None;
+}
+
+void CasePerception::record(const ConstVectorRef& output) {
+  check_finite(output, output_dim_, "output");
+  LARA_CHECK(observed_, "case_perception: record needs an observe first");
+  observed_ = false;
+  history_out_.push_back(output);
+  match_.extending = false;
+}
+
+Eigen::VectorXd CasePerception::input(int c, int j) const {
+  LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
+             "case_perception: no position ", j, " in case ", c);
+  return Eigen::Map<const Eigen::VectorXd>(&cases_[static_cast<std::size_t>(c)].in[static_cast<std::size_t>(j * input_dim_)],
+                                           input_dim_);
+}
+
+Eigen::VectorXd CasePerception::output(int c, int j) const {
+  LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
+             "case_perception: no position ", j, " in case ", c);
+  return Eigen::Map<const Eigen::VectorXd>(
+      cases_[static_cast<std::size_t>(c)].out.data() + static_cast<std::size_t>(j * output_dim_), output_dim_);
+}
+
+Eigen::Map<Eigen::VectorXd> CasePerception::values(int c, int j) {
+  LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
+             "case_perception: no position ", j, " in case ", c);
+  return Eigen::Map<Eigen::VectorXd>(
+      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>(j * values_), values_);
+}
+
+Eigen::Map<const Eigen::VectorXd> CasePerception::values(int c, int j) const {
+  LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
+             "case_perception: no position ", j, " in case ", c);
+  return Eigen::Map<const Eigen::VectorXd>(
+      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>(j * values_), values_);
+}
+
+int CasePerception::add_case(const Eigen::MatrixXd& inputs, const Eigen::MatrixXd& outputs, const Eigen::MatrixXd& values) {
+  LARA_CHECK(case_count() < params_.max_cases, "case_perception: the library is full (max_cases ", params_.max_cases, ")");
+  LARA_CHECK(inputs.rows() == input_dim_ && inputs.cols() >= 1 && inputs.cols() <= params_.max_case_length,
+             "case_perception: add_case inputs must be ", input_dim_, " x [1, ", params_.max_case_length, "], got ",
+             inputs.rows(), " x ", inputs.cols());
+  LARA_CHECK(outputs.rows() == output_dim_ && outputs.cols() == inputs.cols(), "case_perception: add_case outputs must be ",
+             output_dim_, " x ", inputs.cols(), ", got ", outputs.rows(), " x ", outputs.cols());
+  LARA_CHECK(values.size() == 0 || (values.rows() == values_ && values.cols() == inputs.cols()),
+             "case_perception: add_case values must be empty or ", values_, " x ", inputs.cols(), ", got ", values.rows(),
+             " x ", values.cols());
+  LARA_CHECK(inputs.allFinite() && outputs.allFinite() && values.allFinite(),
+             "case_perception: add_case needs finite inputs, outputs and values");
+  const int c = case_count();
+  cases_.push_back(Case{});
+  for (Eigen::Index j = 0; j < inputs.cols(); ++j) {
+    const Eigen::VectorXd in = inputs.col(j), out = outputs.col(j);
+    Eigen::VectorXd v;
+    if (values.size() > 0) v = values.col(j);
+    append_position(c, in.data(), out.data(), values.size() > 0 ? v.data() : nullptr);
+  }
+  return c;
+}
+
+}  // namespace lara

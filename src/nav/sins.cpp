@@ -1,0 +1,199 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+#include "lara/nav/sins.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
+#include "lara/learn/registry.hpp"
+
+namespace lara {
+
+void SinsParams::validate() const { validate_params(*this); }
+
+void ParamTraits<SinsParams>::check(const SinsParams& p) {
+  const auto levels = [](const std::vector<double>& v, const char* name) {
+    LARA_CHECK(!v.empty() && v.size() <= 16, "sins.", name, " must hold 1 to 16 entries, got ", v.size());
+    LARA_CHECK(*std::max_element(v.begin(), v.end()) > 0, "sins.", name, " needs a positive entry");
+  };
+  levels(p.goal_levels, "goal_levels");
+  levels(p.obstacle_levels, "obstacle_levels");
+  levels(p.sphere_levels, "sphere_levels");
+  levels(p.noise_levels, "noise_levels");
+}
+
+std::vector<MotorSchemaParams> sins_candidates(const SinsParams& p) {
+  std::vector<MotorSchemaParams> out;
+  for (const double g : p.goal_levels) {
+    for (const double o : p.obstacle_levels) {
+      for (const double s : p.sphere_levels) {
+        for (const double n : p.noise_levels) out.push_back(MotorSchemaParams{g, o, s, n, p.noise_persistence});
+      }
+    }
+  }
+  return out;
+}
+
+namespace {
+
+CasePerceptionParams perception_params(const SinsParams& p) {
+  CasePerceptionParams c = p.cases;
+  if (p.inputs == SinsInputs::Current) c.window = 1;
+  return c;
+}
+
+Eigen::Index input_dim(const SinsParams& p) { return p.inputs == SinsInputs::HistoryParameters ? 8 : 4; }
+
+double largest(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+}  // namespace
+
+SinsAgent::SinsAgent(const RoverObservationLayout& layout, double decision_interval, const SinsParams& params,
+                     std::uint64_t seed)
+    : params_((params.validate(), params)),
+      candidates_(sins_candidates(params_)),
+      scale_(largest(params_.goal_levels), largest(params_.obstacle_levels), largest(params_.sphere_levels),
+             largest(params_.noise_levels)),
+      controller_(layout, candidates_.front(), Rng(seed, stream_id("noise"))),
+      signals_(layout, decision_interval, params_.signals),
+      perception_(input_dim(params_), 4, static_cast<int>(candidates_.size()), perception_params(params_)),
+      rng_(seed, stream_id("selection")) {}
+
+Eigen::VectorXd SinsAgent::normalised(int candidate) const {
+  const MotorSchemaParams& m = candidates_[static_cast<std::size_t>(candidate)];
+  return Eigen::Vector4d(m.goal_gain, m.obstacle_gain, m.sphere_of_influence, m.noise_gain).cwiseQuotient(scale_);
+}
+
+Eigen::VectorXd SinsAgent::input_of(const NavigationSignals& s) const {
+  Eigen::VectorXd in(input_dim(params_));
+  in.head<4>() = s.vector();
+  if (params_.inputs == SinsInputs::HistoryParameters) {
+    const MotorSchemaParams& m = controller_.params();
+    in.tail<4>() = Eigen::Vector4d(m.goal_gain, m.obstacle_gain, m.sphere_of_influence, m.noise_gain).cwiseQuotient(scale_);
+  }
+  return in;
+}
+
+int SinsAgent::select(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  Eigen::Index best = 0;
+  q.maxCoeff(&best);
+  if (!learning_ || params_.selection == SinsSelection::Greedy) return static_cast<int>(best);
+  const auto n = static_cast<std::uint64_t>(q.size());
+  if (params_.selection == SinsSelection::EpsilonGreedy) {
+    if (rng_.uniform() < params_.epsilon) return static_cast<int>(rng_.below(n));
+    return static_cast<int>(best);
+  }
+  // Boltzmann: exp((q - max) / T), drawn by inverse transform.
+  const double top = q(best);
+  Eigen::VectorXd w = ((q.array() - top) / params_.temperature).exp();
+  double u = rng_.uniform() * w.sum();
+  for (Eigen::Index a = 0; a < w.size(); ++a) {
+    u -= w(a);
+    if (u < 0) return static_cast<int>(a);
+  }
+  return static_cast<int>(best);
+}
+
+double SinsAgent::period_reward() const {
+  const bool stalled = signals_.signals().absolute_motion < params_.stall_threshold;
+  return reward_ - (stalled ? params_.stall_penalty : 0.0);
+}
+
+void SinsAgent::update(double target) {
+  const double delta = target - perception_.values(c_, j_)(action_);
+  for (const Trace& t : traces_) perception_.values(t.c, t.j)(t.a) += params_.alpha * delta * t.e;
+}
+
+void SinsAgent::choose(const ConstVectorRef& /*z*/) {
+  const CaseMatch observed = perception_.observe(input_of(signals_.signals()), learning_);
+  const int k = static_cast<int>(candidates_.size());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(k, params_.cases.initial_value);
+  if (observed.case_index >= 0) {
+    // An extending match has no values yet: those of the case's last position.
+    const int j = std::min(observed.position, perception_.case_length(observed.case_index) - 1);
+    q = perception_.values(observed.case_index, j);
+  }
+  const int a = select(q);
+  const Eigen::VectorXd out = normalised(a);
+  if (learning_) {
+    switch (perception_.learn(out)) {
+      case CaseEvent::Created: ++created_; break;
+      case CaseEvent::Extended: ++extended_; break;
+      case CaseEvent::Adapted: ++adapted_; break;
+      case CaseEvent::None: break;
+    }
+  } else {
+    perception_.record(out);
+  }
+  const CaseMatch& now = perception_.match();
+  const int c = now.case_index;
+  const int j = c >= 0 ? std::min(now.position, perception_.case_length(c) - 1) : -1;
+  if (learning_ && c_ >= 0 && c >= 0) {
+    update(period_reward() + params_.gamma * perception_.values(c, j)(a));
+  }
+  if (learning_ && c >= 0) {
+    const double decay = params_.gamma * params_.lambda;
+    for (Trace& t : traces_) t.e *= decay;
+    traces_.erase(std::remove_if(traces_.begin(), traces_.end(),
+                                 [&](const Trace& t) { return t.e < 1e-3 || (t.c == c && t.j == j && t.a == a); }),
+                  traces_.end());
+    traces_.push_back(Trace{c, j, a, 1.0});
+    if (traces_.size() > 64) traces_.erase(traces_.begin());
+  }
+  c_ = c;
+  j_ = j;
+  action_ = a;
+  reward_ = 0.0;
+  age_ = 0;
+  controller_.set_params(candidates_[static_cast<std::size_t>(a)]);
+}
+
+void SinsAgent::start(const ConstVectorRef& z, VectorRef u) {
+  ++trials_;
+  learning_ = params_.learning_trials < 0 || trials_ <= params_.learning_trials;
+  controller_.restart();
+  signals_.begin();
+  perception_.begin();
+  traces_.clear();
+  c_ = j_ = action_ = -1;
+  reward_ = 0.0;
+  signals_.update(z);
+  choose(z);
+  controller_.act(z, u);
+}
+
+void SinsAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  reward_ += reward;
+  signals_.update(z);
+  if (++age_ >= params_.period) choose(z);
+  controller_.act(z, u);
+}
+
+void SinsAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  reward_ += reward;
+  signals_.update(z);
+  if (!learning_ || c_ < 0) return;
+  // Truncation bootstraps from the greedy value of the last position chosen at.
+  const double future = outcome == Outcome::Terminated ? 0.0 : params_.gamma * perception_.values(c_, j_).maxCoeff();
+  update(period_reward() + future);
+  traces_.clear();
+}
+
+}  // namespace lara
+
+LARA_REGISTRATION(agent_sins) {
+  register_agent(AgentEntry::of<SinsParams>(
+      "sins",
+      "the self-improving navigation system: motor schemas whose parameters case-based perception chooses by "
+      "values learnt with SARSA(lambda) (thesis ch. 5)",
+      [](const Scenario& s) -> std::string {
+        if (!s.find<RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
+        if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
+        return "";
+      },
+      [](const SinsParams& p, const Scenario& s, std::uint64_t seed) {
+        return std::make_unique<SinsAgent>(*s.find<RoverObservationLayout>(), s.environment->decision_interval(), p, seed);
+      }));
+}
