@@ -20,8 +20,7 @@ CasePerception::CasePerception(Eigen::Index input_dim, Eigen::Index output_dim, 
       output_dim_(output_dim),
       values_(values_per_position),
       params_(params),
-      index_(std::max<Eigen::Index>(1, input_dim) * params.window) {
-  params_.validate();
+      index_(std::max<Eigen::Index>(1, input_dim) * (params.validate(), params.window)) {
   LARA_CHECK(input_dim >= 1 && input_dim <= 4096, "case_perception: input_dim must be in [1, 4096], got ", input_dim);
   LARA_CHECK(output_dim >= 0 && output_dim <= 4096, "case_perception: output_dim must be in [0, 4096], got ",
              output_dim);
@@ -138,11 +137,20 @@ const CaseMatch& CasePerception::observe(const ConstVectorRef& input, bool learn
         match_ = CaseMatch{c, next, d, true, true, false};
         return match_;
       }
-    } else if (learning && k.length < params_.max_case_length) {
-      const double d = extension_distance(c);
-      if (d <= params_.keep_threshold) {
-        match_ = CaseMatch{c, k.length, d, true, true, true};
+    } else {
+      // At the end: dwell there while the history still matches it; else, when learning,
+      // continue past it if the history before the new input matched.
+      const double here = distance(c, k.length - 1);
+      if (here <= params_.keep_threshold) {
+        match_ = CaseMatch{c, k.length - 1, here, true, true, false};
         return match_;
+      }
+      if (learning && k.length < params_.max_case_length) {
+        const double d = extension_distance(c);
+        if (d <= params_.keep_threshold) {
+          match_ = CaseMatch{c, k.length, d, true, true, true};
+          return match_;
+        }
       }
     }
   }
@@ -194,7 +202,9 @@ int CasePerception::append_position(int c, const double* input, const double* ou
   Case& k = cases_[static_cast<std::size_t>(c)];
   k.in.insert(k.in.end(), input, input + input_dim_);
   k.out.insert(k.out.end(), output, output + output_dim_);
-  if (values) {
+  if (params_.shared_values && k.length > 0) {
+    // The case's one value vector exists already.
+  } else if (values) {
     k.values.insert(k.values.end(), values, values + values_);
   } else {
     k.values.insert(k.values.end(), static_cast<std::size_t>(values_), params_.initial_value);
@@ -225,7 +235,7 @@ CaseEvent CasePerception::learn(const ConstVectorRef& output) {
     if (inherit) inherited = values(match_.case_index, match_.position);
     const int c = case_count();
     cases_.push_back(Case{});
-    const int n = std::min(params_.window, static_cast<int>(history_in_.size()));
+    const int n = std::min({params_.window, params_.max_case_length, static_cast<int>(history_in_.size())});
     const std::size_t first = history_in_.size() - static_cast<std::size_t>(n);
     for (std::size_t i = first; i < history_in_.size(); ++i) {
       append_position(c, history_in_[i].data(), history_out_[i].data(), inherit ? inherited.data() : nullptr);
@@ -233,7 +243,7 @@ CaseEvent CasePerception::learn(const ConstVectorRef& output) {
     match_ = CaseMatch{c, n - 1, 0.0, true, false, false};
     return CaseEvent::Created;
   }
-  if (match_.matched && params_.adaptation_rate > 0.0) {
+  if (match_.matched) {
     const int c = match_.case_index, j = match_.position;
     Case& k = cases_[static_cast<std::size_t>(c)];
     const int n = static_cast<int>(history_in_.size());
@@ -255,7 +265,11 @@ void CasePerception::record(const ConstVectorRef& output) {
   LARA_CHECK(observed_, "case_perception: record needs an observe first");
   observed_ = false;
   history_out_.push_back(output);
-  match_.extending = false;
+  if (match_.extending) {
+    // Nothing was appended: the case stays matched at its last position.
+    match_.extending = false;
+    --match_.position;
+  }
 }
 
 Eigen::VectorXd CasePerception::input(int c, int j) const {
@@ -276,14 +290,14 @@ Eigen::Map<Eigen::VectorXd> CasePerception::values(int c, int j) {
   LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
              "case_perception: no position ", j, " in case ", c);
   return Eigen::Map<Eigen::VectorXd>(
-      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>(j * values_), values_);
+      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>((params_.shared_values ? 0 : j) * values_), values_);
 }
 
 Eigen::Map<const Eigen::VectorXd> CasePerception::values(int c, int j) const {
   LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
              "case_perception: no position ", j, " in case ", c);
   return Eigen::Map<const Eigen::VectorXd>(
-      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>(j * values_), values_);
+      cases_[static_cast<std::size_t>(c)].values.data() + static_cast<std::size_t>((params_.shared_values ? 0 : j) * values_), values_);
 }
 
 int CasePerception::add_case(const Eigen::MatrixXd& inputs, const Eigen::MatrixXd& outputs, const Eigen::MatrixXd& values) {

@@ -59,7 +59,19 @@ SinsAgent::SinsAgent(const RoverObservationLayout& layout, double decision_inter
       controller_(layout, candidates_.front(), Rng(seed, stream_id("noise"))),
       signals_(layout, decision_interval, params_.signals),
       perception_(input_dim(params_), 4, static_cast<int>(candidates_.size()), perception_params(params_)),
-      rng_(seed, stream_id("selection")) {}
+      rng_(seed, stream_id("selection")),
+      dt_(decision_interval),
+      layout_(layout) {}
+
+void SinsAgent::add_reward(double task_reward, const ConstVectorRef& z) {
+  if (params_.reward == SinsReward::Task) {
+    reward_ += task_reward;
+    return;
+  }
+  const double d = Eigen::Vector2d(z(layout_.goal), z(layout_.goal + 1)).norm();
+  reward_ += std::max(0.0, closest_ - d) - params_.time_penalty * dt_ - params_.collision_penalty * z(layout_.bump);
+  closest_ = std::min(closest_, d);
+}
 
 Eigen::VectorXd SinsAgent::normalised(int candidate) const {
   const MotorSchemaParams& m = candidates_[static_cast<std::size_t>(candidate)];
@@ -159,20 +171,22 @@ void SinsAgent::start(const ConstVectorRef& z, VectorRef u) {
   traces_.clear();
   c_ = j_ = action_ = -1;
   reward_ = 0.0;
+  closest_ = Eigen::Vector2d(z(layout_.goal), z(layout_.goal + 1)).norm();
   signals_.update(z);
   choose(z);
   controller_.act(z, u);
 }
 
 void SinsAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
-  reward_ += reward;
+  add_reward(reward, z);
   signals_.update(z);
   if (++age_ >= params_.period) choose(z);
   controller_.act(z, u);
 }
 
 void SinsAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
-  reward_ += reward;
+  add_reward(reward, z);
+  if (params_.reward == SinsReward::RecordProgress && outcome == Outcome::Terminated) reward_ += params_.goal_reward;
   signals_.update(z);
   if (!learning_ || c_ < 0) return;
   // Truncation bootstraps from the greedy value of the last position chosen at.

@@ -301,4 +301,52 @@ WorldLayout generate_trap_world(TrapKind kind, const WorldGeneratorParams& param
   return w;
 }
 
+bool goal_reachable(const WorldLayout& layout, double clearance, double cell) {
+  LARA_CHECK(std::isfinite(clearance) && clearance >= 0, "goal_reachable: clearance must be finite and >= 0, got ",
+             clearance);
+  LARA_CHECK(std::isfinite(cell) && cell > 0, "goal_reachable: cell must be positive and finite, got ", cell);
+  const Eigen::Vector2d extent = layout.upper - layout.lower;
+  const auto nx = static_cast<long long>(std::ceil(extent.x() / cell));
+  const auto ny = static_cast<long long>(std::ceil(extent.y() / cell));
+  LARA_CHECK(nx * ny <= 100000000LL, "goal_reachable: ", nx, " x ", ny, " cells are too many; use a larger cell");
+  const auto centre = [&](long long ix, long long iy) {
+    return Eigen::Vector2d(layout.lower.x() + (static_cast<double>(ix) + 0.5) * cell,
+                           layout.lower.y() + (static_cast<double>(iy) + 0.5) * cell);
+  };
+  const auto free = [&](const Eigen::Vector2d& p) {
+    if ((p - layout.lower).minCoeff() <= clearance || (layout.upper - p).minCoeff() <= clearance) return false;
+    for (const Disc& o : layout.obstacles) {
+      if ((p - o.center).norm() <= o.radius + clearance) return false;
+    }
+    return true;
+  };
+  const auto cell_of = [&](const Eigen::Vector2d& p) {
+    const auto ix = std::clamp(static_cast<long long>((p.x() - layout.lower.x()) / cell), 0LL, nx - 1);
+    const auto iy = std::clamp(static_cast<long long>((p.y() - layout.lower.y()) / cell), 0LL, ny - 1);
+    return iy * nx + ix;
+  };
+  if (!free(layout.start) || !free(layout.goal)) return false;
+  std::vector<char> seen(static_cast<std::size_t>(nx * ny), 0);
+  const long long from = cell_of(layout.start), to = cell_of(layout.goal);
+  std::vector<long long> stack{from};
+  seen[static_cast<std::size_t>(from)] = 1;
+  while (!stack.empty()) {
+    const long long k = stack.back();
+    stack.pop_back();
+    if (k == to) return true;
+    const long long ix = k % nx, iy = k / nx;
+    const long long steps[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& d : steps) {
+      const long long jx = ix + d[0], jy = iy + d[1];
+      if (jx < 0 || jy < 0 || jx >= nx || jy >= ny) continue;
+      const long long j = jy * nx + jx;
+      if (seen[static_cast<std::size_t>(j)]) continue;
+      seen[static_cast<std::size_t>(j)] = 1;
+      // The goal's and the start's own cells count as free (their centres may be off the point).
+      if (j == to || free(centre(jx, jy))) stack.push_back(j);
+    }
+  }
+  return false;
+}
+
 }  // namespace lara

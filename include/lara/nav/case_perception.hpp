@@ -22,19 +22,23 @@
 ///
 /// **Keeping and switching.** A matched case is kept while the history matches its next
 /// position, D(c, j + 1) <= keep_threshold; otherwise the best alignment of the library is
-/// taken. A case matched at its last position may continue past its end (the `extending`
-/// match, while learning and while the case is shorter than max_case_length) when the history
-/// minus its newest input still matches the case's last w - 1 positions within keep_threshold.
+/// taken. At its last position L - 1 a case is kept there while D(c, L - 1) <= keep_threshold
+/// (the situation lasts); when it no longer is, the case may continue past its end (the
+/// `extending` match, while learning and while the case is shorter than max_case_length) if
+/// the history minus its newest input still matches the case's last max(w - 1, 1) positions
+/// within keep_threshold: a new input after a matched past becomes the case's next position.
 ///
 /// **Learning** (`learn`, after the output of the step is chosen), one of:
 /// * *extend*: an extending match appends (input, output) to its case; the new position
 ///   starts with the values of the one before;
 /// * *create*: when the best distance exceeds match_threshold (or the library is empty) and
-///   there is room (max_cases), a new case is made of the last min(w, steps seen) (input,
-///   output) pairs; its values start as the best match's (inherit_values) or initial_value;
+///   there is room (max_cases), a new case is made of the last min(w, max_case_length, steps
+///   seen) (input, output) pairs; its values start as the best match's (inherit_values) or initial_value;
 /// * *adapt*: otherwise, when matched within match_threshold, the case inputs under the
 ///   window move towards the history, in += adaptation_rate (h - in), and the output at the
 ///   aligned position becomes the step's output.
+/// With `shared_values` every position of a case reads and writes the same value vector (the
+/// case's), so values generalise over a case's positions; extending copies nothing then.
 /// With no room and no match the best case is used as it is. `record` is the frozen
 /// counterpart: it stores the output in the history and changes nothing else.
 #pragma once
@@ -62,6 +66,7 @@ struct CasePerceptionParams {
   double adaptation_rate = 0.1;
   bool inherit_values = true;
   double initial_value = 0.0;
+  bool shared_values = false;
   /// Throws std::invalid_argument naming the first bad field and value.
   void validate() const;
 };
@@ -81,7 +86,9 @@ struct ParamTraits<CasePerceptionParams> {
             .doc("the current case is kept while its next position is this close"),
         field("adaptation_rate", &P::adaptation_rate).min(0).max(1).doc("step of a matched case's inputs towards the history"),
         field("inherit_values", &P::inherit_values).doc("a new case starts with the values of the best match"),
-        field("initial_value", &P::initial_value).doc("values of a new case without a match to inherit from"));
+        field("initial_value", &P::initial_value).doc("values of a new case without a match to inherit from"),
+        field("shared_values", &P::shared_values)
+            .doc("one value vector per case, shared by its positions (false: one per position)"));
   }
 };
 

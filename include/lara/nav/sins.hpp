@@ -20,7 +20,11 @@
 ///    replacing traces, discount `gamma` per period, the reward of the period being the sum of
 ///    the task's rewards (progress to the goal, time and collision penalties) minus
 ///    `stall_penalty` when the absolute motion over the period's window is below
-///    `stall_threshold` (the "lack of motion" penalty).
+///    `stall_threshold` (the "lack of motion" penalty). With `reward = record-progress` the
+///    task's reward is replaced by the agent's own from what it senses: the decrease of the
+///    estimated goal distance below the smallest distance of the trial so far (retreating costs
+///    nothing but time, so escaping a trap is not punished), minus time_penalty per second and
+///    collision_penalty per bump, plus goal_reward at the goal.
 /// With `learning_trials` >= 0 the agent learns in its first `learning_trials` trials only,
 /// then acts greedily on a frozen library (the "after learning" evaluation).
 #pragma once
@@ -44,12 +48,22 @@ namespace lara {
 enum class SinsInputs { Current, History, HistoryParameters };
 /// How SINS picks a candidate from the values (Study 1's parameter-selection factor).
 enum class SinsSelection { Greedy, EpsilonGreedy, Boltzmann };
+/// The reward SINS learns from.
+enum class SinsReward {
+  Task,            ///< the task's reward (progress, time and collision penalties, goal bonus)
+  RecordProgress,  ///< progress counted only past the closest the rover has been to the goal
+};
 
 template <>
 struct EnumNames<SinsInputs> {
   static constexpr std::array<std::pair<SinsInputs, const char*>, 3> values{
       {{SinsInputs::Current, "current"}, {SinsInputs::History, "history"},
        {SinsInputs::HistoryParameters, "history-parameters"}}};
+};
+template <>
+struct EnumNames<SinsReward> {
+  static constexpr std::array<std::pair<SinsReward, const char*>, 2> values{
+      {{SinsReward::Task, "task"}, {SinsReward::RecordProgress, "record-progress"}}};
 };
 template <>
 struct EnumNames<SinsSelection> {
@@ -63,6 +77,7 @@ struct EnumNames<SinsSelection> {
 struct SinsParams {
   SinsInputs inputs = SinsInputs::History;
   SinsSelection selection = SinsSelection::EpsilonGreedy;
+  SinsReward reward = SinsReward::Task;
   int period = 5;
   std::vector<double> goal_levels{0.4, 1.0};
   std::vector<double> obstacle_levels{0.3, 1.0};
@@ -75,6 +90,9 @@ struct SinsParams {
   double epsilon = 0.1;
   double temperature = 0.1;
   double stall_penalty = 0.5;
+  double time_penalty = 0.1;
+  double collision_penalty = 1.0;
+  double goal_reward = 10.0;
   double stall_threshold = 0.1;
   std::int64_t learning_trials = -1;
   CasePerceptionParams cases;
@@ -92,6 +110,7 @@ struct ParamTraits<SinsParams> {
         field("inputs", &P::inputs).doc("current: the signals now; history: over the case window; history-parameters: "
                                         "with the schema parameters in force"),
         field("selection", &P::selection).doc("greedy, epsilon-greedy or boltzmann over the matched position's values"),
+        field("reward", &P::reward).doc("task: the task's reward; record-progress: progress past the closest approach so far"),
         field("period", &P::period).min(1).max(100000).doc("decisions between parameter choices"),
         field("goal_levels", &P::goal_levels).min(0).max(100).doc("candidate move-to-goal gains"),
         field("obstacle_levels", &P::obstacle_levels).min(0).max(100).doc("candidate avoid-obstacle gains"),
@@ -104,6 +123,9 @@ struct ParamTraits<SinsParams> {
         field("epsilon", &P::epsilon).min(0).max(1).doc("epsilon-greedy: chance of a uniform candidate"),
         field("temperature", &P::temperature).above(0).doc("boltzmann: temperature of exp(Q / T)"),
         field("stall_penalty", &P::stall_penalty).min(0).doc("subtracted from a period's reward when the rover barely moved"),
+        field("time_penalty", &P::time_penalty).min(0).unit("1/s").doc("record-progress: reward -time_penalty per second"),
+        field("collision_penalty", &P::collision_penalty).min(0).doc("record-progress: reward -collision_penalty per bump"),
+        field("goal_reward", &P::goal_reward).doc("record-progress: added when the trial ends at the goal"),
         field("stall_threshold", &P::stall_threshold).min(0).max(1).doc("absolute motion below which a period is a stall"),
         field("learning_trials", &P::learning_trials).min(-1)
             .doc("trials with learning (-1: every trial); later trials are greedy on the frozen library"),
@@ -176,7 +198,11 @@ class SinsAgent final : public Agent {
   int age_ = 0;        // decisions since the last choice
   int action_ = -1;
   int c_ = -1, j_ = -1;  // the position the choice was made at (after learning)
-  double reward_ = 0.0;  // the task's reward over the current period
+  double reward_ = 0.0;  // the reward over the current period
+  double closest_ = 0.0;  // record-progress: the smallest estimated goal distance of the trial
+  double dt_;
+  RoverObservationLayout layout_;
+  void add_reward(double task_reward, const ConstVectorRef& z);
   std::int64_t created_ = 0, extended_ = 0, adapted_ = 0;
 };
 

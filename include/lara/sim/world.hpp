@@ -165,6 +165,13 @@ struct EnumNames<TrapKind> {
 /// at least 12 m x 12 m. Satisfies `WorldLayout::validate(free_radius)`.
 WorldLayout generate_trap_world(TrapKind kind, const WorldGeneratorParams& params, std::uint64_t seed);
 
+/// True when a disc of radius `clearance` can move from the layout's start to its goal without
+/// touching an obstacle or a wall: a flood fill over a grid of `cell`-metre cells (> 0), a cell
+/// free when its centre is more than `clearance` from every wall and obstacle surface. The grid
+/// errs towards "unreachable" only in passages narrower than 2 * clearance + cell. The oracle
+/// for "could any navigator solve this world".
+bool goal_reachable(const WorldLayout& layout, double clearance, double cell = 0.05);
+
 /// The layout as a JSON world file (see the file comment); doubles are written so that they
 /// read back bit for bit.
 std::string world_to_json(const WorldLayout& layout);
