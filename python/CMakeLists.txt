@@ -12,6 +12,7 @@ pybind11_add_module(_core MODULE
   src/bind_sim.cpp
   src/bind_experiment.cpp
   src/bind_world.cpp
+  src/bind_nav.cpp
   src/bind_approx.cpp
   src/bind_memory.cpp
   src/bind_learn.cpp

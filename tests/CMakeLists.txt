@@ -49,7 +49,7 @@ if(TARGET lara_cli)
                 show pendulum)
   lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, double-integrator-unknown-mass, pendulum[^\n]*\n$"
                 run moon-lander)
-  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, lookahead, lqr, [^\n]*\n$"
+  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, [^\n]*\n$"
                 run double-integrator --agent oracle)
   lara_cli_test(inapplicable_agent 2 "^lara: error: agent 'lqr' needs a linear problem[^\n]*\n$" run pendulum --agent lqr)
   lara_cli_test(substeps_out_of_range 2 "^lara: error: substeps must be in \\[1, 1000\\], got 2000000000\n$"

@@ -303,6 +303,7 @@ void bind_episode(py::module_& m) {
         return format_repr(self, {{"object", type_tag(t.object())}, {"time_limit", std::to_string(t.time_limit())}});
       });
 
+  // bind_nav.cpp adds schema_params and sins_state (the navigation agents' views) to this class.
   py::class_<AgentBox>(m, "Agent",
                        "A C++ agent (thesis table 2) driven by start/step/end. SarsaAgent, LookaheadAgent (with "
                        "a learned model) and LqrAgent pickle and have to_bytes/from_bytes/save/load; the other "

@@ -53,6 +53,14 @@ void bind_experiment(py::module_& m) {
       .def_property_readonly("perfect_perception", &Scenario::perfect_perception,
                              "True when agents sense the state exactly.")
       .def("remake", &Scenario::remake, "A fresh instance of the same problem and seed.")
+      .def("begin_trial", [](Scenario& s, int t) {
+        if (t < 1) throw py::value_error("t must be >= 1, got " + std::to_string(t));
+        if (s.begin_trial) s.begin_trial(t);
+      }, py::arg("t"),
+           "Prepare trial t (1-based) as the experiment runner does before it: a problem whose instance changes "
+           "between trials (rover-navigation with a world_sequence) switches its world and task here, in place "
+           "(environment and task stay the same objects); any other scenario is unchanged. Without a call a "
+           "scenario stays the instance it was built as (trial 1's).")
       .def("__repr__", [](const Scenario& s) {
         return "<lara.Scenario " + s.problem + " seed=" + std::to_string(s.seed) + ">";
       });

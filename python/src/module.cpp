@@ -17,6 +17,7 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_learn(m);
   lara::python::bind_experiment(m);
   lara::python::bind_world(m);
+  lara::python::bind_nav(m);  // after bind_world (MotorSchemaParams, RoverObservationLayout)
   lara::python::bind_gym(m);
   lara::python::bind_belief(m);
   lara::python::install_error_handling(m);

@@ -110,7 +110,7 @@ def test_the_registry_lists_every_entry_with_its_parameters():
     assert lara.describe("cmac")["kind"] == "approximator"
     with pytest.raises(KeyError, match="no registered problem"):
         lara.describe("moon-lander")
-    assert lara.agent_names("rover-navigation") == ["motor-schemas", "sarsa", "zero"]
+    assert lara.agent_names("rover-navigation") == ["hand-cases", "learning-momentum", "motor-schemas", "sarsa", "sins", "zero"]
 
 
 def test_rover_navigation_worlds_follow_the_seed():

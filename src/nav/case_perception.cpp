@@ -14,13 +14,29 @@ void CasePerceptionParams::validate() const {
   validate_params(*this);
 }
 
+namespace {
+
+// Adapting a case moves up to 2 * window - 1 of its windows by a fraction of a threshold at
+// every step: rebuilding the tree whenever moves reach half its size (the memory's default)
+// made the rebuilds three quarters of a SINS decision. The moved points stay enclosed by the
+// widened split bounds, so queries remain exact with rarer rebuilds.
+CaseMemoryParams index_params() {
+  CaseMemoryParams p;
+  p.leaf_size = 128;
+  p.rebuild_fraction = 8.0;
+  p.balance = 0.9;
+  return p;
+}
+
+}  // namespace
+
 CasePerception::CasePerception(Eigen::Index input_dim, Eigen::Index output_dim, int values_per_position,
                                const CasePerceptionParams& params)
     : input_dim_(input_dim),
       output_dim_(output_dim),
       values_(values_per_position),
       params_(params),
-      index_(std::max<Eigen::Index>(1, input_dim) * (params.validate(), params.window)) {
+      index_(std::max<Eigen::Index>(1, input_dim) * (params.validate(), params.window), index_params()) {
   LARA_CHECK(input_dim >= 1 && input_dim <= 4096, "case_perception: input_dim must be in [1, 4096], got ", input_dim);
   LARA_CHECK(output_dim >= 0 && output_dim <= 4096, "case_perception: output_dim must be in [0, 4096], got ",
              output_dim);
@@ -28,6 +44,18 @@ CasePerception::CasePerception(Eigen::Index input_dim, Eigen::Index output_dim, 
              "case_perception: values_per_position must be in [0, 100000], got ", values_per_position);
   scratch_.resize(input_dim_ * params_.window);
   query_.resize(input_dim_ * params_.window);
+}
+
+void CasePerception::set_params(const CasePerceptionParams& params) {
+  params.validate();
+  LARA_CHECK(params.window == params_.window, "case_perception.window cannot change (", params_.window, "), got ",
+             params.window);
+  LARA_CHECK(params.max_case_length == params_.max_case_length, "case_perception.max_case_length cannot change (",
+             params_.max_case_length, "), got ", params.max_case_length);
+  LARA_CHECK(params.shared_values == params_.shared_values, "case_perception.shared_values cannot change");
+  LARA_CHECK(params.max_cases >= case_count(), "case_perception.max_cases must be at least the ", case_count(),
+             " cases held, got ", params.max_cases);
+  params_ = params;
 }
 
 void CasePerception::begin() {

@@ -115,7 +115,9 @@ double SinsAgent::period_reward() const {
 
 void SinsAgent::update(double target) {
   const double delta = target - perception_.values(c_, j_)(action_);
-  for (const Trace& t : traces_) perception_.values(t.c, t.j)(t.a) += params_.alpha * delta * t.e;
+  const double h = params_.alpha_half_life;
+  const double alpha = h > 0 ? params_.alpha * h / (h + static_cast<double>(trials_ - 1)) : params_.alpha;
+  for (const Trace& t : traces_) perception_.values(t.c, t.j)(t.a) += alpha * delta * t.e;
 }
 
 void SinsAgent::choose(const ConstVectorRef& /*z*/) {

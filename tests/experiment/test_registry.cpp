@@ -111,7 +111,7 @@ TEST_CASE("registry: unknown names list the known ones", "[unit]") {
   CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("unknown problem 'moon-lander'; known problems: "));
   CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("double-integrator, double-integrator-unknown-mass, pendulum"));
   const Scenario s = make_problem("double-integrator");
-  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, lookahead, lqr, "));
+  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, "));
   CHECK_THROWS_WITH(make_agent("sarsa", s, toml("approximator = { kind = \"net\" }")),
                     Contains("approximator.kind must be one of case-based, cmac, instance-based, lookup-table; got 'net'"));
 }

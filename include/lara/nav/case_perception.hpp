@@ -137,6 +137,9 @@ class CasePerception {
   Eigen::Index output_dim() const noexcept { return output_dim_; }
   int values_per_position() const noexcept { return values_; }
   const CasePerceptionParams& params() const noexcept { return params_; }
+  /// Changes thresholds, rates and max_cases (validated; max_cases at least case_count()); the
+  /// window and max_case_length lay out the index and must stay as they are.
+  void set_params(const CasePerceptionParams& params);
   /// Cases in the library.
   int case_count() const noexcept { return static_cast<int>(cases_.size()); }
   /// Positions of case c.

@@ -79,12 +79,13 @@ struct SinsParams {
   SinsSelection selection = SinsSelection::EpsilonGreedy;
   SinsReward reward = SinsReward::Task;
   int period = 5;
-  std::vector<double> goal_levels{0.4, 1.0};
-  std::vector<double> obstacle_levels{0.3, 1.0};
-  std::vector<double> sphere_levels{0.5, 1.5};
-  std::vector<double> noise_levels{0.05, 0.6};
-  int noise_persistence = 20;
+  std::vector<double> goal_levels{0.5, 1.0};
+  std::vector<double> obstacle_levels{0.3, 0.6};
+  std::vector<double> sphere_levels{1.0, 1.5};
+  std::vector<double> noise_levels{0.3, 0.8};
+  int noise_persistence = 40;
   double alpha = 0.2;
+  double alpha_half_life = 50.0;
   double gamma = 0.9;
   double lambda = 0.7;
   double epsilon = 0.1;
@@ -95,8 +96,19 @@ struct SinsParams {
   double goal_reward = 10.0;
   double stall_threshold = 0.1;
   std::int64_t learning_trials = -1;
-  CasePerceptionParams cases;
+  CasePerceptionParams cases = default_cases();
   NavigationSignalParams signals;
+  /// The case-perception settings SINS starts from: 20 cases of up to 5 positions, thresholds
+  /// 0.5, one value vector per case (docs/results-chapter5.md, "Tuning").
+  static CasePerceptionParams default_cases() {
+    CasePerceptionParams c;
+    c.max_cases = 20;
+    c.max_case_length = 5;
+    c.match_threshold = 0.5;
+    c.keep_threshold = 0.5;
+    c.shared_values = true;
+    return c;
+  }
   /// Throws std::invalid_argument naming the first bad field and value.
   void validate() const;
 };
@@ -118,6 +130,8 @@ struct ParamTraits<SinsParams> {
         field("noise_levels", &P::noise_levels).min(0).max(100).doc("candidate noise gains"),
         field("noise_persistence", &P::noise_persistence).min(1).max(1000000).doc("decisions a noise direction is held"),
         field("alpha", &P::alpha).min(0).max(1).doc("value step size"),
+        field("alpha_half_life", &P::alpha_half_life).min(0).unit("trials")
+            .doc("step size alpha * h / (h + trials before this one); 0: constant"),
         field("gamma", &P::gamma).min(0).max(1).doc("discount per period"),
         field("lambda", &P::lambda).min(0).max(1).doc("trace decay"),
         field("epsilon", &P::epsilon).min(0).max(1).doc("epsilon-greedy: chance of a uniform candidate"),
@@ -158,6 +172,9 @@ class SinsAgent final : public Agent {
   bool learning() const noexcept { return learning_; }
   /// The case library.
   const CasePerception& perception() const noexcept { return perception_; }
+  /// The case library, writable: seed it with hand-made cases (add_case) or retune it
+  /// (set_params) between trials.
+  CasePerception& perception() noexcept { return perception_; }
   /// The candidate parameter sets.
   const std::vector<MotorSchemaParams>& candidates() const noexcept { return candidates_; }
   /// The schema parameters in force.
