@@ -214,8 +214,8 @@ def table(args) -> None:
         results[key] = {}
         for name, (agent, keys, passes) in agents_for(key, tuned, args).items():
             train = (TRAIN[0], args.train_worlds)
-            s = evaluate(out / "table" / key / name, agent, keys, {"clutter": level}, train, TEST, passes,
-                         args.replications)
+            s = evaluate(out / "table" / key / name, agent, keys, {"clutter": level}, train,
+                         (TEST[0], args.test_worlds), passes, args.replications)
             results[key][name] = s
             print(f"clutter {level:<5} {name:<22} solved {s['solved']:.3f} +- {s['solved_ci']:.3f}  "
                   f"collisions {s['collisions']:.2f}  decisions {s['decisions']:.0f}  path {s['path']:.1f}",
@@ -280,8 +280,9 @@ def study1(args) -> None:
                 keys = {**sins_keys(args), "inputs": inputs, "selection": selection,
                         "learning_trials": args.passes * args.train_worlds}
                 train = (TRAIN[0], args.train_worlds)
-                sequence = [train] * args.passes + [TEST]
-                trials = args.passes * train[1] + TEST[1]
+                test = (TEST[0], args.test_worlds)
+                sequence = [train] * args.passes + [test]
+                trials = args.passes * train[1] + test[1]
                 rows = run(out / "study1" / str(level) / f"{inputs}-{selection}",
                            experiment_text("sins", keys, {"clutter": level}, sequence, trials, args.replications))
                 for r in rows:
@@ -289,7 +290,7 @@ def study1(args) -> None:
                     if t <= train[1]:
                         phase, world = "learning", train[0] + t - 1
                     elif t > args.passes * train[1]:
-                        phase, world = "maturity", TEST[0] + t - args.passes * train[1] - 1
+                        phase, world = "maturity", test[0] + t - args.passes * train[1] - 1
                     else:
                         continue
                     table_rows.append({"clutter": level, "inputs": inputs, "selection": selection,
@@ -333,6 +334,7 @@ def main() -> None:
     ap.add_argument("--replications", type=int, default=5)
     ap.add_argument("--passes", type=int, default=2, help="SINS passes over the training worlds")
     ap.add_argument("--train-worlds", type=int, default=TRAIN[1])
+    ap.add_argument("--test-worlds", type=int, default=TEST[1], help="table, study1: test worlds per level")
     ap.add_argument("--sins", default="", help="SINS agent keys as JSON, e.g. '{\"period\": 10}'")
     ap.add_argument("--json", default="", help="table: also write the figures to this file")
     args = ap.parse_args()

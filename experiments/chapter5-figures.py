@@ -1,0 +1,223 @@
+#!/usr/bin/env python3
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+"""The chapter-5 figures (PNG, in docs/figures by default), one command:
+
+    .venv/bin/python experiments/chapter5-figures.py [--results /tmp/lara-chapter5] [--out docs/figures]
+
+* chapter5-trajectories.png: the single best fixed set, the hand-written cases and SINS (after
+  two passes over the training worlds, frozen) crossing the same three held-out worlds at
+  clutter 0.3 (seeds 5000..5002), one replication each;
+* chapter5-schema-parameters.png: the schema parameters SINS and the hand-written cases put in
+  force along one of those crossings, decision by decision;
+* chapter5-learning-profiles.png: worlds solved per block of 20 trials by the still-learning
+  SINS of `chapter5.py table`, over the two training passes and the test worlds, per clutter level;
+* chapter5-case-library.png: the case library's size (positions) against the worlds seen.
+
+The last two read the runs of `python3 experiments/chapter5.py table --out RESULTS`; the first
+two run what they draw (a few seconds). Needs the lara module and matplotlib.
+"""
+import argparse
+import csv
+import json
+import pathlib
+import statistics
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import lara  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+chapter5 = __import__("chapter5")
+
+WORLDS = [5000, 5001, 5002]
+CLUTTER = 0.3
+
+
+class Tracer:
+    """A Python agent that drives a C++ agent and records the schema parameters it uses."""
+
+    def __init__(self, agent):
+        self.agent = agent
+        self.params = []
+
+    def _record(self):
+        p = self.agent.schema_params
+        self.params.append((p.goal_gain, p.obstacle_gain, p.sphere_of_influence, p.noise_gain))
+
+    def start(self, z):
+        u = self.agent.start(z)
+        self._record()
+        return u
+
+    def step(self, reward, z):
+        u = self.agent.step(reward, z)
+        self._record()
+        return u
+
+    def end(self, reward, z, outcome):
+        self.agent.end(reward, z, outcome)
+
+
+def crossings(tuned: dict) -> dict:
+    """name -> (list of (layout, trajectory rows, solved)), schema-parameter traces of world 5000."""
+    sequence = [[0, 100], [0, 100], [WORLDS[0], len(WORLDS)]]
+    agents = {
+        "fixed, best overall": ("motor-schemas", tuned["overall"]["set"], 0),
+        "hand-written cases": ("hand-cases", {}, 0),
+        "SINS (trained, frozen)": ("sins", {"learning_trials": 200}, 200),
+    }
+    out, traces = {}, {}
+    for label, (name, keys, train) in agents.items():
+        scenario = lara.make_problem("rover-navigation", seed=1, clutter=CLUTTER,
+                                     world_sequence=sequence if train else [[WORLDS[0], len(WORLDS)]])
+        agent = lara.make_agent(name, scenario, seed=7, **keys)
+        for t in range(1, train + 1):
+            scenario.begin_trial(t)
+            lara.run_episode(scenario.environment, scenario.task, agent, seed=t)
+        rows = []
+        for k in range(len(WORLDS)):
+            scenario.begin_trial(train + k + 1)
+            tracer = Tracer(agent)
+            positions = []
+            result = lara.run_episode(scenario.environment, scenario.task, _Positions(tracer, positions), seed=100 + k)
+            rows.append((scenario.environment.layout, positions, result.outcome == "terminated"))
+            if k == 0 and name != "motor-schemas":
+                traces[label] = tracer.params
+        out[label] = rows
+    return out, traces
+
+
+class _Positions:
+    """Wraps an agent to keep the odometry's positions (z[0], z[1]) it was given."""
+
+    def __init__(self, inner, positions):
+        self.inner, self.positions = inner, positions
+
+    def start(self, z):
+        self.positions.append((z[0], z[1]))
+        return self.inner.start(z)
+
+    def step(self, reward, z):
+        self.positions.append((z[0], z[1]))
+        return self.inner.step(reward, z)
+
+    def end(self, reward, z, outcome):
+        self.positions.append((z[0], z[1]))
+        self.inner.end(reward, z, outcome)
+
+
+def draw_world(ax, layout):
+    for o in layout.obstacles:
+        ax.add_patch(plt.Circle((o.center[0], o.center[1]), o.radius, color="0.6"))
+    ax.plot(*layout.start, "o", color="tab:green", ms=6)
+    ax.plot(*layout.goal, "*", color="tab:red", ms=12)
+    ax.set_xlim(layout.lower[0], layout.upper[0])
+    ax.set_ylim(layout.lower[1], layout.upper[1])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def figure_trajectories(runs: dict, out: pathlib.Path) -> pathlib.Path:
+    labels = list(runs)
+    fig, axes = plt.subplots(len(labels), len(WORLDS), figsize=(3.2 * len(WORLDS), 3.2 * len(labels)))
+    for i, label in enumerate(labels):
+        for k, (layout, positions, solved) in enumerate(runs[label]):
+            ax = axes[i][k]
+            draw_world(ax, layout)
+            xs, ys = zip(*positions)
+            ax.plot(xs, ys, "-", color="tab:blue", lw=1.0)
+            ax.set_title(f"{label}\nworld {WORLDS[k]}: {'reached' if solved else 'not reached'}", fontsize=8)
+    fig.tight_layout()
+    path = out / "chapter5-trajectories.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def figure_parameters(traces: dict, out: pathlib.Path) -> pathlib.Path:
+    names = ["goal gain", "obstacle gain", "sphere of influence (m)", "noise gain"]
+    fig, axes = plt.subplots(4, 1, figsize=(8, 7), sharex=True)
+    for label, params in traces.items():
+        t = [0.1 * i for i in range(len(params))]
+        for j, ax in enumerate(axes):
+            ax.step(t, [p[j] for p in params], where="post", label=label, lw=1.0)
+            ax.set_ylabel(names[j], fontsize=8)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel(f"time (s), world {WORLDS[0]}, clutter {CLUTTER}")
+    fig.tight_layout()
+    path = out / "chapter5-schema-parameters.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def read_trials(folder: pathlib.Path) -> list:
+    return list(csv.DictReader(open(folder / "results" / "trials.csv")))
+
+
+def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.Path, pathlib.Path]":
+    fig, ax = plt.subplots(figsize=(8, 4))
+    fig2, ax2 = plt.subplots(figsize=(8, 4))
+    block = 20
+    for level in chapter5.LEVELS:
+        folder = results / "table" / str(level) / "sins-learning"
+        if not (folder / "results" / "trials.csv").exists():
+            continue
+        rows = read_trials(folder)
+        trials = max(int(r["trial"]) for r in rows)
+        xs, ys = [], []
+        for a in range(1, trials + 1, block):
+            solved = [float(r["reached_goal"]) for r in rows if a <= int(r["trial"]) < a + block]
+            xs.append(a + block / 2 - 0.5)
+            ys.append(statistics.mean(solved))
+        ax.plot(xs, ys, "-o", ms=3, label=f"clutter {level}")
+        memory = {}
+        for r in rows:
+            memory.setdefault(int(r["trial"]), []).append(float(r["memory"]))
+        ts = sorted(memory)
+        ax2.plot(ts, [statistics.mean(memory[t]) for t in ts], label=f"clutter {level}")
+    for x in (100.5, 200.5):
+        ax.axvline(x, color="0.5", ls="--", lw=0.8)
+        ax2.axvline(x, color="0.5", ls="--", lw=0.8)
+    ax.set_xlabel("trial (1-100: first pass over the training worlds, 101-200: second, 201-300: test worlds)")
+    ax.set_ylabel(f"worlds solved (blocks of {block})")
+    ax.set_ylim(0, 1.02)
+    ax.legend(fontsize=8)
+    ax2.set_xlabel("worlds seen (trials)")
+    ax2.set_ylabel("case positions in the library (mean of 5 learners)")
+    ax2.legend(fontsize=8)
+    for f in (fig, fig2):
+        f.tight_layout()
+    p1, p2 = out / "chapter5-learning-profiles.png", out / "chapter5-case-library.png"
+    fig.savefig(p1, dpi=90)
+    fig2.savefig(p2, dpi=90)
+    plt.close(fig)
+    plt.close(fig2)
+    return p1, p2
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--results", default=str(pathlib.Path(tempfile.gettempdir()) / "lara-chapter5"))
+    ap.add_argument("--out", default=str(chapter5.ROOT / "docs" / "figures"))
+    ap.add_argument("--tuned", default=str(chapter5.ROOT / "experiments" / "chapter5-tuned-fixed.json"))
+    args = ap.parse_args()
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    tuned = json.loads(pathlib.Path(args.tuned).read_text())
+    runs, traces = crossings(tuned)
+    print(figure_trajectories(runs, out))
+    print(figure_parameters(traces, out))
+    for p in figure_profiles(pathlib.Path(args.results), out):
+        print(p)
+
+
+if __name__ == "__main__":
+    main()

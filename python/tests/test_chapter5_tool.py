@@ -1,0 +1,81 @@
+# SPDX-License-Identifier: MIT
+# SPDX-FileCopyrightText: lara contributors
+"""experiments/chapter5.py, the chapter-5 table and Study 1: the figures it prints are those
+computed directly from the runs' trials.csv (test worlds only, world by world), and the
+experiment files it writes cross the world sequence it says."""
+import csv
+import json
+import os
+import pathlib
+import statistics
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CLI = os.environ.get("LARA_CLI")
+TOOL = ROOT / "experiments" / "chapter5.py"
+sys.path.insert(0, str(ROOT / "experiments"))
+import chapter5  # noqa: E402
+
+pytestmark = pytest.mark.skipif(CLI is None, reason="set LARA_CLI to the lara program")
+
+FIXED = {"goal_gain": 1.0, "obstacle_gain": 0.3, "sphere_of_influence": 1.5, "noise_gain": 0.6,
+         "noise_persistence": 40}
+
+
+def tool(*args, out):
+    env = dict(os.environ, LARA_CLI=CLI)
+    done = subprocess.run([sys.executable, str(TOOL), *args, "--out", str(out)], capture_output=True, text=True,
+                          env=env)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_experiment_text_crosses_the_sequence(tmp_path):
+    text = chapter5.experiment_text("sins", {"learning_trials": 2, "cases": {"window": 2}}, {"clutter": 0.05},
+                                    [(0, 2), (5000, 1)], 3, 1)
+    assert "world_sequence = [[0, 2], [5000, 1]]" in text and "[agent.cases]" in text
+    rows = chapter5.run(tmp_path / "run", text)
+    assert [int(r["trial"]) for r in rows] == [1, 2, 3]
+    worlds = chapter5.per_world(rows, 3, 1)
+    assert worlds[0]["solved"] == [float(rows[2]["reached_goal"])]
+
+
+def test_table_is_the_runs(tmp_path):
+    tuned = tmp_path / "tuned.json"
+    tuned.write_text(json.dumps({"overall": {"set": FIXED}, "per_level": {"0.1": {"set": FIXED}}}))
+    stdout = tool("table", "--levels", "0.1", "--replications", "2", "--train-worlds", "2", "--test-worlds", "3",
+                  "--passes", "1", "--tuned", str(tuned), out=tmp_path)
+    rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in stdout.splitlines()
+            if line.startswith("| ") and not line.startswith("| agent")}
+    assert set(rows) == {"fixed-default", "fixed-best-overall", "fixed-tuned-per-level", "hand-cases",
+                         "learning-momentum", "sins-frozen", "sins-learning"}
+    for name, cell in rows.items():
+        trials = list(csv.DictReader(open(tmp_path / "table" / "0.1" / name / "results" / "trials.csv")))
+        first = 3 if name.startswith("sins") else 1  # SINS crosses the two training worlds first
+        test = [r for r in trials if int(r["trial"]) >= first]
+        assert len(test) == 2 * 3
+        per_world = [statistics.mean(float(r["reached_goal"]) for r in test if int(r["trial"]) == first + k)
+                     for k in range(3)]
+        assert cell.startswith(f"{100 * statistics.mean(per_world):.0f} ± ")
+        collisions = statistics.mean(
+            statistics.mean(float(r["collisions"]) for r in test if int(r["trial"]) == first + k) for k in range(3))
+        assert f"({collisions:.2f} coll.)" in cell
+    text = (tmp_path / "table" / "0.1" / "sins-frozen" / "experiment.toml").read_text()
+    assert "world_sequence = [[0, 2], [5000, 3]]" in text and "learning_trials = 2" in text
+
+
+def test_study1_writes_one_row_per_world(tmp_path):
+    stdout = tool("study1", "--levels", "0.05", "--replications", "1", "--train-worlds", "2", "--test-worlds", "2",
+                  "--passes", "2", out=tmp_path)
+    assert "| history |" in stdout
+    rows = list(csv.DictReader(open(tmp_path / "study1.csv")))
+    # 9 cells x 1 replication x (2 learning + 2 maturity) worlds; the second training pass is left out.
+    assert len(rows) == 9 * 4
+    cell = [r for r in rows if r["inputs"] == "current" and r["selection"] == "greedy"]
+    assert [(r["phase"], r["world_seed"]) for r in cell] == [("learning", "0"), ("learning", "1"),
+                                                             ("maturity", "5000"), ("maturity", "5001")]
+    trials = list(csv.DictReader(open(tmp_path / "study1" / "0.05" / "current-greedy" / "results" / "trials.csv")))
+    assert [r["solved"] for r in cell] == [str(int(float(t["reached_goal"]))) for t in trials if t["trial"] in {"1", "2", "5", "6"}]
