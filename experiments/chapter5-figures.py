@@ -86,7 +86,7 @@ def crossings(tuned: dict) -> dict:
             tracer = Tracer(agent)
             positions = []
             result = lara.run_episode(scenario.environment, scenario.task, _Positions(tracer, positions), seed=100 + k)
-            rows.append((scenario.environment.layout, positions, result.outcome == "terminated"))
+            rows.append((scenario.environment.layout, positions, result.outcome == lara.Outcome.TERMINATED))
             if k == 0 and name != "motor-schemas":
                 traces[label] = tracer.params
         out[label] = rows

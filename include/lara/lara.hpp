@@ -49,7 +49,11 @@
 #include "lara/sim/world.hpp"
 #include "lara/sim/world_svg.hpp"
 
+#include "lara/nav/adaptive_schemas.hpp"
+#include "lara/nav/case_perception.hpp"
 #include "lara/nav/motor_schemas.hpp"
+#include "lara/nav/navigation_signals.hpp"
+#include "lara/nav/sins.hpp"
 
 #include "lara/belief/belief.hpp"
 #include "lara/belief/belief_dp.hpp"

@@ -9,6 +9,8 @@ InstanceBased, CaseBased, with skewing), the k-d tree CaseMemory, agents (SarsaA
 LookaheadAgent, LqrAgent, ValueGreedyAgent), dynamic programming on a RegularGrid, and
 run_episode, which runs C++ or Python-defined environments, tasks and agents in lara's loop;
 make_problem / make_agent build any registered problem or agent by name (lara.registry).
+Navigation (thesis ch. 5): CasePerception, the NavigationSignalTracker, SinsParams and
+sins_candidates, hand_cases and momentum_step; the rover world itself is in lara.world.
 """
 
 from lara._core import (
@@ -59,6 +61,24 @@ from lara._core import (
     RegularGrid,
     BeliefDpParams,
     HypothesesValueIteration,
+    CaseEvent,
+    CaseMatch,
+    CasePerception,
+    CasePerceptionParams,
+    HandCase,
+    HandCaseParams,
+    LearningMomentumParams,
+    MomentumSituation,
+    NavigationSignalParams,
+    NavigationSignalTracker,
+    NavigationSignals,
+    SinsInputs,
+    SinsParams,
+    SinsReward,
+    SinsSelection,
+    hand_cases,
+    momentum_step,
+    sins_candidates,
     Rng,
     Scenario,
     SarsaAgent,
@@ -170,6 +190,24 @@ __all__ = [
     "RegularGrid",
     "BeliefDpParams",
     "HypothesesValueIteration",
+    "CaseEvent",
+    "CaseMatch",
+    "CasePerception",
+    "CasePerceptionParams",
+    "HandCase",
+    "HandCaseParams",
+    "LearningMomentumParams",
+    "MomentumSituation",
+    "NavigationSignalParams",
+    "NavigationSignalTracker",
+    "NavigationSignals",
+    "SinsInputs",
+    "SinsParams",
+    "SinsReward",
+    "SinsSelection",
+    "hand_cases",
+    "momentum_step",
+    "sins_candidates",
     "Rng",
     "Scenario",
     "SarsaAgent",

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseMemory', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MotorSchemaParams', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'mass_moments', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -149,6 +149,16 @@ class Agent:
     def observation_space(self) -> BoxSpace:
         """
         The box of the sensations z that start and step take (a copy).
+        """
+    @property
+    def schema_params(self) -> lara._core.MotorSchemaParams | None:
+        """
+        The motor-schema parameters in force (a copy) of a motor-schemas, sins, hand-cases or learning-momentum agent (also behind a perception function); None for any other agent.
+        """
+    @property
+    def sins_state(self) -> dict | None:
+        """
+        A SINS agent's state as a dict: case and position of the current match (-1 before any), candidate in force (-1 before the first choice), cases and positions in the library, learning (this trial), trials started, and the cases created, extended and adapted so far; None for any other agent.
         """
 class AnalyticRayCaster:
     """
@@ -617,6 +627,97 @@ class CaseBasedParams:
     @sigma.setter
     def sigma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+class CaseEvent:
+    """
+    What CasePerception.learn did to the library.
+    
+    Members:
+    
+      NONE : nothing (no room for a new case and no match)
+    
+      CREATED : a new case of the recent history
+    
+      EXTENDED : the matched case grew by the step's (input, output)
+    
+      ADAPTED : the matched case's inputs moved towards the history
+    """
+    ADAPTED: typing.ClassVar[CaseEvent]  # value = <CaseEvent.ADAPTED: 3>
+    CREATED: typing.ClassVar[CaseEvent]  # value = <CaseEvent.CREATED: 1>
+    EXTENDED: typing.ClassVar[CaseEvent]  # value = <CaseEvent.EXTENDED: 2>
+    NONE: typing.ClassVar[CaseEvent]  # value = <CaseEvent.NONE: 0>
+    __members__: typing.ClassVar[dict[str, CaseEvent]]  # value = {'NONE': <CaseEvent.NONE: 0>, 'CREATED': <CaseEvent.CREATED: 1>, 'EXTENDED': <CaseEvent.EXTENDED: 2>, 'ADAPTED': <CaseEvent.ADAPTED: 3>}
+    @typing.overload
+    def __eq__(self, other: CaseEvent) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: CaseEvent) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class CaseMatch:
+    """
+    The alignment of the history with the case library that observe found.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def case_index(self) -> int:
+        """
+        The case (-1: the library is empty).
+        """
+    @property
+    def distance(self) -> float:
+        """
+        The rms distance D of the history's window to the case's (input units; inf when the library is empty).
+        """
+    @property
+    def extending(self) -> bool:
+        """
+        Continues past the case's end (learn appends to it).
+        """
+    @property
+    def kept(self) -> bool:
+        """
+        Continued the case of the previous step.
+        """
+    @property
+    def matched(self) -> bool:
+        """
+        distance <= match_threshold (or kept, or extending).
+        """
+    @property
+    def position(self) -> int:
+        """
+        The aligned position; equal to the case's length for an extending match.
+        """
 class CaseMemory:
     """
     The k-d tree case memory (SPEC section 4): points in R^dim under integer ids in [0, 2^63), with insert, remove, move, k-nearest and radius queries whose results equal a brute-force scan (sorted by distance, then id). Batch queries take an (n, dim) float64 array, return arrays and release the GIL. Threads may share a memory: queries run together, and a modification waits until no other call is using it (and queries wait for it), so every call sees a state between whole calls.
@@ -722,6 +823,227 @@ class CaseMemory:
         """
         Number of points stored.
         """
+class CasePerception:
+    """
+    Case-based perception (SPEC section 7; thesis ch. 5.1): a library of cases, each a series of (input, output) pairs with value estimates at every position, matched against the recent history of inputs by a k-d tree search. Per step: observe(input), then learn(output) (or record(output), which changes nothing but the history). Threads may share one: every call holds its lock.
+    """
+    def __init__(self, input_dim: typing.SupportsInt | typing.SupportsIndex, output_dim: typing.SupportsInt | typing.SupportsIndex, values_per_position: typing.SupportsInt | typing.SupportsIndex = 0, params: CasePerceptionParams = ...) -> None:
+        """
+        An empty library for inputs of input_dim (1 to 4096) and outputs of output_dim (0 to 4096) numbers, keeping values_per_position (0 to 100000) value estimates at every case position.
+        """
+    def __repr__(self) -> str:
+        ...
+    def add_case(self, inputs: typing.Any, outputs: typing.Any, values: typing.Any = None) -> int:
+        """
+        Add a case from (input_dim, n) inputs and (output_dim, n) outputs, one column per position (n in [1, max_case_length]), with (values_per_position, n) values (None: initial_value; with shared_values the first column's); returns its index. ValueError when the library is full.
+        """
+    def begin(self) -> None:
+        """
+        Start a new sequence: forget the history and the current case (not the library).
+        """
+    def best_match_brute_force(self) -> CaseMatch:
+        """
+        The best alignment over every case and position by direct computation (no index, no keep rule): the oracle of the k-d tree search. Needs a history.
+        """
+    def case_length(self, c: typing.SupportsInt | typing.SupportsIndex) -> int:
+        """
+        Positions of case c.
+        """
+    def distance(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        D(c, j): the rms distance of the current history's window to case c aligned at position j (input units). Needs a history.
+        """
+    def input(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Input j of case c (a copy).
+        """
+    def learn(self, output: typing.Any) -> CaseEvent:
+        """
+        The step's output (output_dim finite numbers) is known: store it and extend, create or adapt a case; returns what was done. Needs an observe first (ValueError otherwise).
+        """
+    def observe(self, input: typing.Any, learning: bool = True) -> CaseMatch:
+        """
+        Append `input` (input_dim finite numbers) to the history and return the match: the current case kept while its next position matches within keep_threshold, else the best alignment of the library. `learning` allows an extending match. ValueError when called twice without learn or record.
+        """
+    def output(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        Output j of case c (a copy).
+        """
+    def record(self, output: typing.Any) -> None:
+        """
+        As learn, without changing the library (the output enters the history only).
+        """
+    def set_params(self, params: CasePerceptionParams) -> None:
+        """
+        Change thresholds, rates and max_cases (validated; max_cases at least case_count); window, max_case_length and shared_values must stay as they are (ValueError otherwise).
+        """
+    def set_values(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex, values: typing.Any) -> None:
+        """
+        Set the values at position j of case c (values_per_position finite numbers; with shared_values, those of every position of the case).
+        """
+    def similarity(self, distance: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        exp(-(distance / match_threshold)^2).
+        """
+    def values(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        The values at position j of case c (a copy; with shared_values, the case's one value vector).
+        """
+    @property
+    def case_count(self) -> int:
+        """
+        Cases in the library.
+        """
+    @property
+    def history_size(self) -> int:
+        """
+        Inputs in the history since begin (at most max(window, 2)).
+        """
+    @property
+    def input_dim(self) -> int:
+        """
+        Numbers per input.
+        """
+    @property
+    def match(self) -> CaseMatch:
+        """
+        The match of the last observe (after learn: the case and position now aligned); a copy.
+        """
+    @property
+    def output_dim(self) -> int:
+        """
+        Numbers per output.
+        """
+    @property
+    def params(self) -> CasePerceptionParams:
+        """
+        The (validated) parameters (a copy).
+        """
+    @property
+    def positions(self) -> int:
+        """
+        Positions over all cases.
+        """
+    @property
+    def values_per_position(self) -> int:
+        """
+        Value estimates kept at every case position.
+        """
+class CasePerceptionParams:
+    """
+    Case-based perception (SPEC section 7; thesis ch. 5.1): the history window, the library's size and the match, keep and adaptation rules.
+    
+    Fields (keyword arguments of the constructor):
+        window: inputs of history compared with a case (default 4; [1, 64])
+        max_case_length: positions a case may grow to (default 30; [1, 100000])
+        max_cases: cases the library may hold (default 200; [1, 1000000])
+        match_threshold: a best match farther than this creates a case (when there is room) (default 0.15; > 0; input units, rms)
+        keep_threshold: the current case is kept while its next position is this close (default 0.2; > 0; input units, rms)
+        adaptation_rate: step of a matched case's inputs towards the history (default 0.1; [0, 1])
+        inherit_values: a new case starts with the values of the best match (default true)
+        initial_value: values of a new case without a match to inherit from (default 0)
+        shared_values: one value vector per case, shared by its positions (false: one per position) (default false)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: CasePerceptionParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def adaptation_rate(self) -> float:
+        """
+        step of a matched case's inputs towards the history (default 0.1; [0, 1])
+        """
+    @adaptation_rate.setter
+    def adaptation_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inherit_values(self) -> bool:
+        """
+        a new case starts with the values of the best match (default true)
+        """
+    @inherit_values.setter
+    def inherit_values(self, arg1: bool) -> None:
+        ...
+    @property
+    def initial_value(self) -> float:
+        """
+        values of a new case without a match to inherit from (default 0)
+        """
+    @initial_value.setter
+    def initial_value(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def keep_threshold(self) -> float:
+        """
+        the current case is kept while its next position is this close (default 0.2; > 0; input units, rms)
+        """
+    @keep_threshold.setter
+    def keep_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def match_threshold(self) -> float:
+        """
+        a best match farther than this creates a case (when there is room) (default 0.15; > 0; input units, rms)
+        """
+    @match_threshold.setter
+    def match_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_case_length(self) -> int:
+        """
+        positions a case may grow to (default 30; [1, 100000])
+        """
+    @max_case_length.setter
+    def max_case_length(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_cases(self) -> int:
+        """
+        cases the library may hold (default 200; [1, 1000000])
+        """
+    @max_cases.setter
+    def max_cases(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shared_values(self) -> bool:
+        """
+        one value vector per case, shared by its positions (false: one per position) (default false)
+        """
+    @shared_values.setter
+    def shared_values(self, arg1: bool) -> None:
+        ...
+    @property
+    def window(self) -> int:
+        """
+        inputs of history compared with a case (default 4; [1, 64])
+        """
+    @window.setter
+    def window(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
 class CasePlacement:
     """
     Initial placement of the cases in the skewed unit box.
@@ -1533,6 +1855,132 @@ class FiniteHorizonParams:
     @horizon.setter
     def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class HandCase:
+    """
+    One hand-written case of the hand-case agent: a condition on the signals (bounds inclusive below, exclusive above) and the schema parameters it sets.
+    """
+    def __repr__(self) -> str:
+        ...
+    def applies(self, signals: NavigationSignals, goal_distance: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        True when every condition holds for `signals` and `goal_distance` (metres).
+        """
+    @property
+    def density_high(self) -> float:
+        """
+        Upper bound of D.
+        """
+    @property
+    def density_low(self) -> float:
+        """
+        Lower bound of D.
+        """
+    @property
+    def goal_distance_high(self) -> float:
+        """
+        The distance to the goal is below this, metres.
+        """
+    @property
+    def goal_high(self) -> float:
+        """
+        Upper bound of G.
+        """
+    @property
+    def goal_low(self) -> float:
+        """
+        Lower bound of G.
+        """
+    @property
+    def motion_high(self) -> float:
+        """
+        Upper bound of A.
+        """
+    @property
+    def motion_low(self) -> float:
+        """
+        Lower bound of A.
+        """
+    @property
+    def name(self) -> str:
+        """
+        The case's name.
+        """
+    @property
+    def relative_high(self) -> float:
+        """
+        Upper bound of R.
+        """
+    @property
+    def relative_low(self) -> float:
+        """
+        Lower bound of R.
+        """
+    @property
+    def schemas(self) -> MotorSchemaParams:
+        """
+        The schema parameters the case sets (MotorSchemaParams).
+        """
+class HandCaseParams:
+    """
+    The hand-case agent (ACBARR-style case selection; thesis ch. 5.4).
+    
+    Fields (keyword arguments of the constructor):
+        period: decisions between case choices (default 5; [1, 100000])
+        min_hold: periods a chosen case is kept at least (default 2; [1, 100000])
+        signals: input signals (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: HandCaseParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def min_hold(self) -> int:
+        """
+        periods a chosen case is kept at least (default 2; [1, 100000])
+        """
+    @min_hold.setter
+    def min_hold(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> int:
+        """
+        decisions between case choices (default 5; [1, 100000])
+        """
+    @period.setter
+    def period(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def signals(self) -> NavigationSignalParams:
+        """
+        input signals (a nested parameter object)
+        """
+    @signals.setter
+    def signals(self, arg1: NavigationSignalParams) -> None:
+        ...
 class HypothesesValueIteration:
     """
     The Bayes-optimal values of a two-hypothesis unknown-mass problem over (p, v, P(light)).
@@ -1873,6 +2321,112 @@ class LearnedTransitionModel(TransitionModel):
         """
         The box of the states x (with `actions`, it spans the unit box of (x, u)).
         """
+class LearningMomentumParams:
+    """
+    Learning momentum (after Clark, Arkin and Ram 1992; thesis ch. 5.4).
+    
+    Fields (keyword arguments of the constructor):
+        period: decisions between adjustments (default 5; [1, 100000])
+        momentum: scale of every adjustment step (default 1; [0, 100])
+        lower: lower bounds of goal gain, obstacle gain, sphere (m), noise gain (default [0.1, 0.1, 0.3, 0]; 4 entries, each >= 0)
+        upper: upper bounds (each above its lower bound) (default [1.5, 2, 2.5, 1]; 4 entries, each >= 0)
+        progress_threshold: G above this is progress (default 0.3; [-1, 1])
+        motion_threshold: A below this is no movement (default 0.1; [0, 1])
+        density_threshold: D at or above this means obstacles around (default 0.2; [0, 1])
+        signals: input signals (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: LearningMomentumParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def density_threshold(self) -> float:
+        """
+        D at or above this means obstacles around (default 0.2; [0, 1])
+        """
+    @density_threshold.setter
+    def density_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        lower bounds of goal gain, obstacle gain, sphere (m), noise gain (default [0.1, 0.1, 0.3, 0]; 4 entries, each >= 0)
+        """
+    @lower.setter
+    def lower(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"]) -> None:
+        ...
+    @property
+    def momentum(self) -> float:
+        """
+        scale of every adjustment step (default 1; [0, 100])
+        """
+    @momentum.setter
+    def momentum(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def motion_threshold(self) -> float:
+        """
+        A below this is no movement (default 0.1; [0, 1])
+        """
+    @motion_threshold.setter
+    def motion_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> int:
+        """
+        decisions between adjustments (default 5; [1, 100000])
+        """
+    @period.setter
+    def period(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def progress_threshold(self) -> float:
+        """
+        G above this is progress (default 0.3; [-1, 1])
+        """
+    @progress_threshold.setter
+    def progress_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def signals(self) -> NavigationSignalParams:
+        """
+        input signals (a nested parameter object)
+        """
+    @signals.setter
+    def signals(self, arg1: NavigationSignalParams) -> None:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        upper bounds (each above its lower bound) (default [1.5, 2, 2.5, 1]; 4 entries, each >= 0)
+        """
+    @upper.setter
+    def upper(self, arg1: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[4, 1]"]) -> None:
+        ...
 class LookaheadAgent(Agent):
     """
     Model-based lookahead with real-time DP backups of V (SPEC section 3; thesis ch. 6). Owns copies of `v` and of `model`. to_bytes/from_bytes/save/load between trials; pickles with a LearnedTransitionModel (a known model refers to a simulator and is not data).
@@ -2229,6 +2783,61 @@ class ModelOutcome:
         """
         task.is_terminal(x'): the value beyond x' is 0.
         """
+class MomentumSituation:
+    """
+    The situations of learning momentum, in the order tested.
+    
+    Members:
+    
+      NO_MOVEMENT : absolute motion below motion_threshold
+    
+      PROGRESS : goal motion above progress_threshold
+    
+      BLOCKED_BY_OBSTACLES : obstacle density at density_threshold or above
+    
+      NO_PROGRESS : none of the above
+    """
+    BLOCKED_BY_OBSTACLES: typing.ClassVar[MomentumSituation]  # value = <MomentumSituation.BLOCKED_BY_OBSTACLES: 2>
+    NO_MOVEMENT: typing.ClassVar[MomentumSituation]  # value = <MomentumSituation.NO_MOVEMENT: 0>
+    NO_PROGRESS: typing.ClassVar[MomentumSituation]  # value = <MomentumSituation.NO_PROGRESS: 3>
+    PROGRESS: typing.ClassVar[MomentumSituation]  # value = <MomentumSituation.PROGRESS: 1>
+    __members__: typing.ClassVar[dict[str, MomentumSituation]]  # value = {'NO_MOVEMENT': <MomentumSituation.NO_MOVEMENT: 0>, 'PROGRESS': <MomentumSituation.PROGRESS: 1>, 'BLOCKED_BY_OBSTACLES': <MomentumSituation.BLOCKED_BY_OBSTACLES: 2>, 'NO_PROGRESS': <MomentumSituation.NO_PROGRESS: 3>}
+    @typing.overload
+    def __eq__(self, other: MomentumSituation) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: MomentumSituation) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class MotorSchemaParams:
     """
     The motor-schema parameters (the output vector that SINS adapts).
@@ -2307,6 +2916,137 @@ class MotorSchemaParams:
         """
     @sphere_of_influence.setter
     def sphere_of_influence(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class NavigationSignalParams:
+    """
+    The navigation signals of SINS (SPEC section 7; thesis ch. 5.3): the window and the density radius.
+    
+    Fields (keyword arguments of the constructor):
+        window: decisions over which motion is measured (default 10; [1, 100000])
+        density_radius: a ray with less clearance counts as blocked (default 2; > 0; m)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: NavigationSignalParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def density_radius(self) -> float:
+        """
+        a ray with less clearance counts as blocked (default 2; > 0; m)
+        """
+    @density_radius.setter
+    def density_radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def window(self) -> int:
+        """
+        decisions over which motion is measured (default 10; [1, 100000])
+        """
+    @window.setter
+    def window(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class NavigationSignalTracker:
+    """
+    Computes the navigation signals from a stream of rover sensations (the odometry's estimates, never the true state).
+    """
+    def __init__(self, layout: RoverObservationLayout, decision_interval: typing.SupportsFloat | typing.SupportsIndex, params: NavigationSignalParams = ...) -> None:
+        """
+        A tracker for sensations of `layout` (a RoverWorld's observation_layout, copied) taken every `decision_interval` seconds (> 0).
+        """
+    def __repr__(self) -> str:
+        ...
+    def begin(self) -> None:
+        """
+        Start a trial (forget the motion history).
+        """
+    def update(self, z: typing.Any) -> NavigationSignals:
+        """
+        Add sensation z (the layout's size, finite) and return the signals over the window ending at it.
+        """
+    @property
+    def decision_interval(self) -> float:
+        """
+        Seconds between sensations.
+        """
+    @property
+    def params(self) -> NavigationSignalParams:
+        """
+        The (validated) parameters (a copy).
+        """
+    @property
+    def signals(self) -> NavigationSignals:
+        """
+        The signals of the last update (a copy).
+        """
+class NavigationSignals:
+    """
+    The four input signals of SINS: obstacle density D, absolute motion A, relative motion R and motion towards the goal G.
+    """
+    def __init__(self, obstacle_density: typing.SupportsFloat | typing.SupportsIndex = 0.0, absolute_motion: typing.SupportsFloat | typing.SupportsIndex = 0.0, relative_motion: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_motion: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Signals with the values given (0 by default).
+        """
+    def __repr__(self) -> str:
+        ...
+    def vector(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        (D, A, R, G) as an array.
+        """
+    @property
+    def absolute_motion(self) -> float:
+        """
+        A: net displacement over the window over the distance at full speed, in [0, 1].
+        """
+    @absolute_motion.setter
+    def absolute_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def goal_motion(self) -> float:
+        """
+        G: the decrease of the goal distance over the distance at full speed, in [-1, 1].
+        """
+    @goal_motion.setter
+    def goal_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle_density(self) -> float:
+        """
+        D: the fraction of rays with less clearance than density_radius, in [0, 1].
+        """
+    @obstacle_density.setter
+    def obstacle_density(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def relative_motion(self) -> float:
+        """
+        R: net displacement over the path driven in the window, in [0, 1].
+        """
+    @relative_motion.setter
+    def relative_motion(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class NavigationTask(Task):
     """
@@ -3993,6 +4733,10 @@ class Scenario:
     """
     def __repr__(self) -> str:
         ...
+    def begin_trial(self, t: typing.SupportsInt | typing.SupportsIndex) -> None:
+        """
+        Prepare trial t (1-based) as the experiment runner does before it: a problem whose instance changes between trials (rover-navigation with a world_sequence) switches its world and task here, in place (environment and task stay the same objects); any other scenario is unchanged. Without a call a scenario stays the instance it was built as (trial 1's).
+        """
     def remake(self) -> Scenario:
         """
         A fresh instance of the same problem and seed.
@@ -4042,6 +4786,400 @@ class Scenario:
         """
         The task.
         """
+class SinsInputs:
+    """
+    What a SINS case sees.
+    
+    Members:
+    
+      CURRENT : the signals now (window 1)
+    
+      HISTORY : the signals over the case window
+    
+      HISTORY_PARAMETERS : the signals and the schema parameters in force, over the window
+    """
+    CURRENT: typing.ClassVar[SinsInputs]  # value = <SinsInputs.CURRENT: 0>
+    HISTORY: typing.ClassVar[SinsInputs]  # value = <SinsInputs.HISTORY: 1>
+    HISTORY_PARAMETERS: typing.ClassVar[SinsInputs]  # value = <SinsInputs.HISTORY_PARAMETERS: 2>
+    __members__: typing.ClassVar[dict[str, SinsInputs]]  # value = {'CURRENT': <SinsInputs.CURRENT: 0>, 'HISTORY': <SinsInputs.HISTORY: 1>, 'HISTORY_PARAMETERS': <SinsInputs.HISTORY_PARAMETERS: 2>}
+    @typing.overload
+    def __eq__(self, other: SinsInputs) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SinsInputs) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SinsParams:
+    """
+    SINS, the self-improving navigation system (SPEC section 7; thesis ch. 5.3): inputs, selection, reward, the candidate levels, SARSA(lambda) and the sub-tables cases and signals.
+    
+    Fields (keyword arguments of the constructor):
+        inputs: current: the signals now; history: over the case window; history-parameters: with the schema parameters in force (default "history"; current | history | history-parameters)
+        selection: greedy, epsilon-greedy or boltzmann over the matched position's values (default "epsilon-greedy"; greedy | epsilon-greedy | boltzmann)
+        reward: task: the task's reward; record-progress: progress past the closest approach so far (default "task"; task | record-progress)
+        period: decisions between parameter choices (default 5; [1, 100000])
+        goal_levels: candidate move-to-goal gains (default [0.5, 1]; each [0, 100])
+        obstacle_levels: candidate avoid-obstacle gains (default [0.3, 0.6]; each [0, 100])
+        sphere_levels: candidate spheres of influence (default [1, 1.5]; each (0, 100]; m)
+        noise_levels: candidate noise gains (default [0.3, 0.8]; each [0, 100])
+        noise_persistence: decisions a noise direction is held (default 40; [1, 1000000])
+        alpha: value step size (default 0.2; [0, 1])
+        alpha_half_life: step size alpha * h / (h + trials before this one); 0: constant (default 50; >= 0; trials)
+        gamma: discount per period (default 0.9; [0, 1])
+        lambda_: trace decay (default 0.7; [0, 1])
+        epsilon: epsilon-greedy: chance of a uniform candidate (default 0.1; [0, 1])
+        temperature: boltzmann: temperature of exp(Q / T) (default 0.1; > 0)
+        stall_penalty: subtracted from a period's reward when the rover barely moved (default 0.5; >= 0)
+        time_penalty: record-progress: reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        collision_penalty: record-progress: reward -collision_penalty per bump (default 1; >= 0)
+        goal_reward: record-progress: added when the trial ends at the goal (default 10)
+        stall_threshold: absolute motion below which a period is a stall (default 0.1; [0, 1])
+        learning_trials: trials with learning (-1: every trial); later trials are greedy on the frozen library (default -1; >= -1)
+        cases: case-based perception (a nested parameter object)
+        signals: input signals (a nested parameter object)
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: SinsParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def alpha(self) -> float:
+        """
+        value step size (default 0.2; [0, 1])
+        """
+    @alpha.setter
+    def alpha(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def alpha_half_life(self) -> float:
+        """
+        step size alpha * h / (h + trials before this one); 0: constant (default 50; >= 0; trials)
+        """
+    @alpha_half_life.setter
+    def alpha_half_life(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def cases(self) -> CasePerceptionParams:
+        """
+        case-based perception (a nested parameter object)
+        """
+    @cases.setter
+    def cases(self, arg1: CasePerceptionParams) -> None:
+        ...
+    @property
+    def collision_penalty(self) -> float:
+        """
+        record-progress: reward -collision_penalty per bump (default 1; >= 0)
+        """
+    @collision_penalty.setter
+    def collision_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def epsilon(self) -> float:
+        """
+        epsilon-greedy: chance of a uniform candidate (default 0.1; [0, 1])
+        """
+    @epsilon.setter
+    def epsilon(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def gamma(self) -> float:
+        """
+        discount per period (default 0.9; [0, 1])
+        """
+    @gamma.setter
+    def gamma(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def goal_levels(self) -> list[float]:
+        """
+        candidate move-to-goal gains (default [0.5, 1]; each [0, 100])
+        """
+    @goal_levels.setter
+    def goal_levels(self, arg1: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def goal_reward(self) -> float:
+        """
+        record-progress: added when the trial ends at the goal (default 10)
+        """
+    @goal_reward.setter
+    def goal_reward(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def inputs(self) -> SinsInputs:
+        """
+        current: the signals now; history: over the case window; history-parameters: with the schema parameters in force (default "history"; current | history | history-parameters)
+        """
+    @inputs.setter
+    def inputs(self, arg1: SinsInputs) -> None:
+        ...
+    @property
+    def lambda_(self) -> float:
+        """
+        trace decay (default 0.7; [0, 1])
+        """
+    @lambda_.setter
+    def lambda_(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def learning_trials(self) -> int:
+        """
+        trials with learning (-1: every trial); later trials are greedy on the frozen library (default -1; >= -1)
+        """
+    @learning_trials.setter
+    def learning_trials(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_levels(self) -> list[float]:
+        """
+        candidate noise gains (default [0.3, 0.8]; each [0, 100])
+        """
+    @noise_levels.setter
+    def noise_levels(self, arg1: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def noise_persistence(self) -> int:
+        """
+        decisions a noise direction is held (default 40; [1, 1000000])
+        """
+    @noise_persistence.setter
+    def noise_persistence(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def obstacle_levels(self) -> list[float]:
+        """
+        candidate avoid-obstacle gains (default [0.3, 0.6]; each [0, 100])
+        """
+    @obstacle_levels.setter
+    def obstacle_levels(self, arg1: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def period(self) -> int:
+        """
+        decisions between parameter choices (default 5; [1, 100000])
+        """
+    @period.setter
+    def period(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reward(self) -> SinsReward:
+        """
+        task: the task's reward; record-progress: progress past the closest approach so far (default "task"; task | record-progress)
+        """
+    @reward.setter
+    def reward(self, arg1: SinsReward) -> None:
+        ...
+    @property
+    def selection(self) -> SinsSelection:
+        """
+        greedy, epsilon-greedy or boltzmann over the matched position's values (default "epsilon-greedy"; greedy | epsilon-greedy | boltzmann)
+        """
+    @selection.setter
+    def selection(self, arg1: SinsSelection) -> None:
+        ...
+    @property
+    def signals(self) -> NavigationSignalParams:
+        """
+        input signals (a nested parameter object)
+        """
+    @signals.setter
+    def signals(self, arg1: NavigationSignalParams) -> None:
+        ...
+    @property
+    def sphere_levels(self) -> list[float]:
+        """
+        candidate spheres of influence (default [1, 1.5]; each (0, 100]; m)
+        """
+    @sphere_levels.setter
+    def sphere_levels(self, arg1: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def stall_penalty(self) -> float:
+        """
+        subtracted from a period's reward when the rover barely moved (default 0.5; >= 0)
+        """
+    @stall_penalty.setter
+    def stall_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stall_threshold(self) -> float:
+        """
+        absolute motion below which a period is a stall (default 0.1; [0, 1])
+        """
+    @stall_threshold.setter
+    def stall_threshold(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def temperature(self) -> float:
+        """
+        boltzmann: temperature of exp(Q / T) (default 0.1; > 0)
+        """
+    @temperature.setter
+    def temperature(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_penalty(self) -> float:
+        """
+        record-progress: reward -time_penalty per second (default 0.1; >= 0; 1/s)
+        """
+    @time_penalty.setter
+    def time_penalty(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class SinsReward:
+    """
+    The reward SINS learns from.
+    
+    Members:
+    
+      TASK : the task's reward
+    
+      RECORD_PROGRESS : progress past the closest approach to the goal so far, minus time and collision penalties
+    """
+    RECORD_PROGRESS: typing.ClassVar[SinsReward]  # value = <SinsReward.RECORD_PROGRESS: 1>
+    TASK: typing.ClassVar[SinsReward]  # value = <SinsReward.TASK: 0>
+    __members__: typing.ClassVar[dict[str, SinsReward]]  # value = {'TASK': <SinsReward.TASK: 0>, 'RECORD_PROGRESS': <SinsReward.RECORD_PROGRESS: 1>}
+    @typing.overload
+    def __eq__(self, other: SinsReward) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SinsReward) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class SinsSelection:
+    """
+    How SINS picks a candidate from the matched position's values.
+    
+    Members:
+    
+      GREEDY : the largest value
+    
+      EPSILON_GREEDY : a uniform candidate with probability epsilon, else greedy
+    
+      BOLTZMANN : probability proportional to exp(Q / temperature)
+    """
+    BOLTZMANN: typing.ClassVar[SinsSelection]  # value = <SinsSelection.BOLTZMANN: 2>
+    EPSILON_GREEDY: typing.ClassVar[SinsSelection]  # value = <SinsSelection.EPSILON_GREEDY: 1>
+    GREEDY: typing.ClassVar[SinsSelection]  # value = <SinsSelection.GREEDY: 0>
+    __members__: typing.ClassVar[dict[str, SinsSelection]]  # value = {'GREEDY': <SinsSelection.GREEDY: 0>, 'EPSILON_GREEDY': <SinsSelection.EPSILON_GREEDY: 1>, 'BOLTZMANN': <SinsSelection.BOLTZMANN: 2>}
+    @typing.overload
+    def __eq__(self, other: SinsSelection) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: SinsSelection) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class SkewKind:
     """
     The family of a skewing map (thesis ch. 4.3).
@@ -5289,9 +6427,17 @@ def generate_world(params: WorldGeneratorParams, seed: typing.SupportsInt | typi
     """
     A world from the seeded generator (same seed, same world, bit for bit).
     """
+def hand_cases() -> list[HandCase]:
+    """
+    The library of the hand-case agent, in the order the conditions are tried (the last always holds): a list of HandCase (copies).
+    """
 def mass_moments(mean: typing.SupportsFloat | typing.SupportsIndex, std: typing.SupportsFloat | typing.SupportsIndex, theta_low: typing.SupportsFloat | typing.SupportsIndex, theta_high: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     """
     (mean, std) of the mass m = 1/theta for theta ~ N(mean, std^2) restricted to [theta_low, theta_high].
+    """
+def momentum_step(situation: MomentumSituation) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+    """
+    The step of (goal gain, obstacle gain, sphere of influence, noise gain) per period in `situation`.
     """
 def pendulum_upright(x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> bool:
     """
@@ -5347,6 +6493,10 @@ def run_navigation_trial(world: RoverWorld, task: NavigationTask, params: MotorS
     """
     One navigation trial of the fixed motor-schema agent; returns a dict.
     """
+def sins_candidates(params: SinsParams = ...) -> list[MotorSchemaParams]:
+    """
+    The candidate schema parameters of SINS: the product of the level lists (goal varying slowest), a list of MotorSchemaParams.
+    """
 def stream_id(name: str) -> int:
     """
     The stable stream id of a component name (FNV-1a).
@@ -5376,4 +6526,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1311
+_one_line_functions: int = 1584

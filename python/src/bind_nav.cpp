@@ -210,6 +210,12 @@ void bind_case_perception(py::module_& m) {
                              "Value estimates kept at every case position.")
       .def_property_readonly("params", [](const PyCasePerception& p) { return p.perception.params(); },
                              "The (validated) parameters (a copy).")
+      .def("set_params", [](PyCasePerception& p, const CasePerceptionParams& params) {
+        WriteAccess access(p.lock, "CasePerception");
+        p.perception.set_params(params);
+      }, py::arg("params"),
+           "Change thresholds, rates and max_cases (validated; max_cases at least case_count); window, "
+           "max_case_length and shared_values must stay as they are (ValueError otherwise).")
       .def_property_readonly("case_count", [](const PyCasePerception& p) {
         ReadAccess access(p.lock, "CasePerception");
         return p.perception.case_count();

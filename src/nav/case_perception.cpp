@@ -106,9 +106,11 @@ double CasePerception::distance(int c, int j) const {
   LARA_CHECK(c >= 0 && c < case_count() && j >= 0 && j < cases_[static_cast<std::size_t>(c)].length,
              "case_perception: no position ", j, " in case ", c);
   LARA_CHECK(!history_in_.empty(), "case_perception: distance needs a history (call observe first)");
-  window_of(c, j, scratch_);
-  history_window(query_);
-  return std::sqrt((scratch_ - query_).squaredNorm() / params_.window);
+  // Local vectors: const queries keep no scratch state (they may run concurrently).
+  Eigen::VectorXd window(input_dim_ * params_.window), history(input_dim_ * params_.window);
+  window_of(c, j, window);
+  history_window(history);
+  return std::sqrt((window - history).squaredNorm() / params_.window);
 }
 
 double CasePerception::similarity(double distance) const {
@@ -198,13 +200,14 @@ CaseMatch CasePerception::best_match_brute_force() const {
   CaseMatch best;
   best.distance = std::numeric_limits<double>::infinity();
   double best_squared = std::numeric_limits<double>::infinity();
-  history_window(query_);
+  Eigen::VectorXd window(input_dim_ * params_.window), history(input_dim_ * params_.window);
+  history_window(history);
   for (int c = 0; c < case_count(); ++c) {
     for (int j = 0; j < cases_[static_cast<std::size_t>(c)].length; ++j) {
-      window_of(c, j, scratch_);
+      window_of(c, j, window);
       // Dimension order, as the case memory accumulates it: the same bits.
       double s = 0.0;
-      for (Eigen::Index i = 0; i < query_.size(); ++i) s += (query_(i) - scratch_(i)) * (query_(i) - scratch_(i));
+      for (Eigen::Index i = 0; i < history.size(); ++i) s += (history(i) - window(i)) * (history(i) - window(i));
       if (s < best_squared) {
         best_squared = s;
         best.case_index = c;

@@ -105,7 +105,9 @@ struct CaseMatch {
 /// What `learn` did.
 enum class CaseEvent { None, Created, Extended, Adapted };
 
-/// A library of cases and the history matched against it. Not thread-safe.
+/// A library of cases and the history matched against it. Const member functions keep no
+/// scratch state (concurrent queries are safe); observe, learn, record and add_case need
+/// exclusive access.
 class CasePerception {
  public:
   /// `values_per_position` (>= 0) value estimates are kept at every case position.
@@ -185,7 +187,7 @@ class CasePerception {
   Eigen::VectorXd pending_;  // the input of the last observe, not yet learnt or recorded
   bool observed_ = false;
   CaseMatch match_;
-  mutable Eigen::VectorXd scratch_, query_;
+  Eigen::VectorXd scratch_, query_;  // observe and learn only: const queries use their own
   std::vector<Neighbor> found_;
 };
 
