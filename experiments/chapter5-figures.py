@@ -159,7 +159,11 @@ def figure_parameters(traces: dict, out: pathlib.Path) -> pathlib.Path:
 
 
 def read_trials(folder: pathlib.Path) -> list:
-    return list(csv.DictReader(open(folder / "results" / "trials.csv")))
+    """The trials of every seed's run under folder (seed-S/results/trials.csv)."""
+    rows = []
+    for path in sorted(folder.glob("seed-*/results/trials.csv")):
+        rows += list(csv.DictReader(open(path)))
+    return rows
 
 
 def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.Path, pathlib.Path]":
@@ -167,10 +171,9 @@ def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.
     fig2, ax2 = plt.subplots(figsize=(8, 4))
     block = 20
     for level in chapter5.LEVELS:
-        folder = results / "table" / str(level) / "sins-learning"
-        if not (folder / "results" / "trials.csv").exists():
+        rows = read_trials(results / "table" / str(level) / "sins-learning")
+        if not rows:
             continue
-        rows = read_trials(folder)
         trials = max(int(r["trial"]) for r in rows)
         xs, ys = [], []
         for a in range(1, trials + 1, block):
@@ -191,7 +194,7 @@ def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.
     ax.set_ylim(0, 1.02)
     ax.legend(fontsize=8)
     ax2.set_xlabel("worlds seen (trials)")
-    ax2.set_ylabel("case positions in the library (mean of 5 learners)")
+    ax2.set_ylabel("case positions in the library (mean over the learners)")
     ax2.legend(fontsize=8)
     for f in (fig, fig2):
         f.tight_layout()

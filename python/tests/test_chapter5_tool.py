@@ -46,29 +46,33 @@ def test_experiment_text_crosses_the_sequence(tmp_path):
 def test_table_is_the_runs(tmp_path):
     tuned = tmp_path / "tuned.json"
     tuned.write_text(json.dumps({"overall": {"set": FIXED}, "per_level": {"0.1": {"set": FIXED}}}))
-    stdout = tool("table", "--levels", "0.1", "--replications", "2", "--train-worlds", "2", "--test-worlds", "3",
+    stdout = tool("table", "--levels", "0.1", "--seeds", "7-8", "--train-worlds", "2", "--test-worlds", "3",
                   "--passes", "1", "--tuned", str(tuned), out=tmp_path)
     rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in stdout.splitlines()
             if line.startswith("| ") and not line.startswith("| agent")}
     assert set(rows) == {"fixed-default", "fixed-best-overall", "fixed-tuned-per-level", "hand-cases",
                          "learning-momentum", "sins-frozen", "sins-learning"}
     for name, cell in rows.items():
-        trials = list(csv.DictReader(open(tmp_path / "table" / "0.1" / name / "results" / "trials.csv")))
+        trials = {seed: list(csv.DictReader(open(tmp_path / "table" / "0.1" / name / f"seed-{seed}" / "results" /
+                                                 "trials.csv"))) for seed in (7, 8)}
         first = 3 if name.startswith("sins") else 1  # SINS crosses the two training worlds first
-        test = [r for r in trials if int(r["trial"]) >= first]
+        by_seed = {seed: [r for r in rows if int(r["trial"]) >= first] for seed, rows in trials.items()}
+        test = by_seed[7] + by_seed[8]
         assert len(test) == 2 * 3
         per_world = [statistics.mean(float(r["reached_goal"]) for r in test if int(r["trial"]) == first + k)
                      for k in range(3)]
         assert cell.startswith(f"{100 * statistics.mean(per_world):.0f} ± ")
+        shares = sorted(statistics.mean(float(r["reached_goal"]) for r in rows) for rows in by_seed.values())
+        assert f"[{100 * shares[0]:.0f}–{100 * shares[1]:.0f}]" in cell
         collisions = statistics.mean(
             statistics.mean(float(r["collisions"]) for r in test if int(r["trial"]) == first + k) for k in range(3))
         assert f"({collisions:.2f} coll.)" in cell
-    text = (tmp_path / "table" / "0.1" / "sins-frozen" / "experiment.toml").read_text()
-    assert "world_sequence = [[0, 2], [5000, 3]]" in text and "learning_trials = 2" in text
+    text = (tmp_path / "table" / "0.1" / "sins-frozen" / "seed-8" / "experiment.toml").read_text()
+    assert "world_sequence = [[0, 2], [5000, 3]]" in text and "learning_trials = 2" in text and "seed = 8" in text
 
 
 def test_study1_writes_one_row_per_world(tmp_path):
-    stdout = tool("study1", "--levels", "0.05", "--replications", "1", "--train-worlds", "2", "--test-worlds", "2",
+    stdout = tool("study1", "--levels", "0.05", "--seeds", "7", "--train-worlds", "2", "--test-worlds", "2",
                   "--passes", "2", out=tmp_path)
     assert "| history |" in stdout
     rows = list(csv.DictReader(open(tmp_path / "study1.csv")))
@@ -77,5 +81,7 @@ def test_study1_writes_one_row_per_world(tmp_path):
     cell = [r for r in rows if r["inputs"] == "current" and r["selection"] == "greedy"]
     assert [(r["phase"], r["world_seed"]) for r in cell] == [("learning", "0"), ("learning", "1"),
                                                              ("maturity", "5000"), ("maturity", "5001")]
-    trials = list(csv.DictReader(open(tmp_path / "study1" / "0.05" / "current-greedy" / "results" / "trials.csv")))
+    assert {r["seed"] for r in rows} == {"7"}
+    trials = list(csv.DictReader(open(tmp_path / "study1" / "0.05" / "current-greedy" / "seed-7" / "results" /
+                                      "trials.csv")))
     assert [r["solved"] for r in cell] == [str(int(float(t["reached_goal"]))) for t in trials if t["trial"] in {"1", "2", "5", "6"}]
