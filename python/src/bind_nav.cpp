@@ -33,9 +33,9 @@ namespace lara::python {
 
 namespace {
 
-/// What a lara.CasePerception holds: the library and its lock. The C++ object is not
-/// thread-safe, and its const distance queries use its scratch vectors, so every call that
-/// computes a distance holds the lock alone; reading the stored cases shares it.
+/// What a lara.CasePerception holds: the library and its lock. Calls that change the library
+/// or the history (begin, observe, learn, record, add_case, set_values, set_params) hold the
+/// lock alone; queries (distances, the brute-force match, stored cases) share it.
 struct PyCasePerception {
   PyCasePerception(Eigen::Index input_dim, Eigen::Index output_dim, int values_per_position,
                    const CasePerceptionParams& params)
@@ -188,12 +188,12 @@ void bind_case_perception(py::module_& m) {
         return p.perception.match();
       }, "The match of the last observe (after learn: the case and position now aligned); a copy.")
       .def("best_match_brute_force", [](const PyCasePerception& p) {
-        WriteAccess access(p.lock, "CasePerception");  // uses the object's scratch
+        ReadAccess access(p.lock, "CasePerception");
         return p.perception.best_match_brute_force();
       }, "The best alignment over every case and position by direct computation (no index, no keep rule): the "
          "oracle of the k-d tree search. Needs a history.")
       .def("distance", [](const PyCasePerception& p, int c, int j) {
-        WriteAccess access(p.lock, "CasePerception");  // uses the object's scratch
+        ReadAccess access(p.lock, "CasePerception");
         return p.perception.distance(c, j);
       }, py::arg("c"), py::arg("j"),
            "D(c, j): the rms distance of the current history's window to case c aligned at position j (input "
