@@ -354,4 +354,109 @@ int CasePerception::add_case(const Eigen::MatrixXd& inputs, const Eigen::MatrixX
   return c;
 }
 
+void CasePerception::write(BinaryWriter& out) const {
+  out.u64(static_cast<std::uint64_t>(input_dim_));
+  out.u64(static_cast<std::uint64_t>(output_dim_));
+  out.u32(static_cast<std::uint32_t>(values_));
+  out.u32(static_cast<std::uint32_t>(params_.window));
+  out.u32(static_cast<std::uint32_t>(params_.max_case_length));
+  out.u32(static_cast<std::uint32_t>(params_.max_cases));
+  out.f64(params_.match_threshold);
+  out.f64(params_.keep_threshold);
+  out.f64(params_.adaptation_rate);
+  out.u8(params_.inherit_values ? 1 : 0);
+  out.f64(params_.initial_value);
+  out.u8(params_.shared_values ? 1 : 0);
+  out.u32(static_cast<std::uint32_t>(cases_.size()));
+  for (const Case& k : cases_) {
+    out.u32(static_cast<std::uint32_t>(k.length));
+    out.f64s(k.in);
+    out.f64s(k.out);
+    out.f64s(k.values);
+  }
+}
+
+CasePerception CasePerception::read(BinaryReader& in) {
+  const std::uint64_t input_dim = in.u64("input_dim"), output_dim = in.u64("output_dim");
+  const std::uint32_t values = in.u32("values_per_position");
+  if (input_dim < 1 || input_dim > 4096) in.fail(detail::concat("input_dim must be in [1, 4096], got ", input_dim));
+  if (output_dim > 4096) in.fail(detail::concat("output_dim must be in [0, 4096], got ", output_dim));
+  if (values > 100000) in.fail(detail::concat("values_per_position must be in [0, 100000], got ", values));
+  CasePerceptionParams p;
+  p.window = static_cast<int>(std::min<std::uint32_t>(in.u32("window"), 1u << 30));
+  p.max_case_length = static_cast<int>(std::min<std::uint32_t>(in.u32("max_case_length"), 1u << 30));
+  p.max_cases = static_cast<int>(std::min<std::uint32_t>(in.u32("max_cases"), 1u << 30));
+  p.match_threshold = in.f64("match_threshold");
+  p.keep_threshold = in.f64("keep_threshold");
+  p.adaptation_rate = in.f64("adaptation_rate");
+  p.inherit_values = in.u8("inherit_values") != 0;
+  p.initial_value = in.f64("initial_value");
+  p.shared_values = in.u8("shared_values") != 0;
+  try {
+    p.validate();
+  } catch (const std::invalid_argument& e) {
+    in.fail(e.what());
+  }
+  CasePerception out(static_cast<Eigen::Index>(input_dim), static_cast<Eigen::Index>(output_dim),
+                     static_cast<int>(values), p);
+  const std::uint32_t count = in.u32("case count");
+  if (count > static_cast<std::uint32_t>(p.max_cases)) {
+    in.fail(detail::concat("the library holds ", count, " cases, more than max_cases ", p.max_cases));
+  }
+  const auto di = static_cast<std::size_t>(input_dim), dout = static_cast<std::size_t>(output_dim);
+  for (std::uint32_t c = 0; c < count; ++c) {
+    const std::uint32_t length = in.u32("case length");
+    if (length < 1 || length > static_cast<std::uint32_t>(p.max_case_length)) {
+      in.fail(detail::concat("case ", c, " has length ", length, ", outside [1, max_case_length ", p.max_case_length,
+                             "]"));
+    }
+    const std::vector<double> inputs = in.f64s("case inputs"), outputs = in.f64s("case outputs"),
+                              stored = in.f64s("case values");
+    const std::size_t n = length, value_columns = p.shared_values ? 1 : n;
+    if (inputs.size() != n * di || outputs.size() != n * dout || stored.size() != value_columns * values) {
+      in.fail(detail::concat("case ", c, " has ", inputs.size(), " inputs, ", outputs.size(), " outputs and ",
+                             stored.size(), " values; its length ", length, " needs ", n * di, ", ", n * dout, " and ",
+                             value_columns * values));
+    }
+    for (const std::vector<double>* v : {&inputs, &outputs, &stored}) {
+      for (const double x : *v) {
+        if (!std::isfinite(x)) in.fail(detail::concat("case ", c, " holds a non-finite number (", x, ")"));
+      }
+    }
+    out.cases_.push_back(Case{});
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t vj = p.shared_values ? 0 : j;
+      out.append_position(static_cast<int>(c), inputs.data() + j * di, outputs.data() + j * dout,
+                          values > 0 ? stored.data() + vj * values : nullptr);
+    }
+  }
+  return out;
+}
+
+std::string CasePerception::to_bytes() const {
+  BinaryWriter w;
+  write(w);
+  return pack_binary(kKind, kFormatVersion, w);
+}
+
+CasePerception CasePerception::from_bytes(const std::string& bytes) {
+  BinaryReader in = unpack_binary(bytes, kKind, kFormatVersion);
+  CasePerception out = read(in);
+  in.expect_end();
+  return out;
+}
+
+void CasePerception::save(const std::string& path) const {
+  BinaryWriter w;
+  write(w);
+  save_binary(path, kKind, kFormatVersion, w);
+}
+
+CasePerception CasePerception::load(const std::string& path) {
+  BinaryReader in = load_binary(path, kKind, kFormatVersion);
+  CasePerception out = read(in);
+  in.expect_end();
+  return out;
+}
+
 }  // namespace lara

@@ -165,6 +165,7 @@ void SinsAgent::choose(const ConstVectorRef& /*z*/) {
 }
 
 void SinsAgent::start(const ConstVectorRef& z, VectorRef u) {
+  in_trial_ = true;
   ++trials_;
   learning_ = params_.learning_trials < 0 || trials_ <= params_.learning_trials;
   controller_.restart();
@@ -187,6 +188,7 @@ void SinsAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
 }
 
 void SinsAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  in_trial_ = false;
   add_reward(reward, z);
   if (params_.reward == SinsReward::RecordProgress && outcome == Outcome::Terminated) reward_ += params_.goal_reward;
   signals_.update(z);
@@ -195,6 +197,77 @@ void SinsAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
   const double future = outcome == Outcome::Terminated ? 0.0 : params_.gamma * perception_.values(c_, j_).maxCoeff();
   update(period_reward() + future);
   traces_.clear();
+}
+
+namespace {
+
+void write_stream(BinaryWriter& out, const Rng::State& s) {
+  for (const std::uint64_t w : s.words) out.u64(w);
+  out.u64(s.seed);
+  out.u64(s.stream);
+}
+
+Rng::State read_stream(BinaryReader& in, const char* what) {
+  Rng::State s;
+  for (std::uint64_t& w : s.words) w = in.u64(what);
+  s.seed = in.u64(what);
+  s.stream = in.u64(what);
+  if (!Rng::valid_state(s.words)) in.fail(detail::concat(what, ": all four generator words are zero"));
+  return s;
+}
+
+}  // namespace
+
+BinaryWriter SinsAgent::write_state() const {
+  LARA_CHECK(!in_trial_, "sins: save the agent between trials (after end()), not during one");
+  BinaryWriter out;
+  out.u32(static_cast<std::uint32_t>(candidates_.size()));
+  out.i64(trials_);
+  out.i64(created_);
+  out.i64(extended_);
+  out.i64(adapted_);
+  write_stream(out, rng_.state());
+  write_stream(out, controller_.noise_state());
+  perception_.write(out);
+  return out;
+}
+
+void SinsAgent::read_state(BinaryReader in) {
+  in.expect_equal("candidate count", in.u32("candidate count"), static_cast<std::uint32_t>(candidates_.size()),
+                  "SINS agent");
+  const std::int64_t trials = in.i64("trials"), created = in.i64("created"), extended = in.i64("extended"),
+                     adapted = in.i64("adapted");
+  if (trials < 0 || created < 0 || extended < 0 || adapted < 0) in.fail("negative trial or event counts");
+  const Rng::State selection = read_stream(in, "selection stream"), noise = read_stream(in, "noise stream");
+  CasePerception library = CasePerception::read(in);
+  in.expect_end();
+  in.expect_equal("input size", library.input_dim(), perception_.input_dim(), "SINS agent");
+  in.expect_equal("output size", library.output_dim(), perception_.output_dim(), "SINS agent");
+  in.expect_equal("values per position", library.values_per_position(), perception_.values_per_position(),
+                  "SINS agent");
+  // Commit: nothing below throws.
+  trials_ = trials;
+  created_ = created;
+  extended_ = extended;
+  adapted_ = adapted;
+  rng_.set_state(selection);
+  controller_.set_noise_state(noise);
+  perception_ = std::move(library);
+  traces_.clear();
+}
+
+std::string SinsAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void SinsAgent::from_bytes(const std::string& bytes) {
+  LARA_CHECK(!in_trial_, "sins: load into the agent between trials, not during one");
+  read_state(unpack_binary(bytes, kKind, kFormatVersion));
+}
+
+void SinsAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
+
+void SinsAgent::load(const std::string& path) {
+  LARA_CHECK(!in_trial_, "sins: load into the agent between trials, not during one");
+  read_state(load_binary(path, kKind, kFormatVersion));
 }
 
 }  // namespace lara

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "lara/core/binary_io.hpp"
 #include "lara/core/episode.hpp"
 #include "lara/experiment/runner.hpp"
 #include "lara/nav/adaptive_schemas.hpp"
@@ -221,4 +222,127 @@ TEST_CASE("sins: the case library levels off and the frozen learner solves most 
   CHECK(rows[59].memory - rows[29].memory < rows[29].memory);
   CHECK(rows[59].memory == rows[89].memory);
   CHECK(rows[89].memory <= 20u * 5u);
+}
+
+TEST_CASE("case perception: a saved library loads back to the same bytes and the same behaviour", "[unit]") {
+  CasePerceptionParams p;
+  p.window = 3;
+  p.max_case_length = 6;
+  p.max_cases = 12;
+  p.match_threshold = 0.3;
+  p.keep_threshold = 0.3;
+  CasePerception a(2, 1, 3, p);
+  Rng rng(4, 0);
+  const auto walk = [&](CasePerception& cp, int steps, Rng& r) {
+    std::vector<CaseMatch> matches;
+    cp.begin();
+    Eigen::Vector2d x = Eigen::Vector2d::Zero();
+    for (int t = 0; t < steps; ++t) {
+      x += Eigen::Vector2d(r.uniform(-0.3, 0.3), r.uniform(-0.3, 0.3));
+      matches.push_back(cp.observe(x));
+      cp.learn(Eigen::VectorXd::Constant(1, static_cast<double>(t)));
+      if (cp.match().case_index >= 0) cp.values(cp.match().case_index, cp.match().position)(t % 3) += 0.5;
+    }
+    return matches;
+  };
+  walk(a, 200, rng);
+  REQUIRE(a.case_count() > 3);
+  const std::string bytes = a.to_bytes();
+  CasePerception b = CasePerception::from_bytes(bytes);
+  CHECK(b.to_bytes() == bytes);
+  CHECK(b.case_count() == a.case_count());
+  CHECK(b.positions() == a.positions());
+  // After begin() both match, learn and write the same.
+  Rng r1(9, 1), r2(9, 1);
+  const std::vector<CaseMatch> ma = walk(a, 100, r1), mb = walk(b, 100, r2);
+  for (std::size_t t = 0; t < ma.size(); ++t) {
+    CHECK(ma[t].case_index == mb[t].case_index);
+    CHECK(ma[t].position == mb[t].position);
+    CHECK(ma[t].distance == mb[t].distance);
+  }
+  CHECK(a.to_bytes() == b.to_bytes());
+
+  SECTION("every truncation and damaged checksums are refused") {
+    for (std::size_t n = 0; n < bytes.size(); n += 7) {
+      CHECK_THROWS_AS(CasePerception::from_bytes(bytes.substr(0, n)), std::runtime_error);
+    }
+    for (std::size_t i = 20; i < bytes.size(); i += 53) {
+      std::string damaged = bytes;
+      damaged[i] = static_cast<char>(damaged[i] ^ 0x5a);
+      CHECK_THROWS_AS(CasePerception::from_bytes(damaged), std::runtime_error);
+    }
+  }
+  SECTION("well-formed containers with broken contents name what is wrong") {
+    const auto payload = [](std::uint32_t length, std::size_t inputs, double value) {
+      BinaryWriter w;
+      w.u64(1);
+      w.u64(1);
+      w.u32(1);
+      w.u32(2);    // window
+      w.u32(4);    // max_case_length
+      w.u32(3);    // max_cases
+      w.f64(0.2);
+      w.f64(0.2);
+      w.f64(0.1);
+      w.u8(1);
+      w.f64(0.0);
+      w.u8(0);
+      w.u32(1);    // one case
+      w.u32(length);
+      w.f64s(std::vector<double>(inputs, value));
+      w.f64s(std::vector<double>(length, 0.0));
+      w.f64s(std::vector<double>(length, 0.0));
+      return pack_binary(CasePerception::kKind, CasePerception::kFormatVersion, w);
+    };
+    CHECK_NOTHROW(CasePerception::from_bytes(payload(2, 2, 0.5)));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(5, 5, 0.5)), Contains("case 0 has length 5"));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 3, 0.5)), Contains("case 0 has 3 inputs"));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 2, NAN)), Contains("non-finite"));
+  }
+}
+
+TEST_CASE("sins: an agent saved between trials continues bit for bit after loading", "[unit][box2d]") {
+  WorldGeneratorParams g;
+  g.clutter = 0.15;
+  RoverWorld world(generate_world(g, 21));
+  NavigationTask task(world);
+  SinsParams p;
+  SinsAgent a(world.observation_layout(), world.decision_interval(), p, 8);
+  for (int t = 1; t <= 3; ++t) {
+    Rng rng(2, static_cast<std::uint64_t>(t));
+    run_episode(world, task, a, rng);
+  }
+  const std::string bytes = a.to_bytes();
+  SinsAgent b(world.observation_layout(), world.decision_interval(), p, 99);  // another seed: streams come from the bytes
+  b.from_bytes(bytes);
+  CHECK(b.to_bytes() == bytes);
+  CHECK(b.trials() == 3);
+  for (int t = 4; t <= 5; ++t) {
+    Rng r1(2, static_cast<std::uint64_t>(t)), r2(2, static_cast<std::uint64_t>(t));
+    const EpisodeResult ra = run_episode(world, task, a, r1);
+    const EpisodeResult rb = run_episode(world, task, b, r2);
+    CHECK(ra.steps == rb.steps);
+    CHECK(ra.total_reward == rb.total_reward);
+  }
+  CHECK(a.to_bytes() == b.to_bytes());
+
+  // Another candidate set: refused, and the agent keeps its state.
+  SinsParams other = p;
+  other.noise_levels = {0.3};
+  SinsAgent c(world.observation_layout(), world.decision_interval(), other, 8);
+  const std::string before = c.to_bytes();
+  CHECK_THROWS_WITH(c.from_bytes(bytes), Contains("candidate count"));
+  CHECK(c.to_bytes() == before);
+  // Not during a trial.
+  Eigen::Vector2d u;
+  Eigen::VectorXd z(world.observation_space().dim());
+  Rng rng(5);
+  Eigen::VectorXd x(RoverStateIndex::size);
+  task.initial_state(rng, x);
+  world.reset(x, rng);
+  world.observe(z);
+  a.start(z, u);
+  CHECK_THROWS_WITH(a.to_bytes(), Contains("between trials"));
+  a.end(0.0, z, Outcome::Truncated);
+  CHECK_NOTHROW(a.to_bytes());
 }

@@ -45,10 +45,12 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "lara/core/binary_io.hpp"
 #include "lara/core/environment.hpp"
 #include "lara/core/params.hpp"
 #include "lara/core/space.hpp"
@@ -162,6 +164,27 @@ class CasePerception {
   int add_case(const Eigen::MatrixXd& inputs, const Eigen::MatrixXd& outputs, const Eigen::MatrixXd& values = {});
   /// Steps seen since begin (history length before padding, capped at the window).
   int history_size() const noexcept { return static_cast<int>(history_in_.size()); }
+
+  /// The kind of the library's save files and byte strings.
+  static constexpr std::string_view kKind = "case-perception";
+  /// The save format version this build writes (and the newest it reads).
+  static constexpr std::uint32_t kFormatVersion = 1;
+  /// The library as a lara binary container of kind kKind: dimensions, parameters and every
+  /// case's inputs, outputs and values. The history is not stored: a loaded library starts as
+  /// after begin(), and matches, learns and writes exactly as the saved one does after begin().
+  std::string to_bytes() const;
+  /// A library from to_bytes(). Truncated, corrupted, foreign or newer bytes, and contents that
+  /// break the library's invariants (dimensions, parameters, case lengths, array sizes,
+  /// non-finite numbers), throw std::runtime_error naming what is wrong.
+  static CasePerception from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  static CasePerception load(const std::string& path);
+  /// The payload of to_bytes(), for containers that hold a library (SinsAgent).
+  void write(BinaryWriter& out) const;
+  /// Reads what write() wrote.
+  static CasePerception read(BinaryReader& in);
 
  private:
   struct Case {

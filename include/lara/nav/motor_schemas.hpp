@@ -70,6 +70,10 @@ class NoiseSchema {
   void restart() noexcept { age_ = 0; }
   /// Changes gain and persistence (validated), keeping the random stream and current direction.
   void set_parameters(double gain, int persistence);
+  /// The random stream's state (for saving an agent between trials).
+  Rng::State stream_state() const noexcept { return rng_.state(); }
+  /// Continues the stream of a state taken with stream_state().
+  void set_stream_state(const Rng::State& state) { rng_.set_state(state); }
 
  private:
   double gain_;
@@ -99,6 +103,10 @@ class MotorSchemaController {
   const MotorSchemaParams& params() const noexcept { return params_; }
   /// Changes the schema parameters (validated); SINS adapts them every decision.
   void set_params(const MotorSchemaParams& params);
+  /// The noise schema's random stream (for saving an agent between trials).
+  Rng::State noise_state() const noexcept { return noise_.stream_state(); }
+  /// Continues the noise schema's stream from a state taken with noise_state().
+  void set_noise_state(const Rng::State& state) { noise_.set_stream_state(state); }
 
  private:
   RoverObservationLayout layout_;

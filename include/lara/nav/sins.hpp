@@ -32,6 +32,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -185,6 +186,26 @@ class SinsAgent final : public Agent {
   const NavigationSignalTracker& signals() const noexcept { return signals_; }
   /// Trials started.
   std::int64_t trials() const noexcept { return trials_; }
+  /// The kind of the agent's save files and byte strings.
+  static constexpr std::string_view kKind = "sins-agent";
+  /// The save format version this build writes (and the newest it reads).
+  static constexpr std::uint32_t kFormatVersion = 1;
+  /// What the agent has learnt and where its random streams are: the case library with its
+  /// values (case_perception.hpp), the trials started, the event counters and the states of
+  /// the selection and noise streams. Saved between trials, a loaded agent continues exactly as
+  /// the saved one would (same choices, same updates, bit for bit). Throws std::invalid_argument
+  /// during a trial (between start() and end()).
+  std::string to_bytes() const;
+  /// Restores a state written by to_bytes() into this agent, whose parameters must give the
+  /// same candidates and input size (the library's own parameters come from the bytes).
+  /// Damaged, foreign, newer or other-shape bytes throw std::runtime_error naming the problem
+  /// and leave the agent as it was.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
+
   /// Cases created, extended and adapted since construction.
   std::int64_t created() const noexcept { return created_; }
   std::int64_t extended() const noexcept { return extended_; }
@@ -220,6 +241,9 @@ class SinsAgent final : public Agent {
   double dt_;
   RoverObservationLayout layout_;
   void add_reward(double task_reward, const ConstVectorRef& z);
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
+  bool in_trial_ = false;
   std::int64_t created_ = 0, extended_ = 0, adapted_ = 0;
 };
 
