@@ -200,27 +200,17 @@ void LearningMomentumAgent::end(double /*reward*/, const ConstVectorRef& /*z*/, 
 
 }  // namespace lara
 
-namespace {
-
-std::string needs_rover(const lara::Scenario& s) {
-  if (!s.find<lara::RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
-  if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
-  return "";
-}
-
-}  // namespace
-
 LARA_REGISTRATION(agent_adaptive_schemas) {
   register_agent(AgentEntry::of<HandCaseParams>(
       "hand-cases",
       "motor schemas whose parameters a dozen hand-written cases choose from the navigation signals (ACBARR style)",
-      needs_rover, [](const HandCaseParams& p, const Scenario& s, std::uint64_t seed) {
+      rover_agent_requirement, [](const HandCaseParams& p, const Scenario& s, std::uint64_t seed) {
         return std::make_unique<HandCaseAgent>(*s.find<RoverObservationLayout>(), s.environment->decision_interval(), p,
                                                seed);
       }));
   register_agent(AgentEntry::of<LearningMomentumParams>(
       "learning-momentum",
-      "motor schemas whose parameters are nudged on line by the situation (Clark, Arkin and Ram 1992)", needs_rover,
+      "motor schemas whose parameters are nudged on line by the situation (Clark, Arkin and Ram 1992)", rover_agent_requirement,
       [](const LearningMomentumParams& p, const Scenario& s, std::uint64_t seed) {
         return std::make_unique<LearningMomentumAgent>(*s.find<RoverObservationLayout>(),
                                                        s.environment->decision_interval(), p, seed);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "lara/core/check.hpp"
+#include "lara/core/scenario.hpp"
 #include "lara/learn/registry.hpp"
 
 namespace lara {
@@ -114,6 +115,12 @@ void MotorSchemaController::act(const ConstVectorRef& z, VectorRef u) {
   u(1) = std::clamp(kTurnGain * error, -layout_.max_turn_rate, layout_.max_turn_rate);
 }
 
+std::string rover_agent_requirement(const Scenario& s) {
+  if (!s.find<RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
+  if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
+  return "";
+}
+
 SchemaAgent::SchemaAgent(const RoverWorld& world, const MotorSchemaParams& params,
                          std::uint64_t seed)
     : SchemaAgent(world.observation_layout(), params, seed) {}
@@ -139,11 +146,7 @@ LARA_REGISTRATION(agent_motor_schemas) {
       "motor-schemas",
       "the summed move-to-goal, avoid-obstacle and noise schemas with fixed parameters (reactive; the SINS "
       "baseline)",
-      [](const Scenario& s) -> std::string {
-        if (!s.find<RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
-        if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
-        return "";
-      },
+      rover_agent_requirement,
       [](const MotorSchemaParams& p, const Scenario& s, std::uint64_t seed) {
         return std::make_unique<SchemaAgent>(*s.find<RoverObservationLayout>(), p, seed);
       }));

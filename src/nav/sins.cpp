@@ -277,11 +277,7 @@ LARA_REGISTRATION(agent_sins) {
       "sins",
       "the self-improving navigation system: motor schemas whose parameters case-based perception chooses by "
       "values learnt with SARSA(lambda) (thesis ch. 5)",
-      [](const Scenario& s) -> std::string {
-        if (!s.find<RoverObservationLayout>()) return "needs a rover world (one that offers its observation layout)";
-        if (s.config && !s.config->sensor.keep.empty()) return "needs the rover's whole sensation (no [problem] sensor)";
-        return "";
-      },
+      rover_agent_requirement,
       [](const SinsParams& p, const Scenario& s, std::uint64_t seed) {
         return std::make_unique<SinsAgent>(*s.find<RoverObservationLayout>(), s.environment->decision_interval(), p, seed);
       }));

@@ -118,6 +118,66 @@ Eigen::Vector2d uniform_point(Rng& rng, const Eigen::Vector2d& lower, const Eige
                                           ")"));
 }
 
+// The sites of a generated world: each uniform, free_radius (or its radius) from the walls, at
+// least 2 free radii from start, goal and the sites before it, and where `allowed(centre)`;
+// priors uniform in [0.2, 1] ("satellite images"), normalised.
+template <class Allowed>
+void place_sites(WorldLayout& w, const WorldGeneratorParams& params, Rng& rng, const Allowed& allowed) {
+  const double fr = params.free_radius;
+  double prior_sum = 0.0;
+  for (int k = 0; k < params.sites; ++k) {
+    TargetSite site;
+    site.radius = params.site_radius;
+    bool placed = false;
+    const double margin = std::max(fr, params.site_radius);
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      site.center = uniform_point(rng, w.lower, w.upper, margin);
+      placed = (site.center - w.start).norm() >= 2 * fr && (site.center - w.goal).norm() >= 2 * fr &&
+               allowed(site.center);
+      for (const TargetSite& other : w.sites) placed = placed && (site.center - other.center).norm() >= 2 * fr;
+    }
+    if (!placed) give_up(params, "a target site");
+    site.prior = rng.uniform(0.2, 1.0);
+    prior_sum += site.prior;
+    w.sites.push_back(site);
+  }
+  for (TargetSite& site : w.sites) site.prior /= prior_sum;
+}
+
+// Radii first (uniform, until their area reaches the clutter target), then placement from the
+// largest down: small discs fill the gaps that large ones leave, which makes dense worlds
+// (clutter 0.4 and more) feasible for rejection sampling without changing the radius law. Each
+// centre is uniform wholly inside the bounds, r + free_radius from start, goal and sites,
+// r_i + r_j + gap from the obstacles placed after the first `fixed` of w.obstacles, and where
+// `allowed(centre, r)`.
+template <class Allowed>
+void place_obstacles(WorldLayout& w, const WorldGeneratorParams& params, Rng& rng, std::size_t fixed,
+                     const Allowed& allowed) {
+  const double fr = params.free_radius;
+  const double target_area = params.clutter * w.area();
+  std::vector<double> radii;
+  for (double area = 0.0; area < target_area;) {
+    radii.push_back(rng.uniform(params.min_obstacle_radius, params.max_obstacle_radius));
+    area += kPi * radii.back() * radii.back();
+  }
+  std::sort(radii.begin(), radii.end(), [](double a, double b) { return a > b; });
+  for (const double r : radii) {
+    bool placed = false;
+    Disc o{Eigen::Vector2d::Zero(), r};
+    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
+      o.center = uniform_point(rng, w.lower, w.upper, r);
+      placed = (o.center - w.start).norm() >= r + fr && (o.center - w.goal).norm() >= r + fr && allowed(o.center, r);
+      for (std::size_t k = 0; placed && k < w.sites.size(); ++k) placed = (o.center - w.sites[k].center).norm() >= r + fr;
+      for (std::size_t j = fixed; placed && j < w.obstacles.size(); ++j) {
+        const Disc& other = w.obstacles[j];
+        placed = (o.center - other.center).norm() >= r + other.radius + params.obstacle_gap;
+      }
+    }
+    if (!placed) give_up(params, "an obstacle");
+    w.obstacles.push_back(o);
+  }
+}
+
 }  // namespace
 
 WorldLayout generate_world(const WorldGeneratorParams& params, std::uint64_t seed) {
@@ -141,52 +201,9 @@ WorldLayout generate_world(const WorldGeneratorParams& params, std::uint64_t see
   if (!placed) give_up(params, "the start and goal");
   w.base = Disc{w.start, params.base_radius};
 
-  // Priors from "satellite images": uniform weights in [0.2, 1], normalised.
-  double prior_sum = 0.0;
-  for (int k = 0; k < params.sites; ++k) {
-    TargetSite site;
-    site.radius = params.site_radius;
-    placed = false;
-    const double margin = std::max(fr, params.site_radius);
-    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
-      site.center = uniform_point(rng, w.lower, w.upper, margin);
-      placed = (site.center - w.start).norm() >= 2 * fr && (site.center - w.goal).norm() >= 2 * fr;
-      for (const TargetSite& other : w.sites)
-        placed = placed && (site.center - other.center).norm() >= 2 * fr;
-    }
-    if (!placed) give_up(params, "a target site");
-    site.prior = rng.uniform(0.2, 1.0);
-    prior_sum += site.prior;
-    w.sites.push_back(site);
-  }
-  for (TargetSite& site : w.sites) site.prior /= prior_sum;
+  place_sites(w, params, rng, [](const Eigen::Vector2d&) { return true; });
 
-  // Radii first (uniform, until their area reaches the target), then placement from the
-  // largest down: small discs fill the gaps that large ones leave, which makes dense worlds
-  // (clutter 0.4 and more) feasible for rejection sampling without changing the radius law.
-  const double target_area = params.clutter * w.area();
-  std::vector<double> radii;
-  for (double area = 0.0; area < target_area;) {
-    radii.push_back(rng.uniform(params.min_obstacle_radius, params.max_obstacle_radius));
-    area += kPi * radii.back() * radii.back();
-  }
-  std::sort(radii.begin(), radii.end(), [](double a, double b) { return a > b; });
-  for (const double r : radii) {
-    placed = false;
-    Disc o{Eigen::Vector2d::Zero(), r};
-    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
-      o.center = uniform_point(rng, w.lower, w.upper, r);
-      placed = (o.center - w.start).norm() >= r + fr && (o.center - w.goal).norm() >= r + fr;
-      for (std::size_t k = 0; placed && k < w.sites.size(); ++k)
-        placed = (o.center - w.sites[k].center).norm() >= r + fr;
-      for (std::size_t j = 0; placed && j < w.obstacles.size(); ++j) {
-        const Disc& other = w.obstacles[j];
-        placed = (o.center - other.center).norm() >= r + other.radius + params.obstacle_gap;
-      }
-    }
-    if (!placed) give_up(params, "an obstacle");
-    w.obstacles.push_back(o);
-  }
+  place_obstacles(w, params, rng, 0, [](const Eigen::Vector2d&, double) { return true; });
   w.validate(fr);
   return w;
 }
@@ -254,49 +271,13 @@ WorldLayout generate_trap_world(TrapKind kind, const WorldGeneratorParams& param
     return a > back - depth - margin && a < back + margin && std::abs(b) < half_width + margin;
   };
 
-  double prior_sum = 0.0;
-  for (int k = 0; k < params.sites; ++k) {
-    TargetSite site;
-    site.radius = params.site_radius;
-    bool placed = false;
-    const double margin = std::max(fr, params.site_radius);
-    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
-      site.center = uniform_point(rng, w.lower, w.upper, margin);
-      placed = (site.center - w.start).norm() >= 2 * fr && (site.center - w.goal).norm() >= 2 * fr &&
-               !near_discs(trap, site.center, fr) && !inside_canyon(site.center, 0.0);
-      for (const TargetSite& other : w.sites) placed = placed && (site.center - other.center).norm() >= 2 * fr;
-    }
-    if (!placed) give_up(params, "a target site");
-    site.prior = rng.uniform(0.2, 1.0);
-    prior_sum += site.prior;
-    w.sites.push_back(site);
-  }
-  for (TargetSite& site : w.sites) site.prior /= prior_sum;
-
-  const double target_area = params.clutter * w.area();
-  std::vector<double> radii;
-  for (double area = 0.0; area < target_area;) {
-    radii.push_back(rng.uniform(params.min_obstacle_radius, params.max_obstacle_radius));
-    area += kPi * radii.back() * radii.back();
-  }
-  std::sort(radii.begin(), radii.end(), [](double a, double b) { return a > b; });
+  place_sites(w, params, rng, [&](const Eigen::Vector2d& c) {
+    return !near_discs(trap, c, fr) && !inside_canyon(c, 0.0);
+  });
   w.obstacles = trap;
-  for (const double r : radii) {
-    bool placed = false;
-    Disc o{Eigen::Vector2d::Zero(), r};
-    for (int attempt = 0; attempt < params.max_attempts && !placed; ++attempt) {
-      o.center = uniform_point(rng, w.lower, w.upper, r);
-      placed = (o.center - w.start).norm() >= r + fr && (o.center - w.goal).norm() >= r + fr &&
-               !near_discs(trap, o.center, r + fr) && !inside_canyon(o.center, r);
-      for (std::size_t k = 0; placed && k < w.sites.size(); ++k) placed = (o.center - w.sites[k].center).norm() >= r + fr;
-      for (std::size_t j = trap.size(); placed && j < w.obstacles.size(); ++j) {
-        const Disc& other = w.obstacles[j];
-        placed = (o.center - other.center).norm() >= r + other.radius + params.obstacle_gap;
-      }
-    }
-    if (!placed) give_up(params, "an obstacle");
-    w.obstacles.push_back(o);
-  }
+  place_obstacles(w, params, rng, trap.size(), [&](const Eigen::Vector2d& c, double r) {
+    return !near_discs(trap, c, r + fr) && !inside_canyon(c, r);
+  });
   w.validate(fr);
   return w;
 }

@@ -23,6 +23,13 @@
 
 namespace lara {
 
+struct Scenario;
+
+/// Why an agent that drives the rover by its observation layout cannot act in `s` ("" when it
+/// can): it needs a rover world and the rover's whole sensation. The requirement of every
+/// navigation agent's registry entry.
+std::string rover_agent_requirement(const Scenario& s);
+
 /// The schema parameters (the "output" vector that SINS adapts). Defaults are those of the
 /// fixed baseline, chosen on low-clutter worlds (docs/world.md). Fields, units and limits: the
 /// table below.
