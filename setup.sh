@@ -28,7 +28,9 @@ APT_PACKAGES=(
 )
 # pybind11 and pybind11-stubgen are pinned: python/lara/_core.pyi is their output, compared in a test.
 PY_PACKAGES=("scikit-build-core>=0.10" "pybind11==3.1.0" "pybind11-stubgen==2.5.5" "numpy>=1.22" "pytest>=7"
-             "gymnasium>=1.0" "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "pykdtree>=1.3")  # the last two: bench/bench_python.py baselines
+             "gymnasium>=1.0" "matplotlib>=3.5" "pandas>=1.5" "scipy>=1.9" "statsmodels>=0.14"
+             "pyDOE3>=1.0" "ray>=2.9" "pyarrow>=12"   # sweeps: designs, the Ray backend, Parquet export
+             "pykdtree>=1.3")  # bench/bench_python.py's baseline (with scipy)
 
 # Only `./setup.sh fuzz` needs these (clang 14 and its compiler-rt, which holds libFuzzer).
 FUZZ_APT_PACKAGES=(clang libclang-rt-14-dev)

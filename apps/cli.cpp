@@ -526,6 +526,13 @@ int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostr
   show_cmd->add_option("target", target, "A problem, agent, approximator or perception name, or a results folder")
       ->required();
 
+  // Sweeps are the Python package's (lara.sweep); the console script `lara` that pip installs
+  // runs them and passes every other command to this program.
+  if (arguments.size() > 1 && arguments[1] == "sweep") {
+    err << "lara: error: 'sweep' is a command of the Python package's `lara` (pip install 'lara[sweep]'; "
+           "then `lara sweep ...` or `python -m lara sweep ...`)\n";
+    return kExitUsage;
+  }
   // CLI11 reads an unknown command as a stray argument; name it instead.
   const auto commands = app.get_subcommands([&](CLI::App* c) { return arguments.size() > 1 && c->check_name(arguments[1]); });
   if (arguments.size() > 1 && !arguments[1].empty() && arguments[1][0] != '-' && commands.empty()) {

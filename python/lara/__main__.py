@@ -2,7 +2,8 @@
 # SPDX-FileCopyrightText: lara contributors
 """The `lara` command line from the Python package: ``lara ...`` (the console entry point) and
 ``python -m lara ...`` run the compiled runner installed with the package (``lara/bin/lara``),
-the same program the CMake build makes (apps/)."""
+the same program the CMake build makes (apps/); ``lara sweep ...`` is lara.sweep's command
+line."""
 
 from __future__ import annotations
 
@@ -23,6 +24,10 @@ def cli_path() -> pathlib.Path:
 def main(argv: Optional[List[str]] = None) -> int:
     """Runs the compiled command line with `argv` (default: this process's arguments)."""
     args = sys.argv[1:] if argv is None else list(argv)
+    if args[:1] == ["sweep"]:  # sweeps run in Python (lara.sweep); the rest is the compiled runner
+        from lara.sweep import main as sweep_main
+
+        return sweep_main(args[1:])
     exe = cli_path()
     if not exe.is_file():
         print(f"lara: the command-line runner is not installed with this package ({exe} is missing); "

@@ -6381,6 +6381,10 @@ def _noop_arrays(u: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArr
     """
     Takes two float64 arrays and does nothing (benchmark baseline of step_into).
     """
+def _resolve_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex | None = None, replications: typing.SupportsInt | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> str:
+    """
+    Validate an experiment given as TOML text without running it; returns its resolved configuration (every key with the value used, defaults included) as JSON text.
+    """
 def _run_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex | None = None, replications: typing.SupportsInt | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None, out: str = '', jobs: typing.SupportsInt | typing.SupportsIndex = 0, resume: bool = False) -> dict:
     """
     Validate and run an experiment given as TOML text (see lara.run_experiment).
@@ -6526,4 +6530,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1584
+_one_line_functions: int = 1585

@@ -10,7 +10,8 @@ from types import ModuleType
 __all__ = ["MissingDependency", "require"]
 
 #: The extra that installs each optional module.
-EXTRAS = {"gymnasium": "gym", "matplotlib": "plot", "pandas": "analysis"}
+EXTRAS = {"gymnasium": "gym", "matplotlib": "plot", "pandas": "analysis", "scipy": "analysis",
+          "statsmodels": "analysis", "pyDOE3": "sweep", "ray": "ray", "pyarrow": "parquet"}
 
 
 class MissingDependency(ImportError):

@@ -144,6 +144,20 @@ void bind_experiment(py::module_& m) {
       py::arg("record"), "One trial from the problem's and the agent's parameters as TOML text (see lara.run_trial).");
 
   m.def(
+      "_resolve_experiment",
+      [](const std::string& text, const std::string& source, const std::string& default_name,
+         std::optional<int> trials, std::optional<int> replications, std::optional<std::int64_t> seed) {
+        ExperimentOverrides overrides;
+        overrides.trials = trials;
+        overrides.replications = replications;
+        overrides.seed = seed;
+        return load_experiment(Config::parse_string(text, source), overrides, default_name).resolved_json;
+      },
+      py::arg("text"), py::arg("source"), py::arg("default_name"), py::arg("trials") = py::none(),
+      py::arg("replications") = py::none(), py::arg("seed") = py::none(),
+      "Validate an experiment given as TOML text without running it; returns its resolved configuration "
+      "(every key with the value used, defaults included) as JSON text.");
+  m.def(
       "_run_experiment",
       [](const std::string& text, const std::string& source, const std::string& default_name,
          std::optional<int> trials, std::optional<int> replications, std::optional<std::int64_t> seed,

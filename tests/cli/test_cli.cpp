@@ -195,6 +195,9 @@ TEST_CASE("cli: errors are one line with the exit code of their kind", "[unit]")
   const Run command = lara_cli({"frobnicate"});
   CHECK(command.code == 2);
   CHECK(command.err == "lara: error: unknown command 'frobnicate'; commands: run, list, show (see lara --help)\n");
+  const Run sweep = lara_cli({"sweep", "run", "experiments/sweeps/chapter4-pendulum.toml"});
+  CHECK(sweep.code == 2);
+  CHECK_THAT(sweep.err, Contains("'sweep' is a command of the Python package's `lara`"));
   const Run seed = lara_cli({"run", "double-integrator", "--seed", "abc"});
   CHECK(seed.code == 2);
   CHECK(seed.err == "lara: error: --seed: must be an integer in [0, 9223372036854775807], got 'abc' (see lara --help)\n");
