@@ -9,7 +9,7 @@ InstanceBased, CaseBased, with skewing), the k-d tree CaseMemory, agents (SarsaA
 LookaheadAgent, LqrAgent, ValueGreedyAgent), dynamic programming on a RegularGrid, and
 run_episode, which runs C++ or Python-defined environments, tasks and agents in lara's loop;
 make_problem / make_agent build any registered problem or agent by name (lara.registry).
-Navigation (thesis ch. 5): CasePerception, the NavigationSignalTracker, SinsParams and
+Navigation (thesis ch. 5): CasePerception, the NavigationSignalTracker, SinsAgent, SinsParams and
 sins_candidates, hand_cases and momentum_step; the rover world itself is in lara.world.
 """
 
@@ -72,6 +72,7 @@ from lara._core import (
     NavigationSignalParams,
     NavigationSignalTracker,
     NavigationSignals,
+    SinsAgent,
     SinsInputs,
     SinsParams,
     SinsReward,
@@ -201,6 +202,7 @@ __all__ = [
     "NavigationSignalParams",
     "NavigationSignalTracker",
     "NavigationSignals",
+    "SinsAgent",
     "SinsInputs",
     "SinsParams",
     "SinsReward",

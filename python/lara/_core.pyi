@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -827,11 +827,27 @@ class CasePerception:
     """
     Case-based perception (SPEC section 7; thesis ch. 5.1): a library of cases, each a series of (input, output) pairs with value estimates at every position, matched against the recent history of inputs by a k-d tree search. Per step: observe(input), then learn(output) (or record(output), which changes nothing but the history). Threads may share one: every call holds its lock.
     """
+    @staticmethod
+    def from_bytes(data: bytes) -> CasePerception:
+        """
+        A library from to_bytes(); RuntimeError for truncated, corrupted, foreign or newer bytes.
+        """
+    @staticmethod
+    def load(path: str) -> CasePerception:
+        """
+        from_bytes() of a file; errors name the path.
+        """
+    def __getstate__(self) -> tuple[bytes]:
+        ...
     def __init__(self, input_dim: typing.SupportsInt | typing.SupportsIndex, output_dim: typing.SupportsInt | typing.SupportsIndex, values_per_position: typing.SupportsInt | typing.SupportsIndex = 0, params: CasePerceptionParams = ...) -> None:
         """
         An empty library for inputs of input_dim (1 to 4096) and outputs of output_dim (0 to 4096) numbers, keeping values_per_position (0 to 100000) value estimates at every case position.
         """
+    def __reduce__(self):
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
         ...
     def add_case(self, inputs: typing.Any, outputs: typing.Any, values: typing.Any = None) -> int:
         """
@@ -873,6 +889,10 @@ class CasePerception:
         """
         As learn, without changing the library (the output enters the history only).
         """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
     def set_params(self, params: CasePerceptionParams) -> None:
         """
         Change thresholds, rates and max_cases (validated; max_cases at least case_count); window, max_case_length and shared_values must stay as they are (ValueError otherwise).
@@ -884,6 +904,10 @@ class CasePerception:
     def similarity(self, distance: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         exp(-(distance / match_threshold)^2).
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The library as bytes (lara's binary container, kind case-perception): dimensions, parameters and every case's inputs, outputs and values. The history is not kept: a loaded library starts as after begin().
         """
     def values(self, c: typing.SupportsInt | typing.SupportsIndex, j: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -4786,6 +4810,26 @@ class Scenario:
         """
         The task.
         """
+class SinsAgent(Agent):
+    """
+    A SINS agent (agent `sins`; thesis ch. 5), made by lara.make_agent("sins", scenario). It saves and loads between trials; it does not pickle (its scenario is not part of its state).
+    """
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore a to_bytes() state into this agent, which must have the same parameters; a loaded agent continues exactly as the saved one would. ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent's state between trials as bytes (kind sins-agent): the case library, the trial and event counters and the selection and noise streams.
+        """
 class SinsInputs:
     """
     What a SINS case sees.
@@ -6530,4 +6574,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1585
+_one_line_functions: int = 1596

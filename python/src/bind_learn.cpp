@@ -12,6 +12,7 @@
 #include <pybind11/stl.h>
 
 #include "access.hpp"
+#include "agent_io.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
@@ -26,14 +27,13 @@
 #include "lara/learn/one_step_search.hpp"
 #include "lara/learn/sarsa.hpp"
 #include "lara/learn/traces.hpp"
+#include "lara/nav/sins.hpp"
 
 namespace py = pybind11;
 
 namespace lara::python {
 
 namespace {
-
-constexpr const char* kAgent = "the agent";
 
 // The agents whose approximator Python reaches by reference share its lock (AgentBox::access_lock).
 struct SarsaBox : TypedAgentBox<SarsaAgent> {
@@ -103,50 +103,6 @@ std::string state_bytes(const py::tuple& t, std::size_t size) {
   return t[size - 1].cast<std::string>();
 }
 
-/// to_bytes, from_bytes, save and load of an agent class whose C++ agent has them, and the
-/// __reduce_ex__ that lets pickle use the class's own __getstate__ / __setstate__.
-template <class Box, class Cls>
-void def_agent_io(Cls& cls, const char* to_bytes_doc, const char* from_bytes_doc) {
-  cls.def("to_bytes", [](const Box& b) {
-        std::string bytes;
-        {
-          ReadAccess access(b.access_lock(), kAgent);
-          bytes = b.get().to_bytes();
-        }
-        return py::bytes(bytes);
-      }, to_bytes_doc)
-      .def("from_bytes", [](Box& b, const py::bytes& data) {
-        const std::string bytes = data.cast<std::string>();
-        WriteAccess access(b.access_lock(), kAgent);
-        b.get().from_bytes(bytes);
-      }, py::arg("data"), from_bytes_doc)
-      .def("save", [](const Box& b, const std::string& path) {
-        ReadAccess access(b.access_lock(), kAgent);
-        b.get().save(path);
-      }, py::arg("path"), "Write to_bytes() atomically to a file.")
-      .def("load", [](Box& b, const std::string& path) {
-        WriteAccess access(b.access_lock(), kAgent);
-        b.get().load(path);
-      }, py::arg("path"),
-           "from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind "
-           "or shape.");
-  // lara.Agent's __reduce_ex__ refuses to pickle; these classes pickle through their own
-  // __getstate__ / __setstate__ (and so copy.copy and copy.deepcopy work too). Protocols >= 2
-  // only, as for every pybind11 pickle (0 and 1 cannot allocate a pybind11 instance).
-  cls.def("__reduce_ex__", [](py::object self, int protocol) {
-    return py::module_::import("builtins").attr("object").attr("__reduce_ex__")(self, protocol);
-  }, py::arg("protocol"));
-}
-
-template <class Box>
-py::object boxed(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
-  auto box = std::make_unique<Box>();
-  box->agent = std::move(agent);
-  box->observations = std::move(observations);
-  box->actions = std::move(actions);
-  return py::cast(std::move(box));
-}
-
 }  // namespace
 
 py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
@@ -154,6 +110,7 @@ py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSp
   if (dynamic_cast<SarsaAgent*>(agent.get())) return boxed<SarsaBox>(std::move(agent), observations, actions);
   if (dynamic_cast<LookaheadAgent*>(agent.get())) return boxed<LookaheadBox>(std::move(agent), observations, actions);
   if (dynamic_cast<LqrAgent*>(agent.get())) return boxed<LqrBox>(std::move(agent), observations, actions);
+  if (dynamic_cast<SinsAgent*>(agent.get())) return wrap_sins(std::move(agent), observations, actions);
   return boxed<AgentBox>(std::move(agent), observations, actions);
 }
 

@@ -15,6 +15,7 @@
 #include <pybind11/stl.h>
 
 #include "access.hpp"
+#include "agent_io.hpp"
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "contracts.hpp"
@@ -40,6 +41,7 @@ struct PyCasePerception {
   PyCasePerception(Eigen::Index input_dim, Eigen::Index output_dim, int values_per_position,
                    const CasePerceptionParams& params)
       : perception(input_dim, output_dim, values_per_position, params) {}
+  explicit PyCasePerception(CasePerception loaded) : perception(std::move(loaded)) {}
   CasePerception perception;
   mutable AccessLock lock;
 };
@@ -159,6 +161,36 @@ void bind_case_perception(py::module_& m) {
            py::arg("params") = CasePerceptionParams{},
            "An empty library for inputs of input_dim (1 to 4096) and outputs of output_dim (0 to 4096) "
            "numbers, keeping values_per_position (0 to 100000) value estimates at every case position.")
+      .def("to_bytes", [](const PyCasePerception& p) {
+        std::string bytes;
+        {
+          ReadAccess access(p.lock, "CasePerception");
+          bytes = p.perception.to_bytes();
+        }
+        return py::bytes(bytes);
+      }, "The library as bytes (lara's binary container, kind case-perception): dimensions, parameters and "
+         "every case's inputs, outputs and values. The history is not kept: a loaded library starts as after "
+         "begin().")
+      .def_static("from_bytes", [](const py::bytes& data) {
+        return std::make_unique<PyCasePerception>(CasePerception::from_bytes(data.cast<std::string>()));
+      }, py::arg("data"), "A library from to_bytes(); RuntimeError for truncated, corrupted, foreign or newer "
+                          "bytes.")
+      .def("save", [](const PyCasePerception& p, const std::string& path) {
+        ReadAccess access(p.lock, "CasePerception");
+        p.perception.save(path);
+      }, py::arg("path"), "Write to_bytes() atomically to a file.")
+      .def_static("load", [](const std::string& path) {
+        return std::make_unique<PyCasePerception>(CasePerception::load(path));
+      }, py::arg("path"), "from_bytes() of a file; errors name the path.")
+      .def(py::pickle(
+          [](const PyCasePerception& p) {
+            ReadAccess access(p.lock, "CasePerception");
+            return py::make_tuple(py::bytes(p.perception.to_bytes()));
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 1) throw std::runtime_error("bad pickle state of a CasePerception");
+            return std::make_unique<PyCasePerception>(CasePerception::from_bytes(state[0].cast<std::string>()));
+          }))
       .def("begin", [](PyCasePerception& p) {
         WriteAccess access(p.lock, "CasePerception");
         p.perception.begin();
@@ -389,6 +421,22 @@ void bind_sins(py::module_& m) {
         "The step of (goal gain, obstacle gain, sphere of influence, noise gain) per period in `situation`.");
 }
 
+struct SinsBox : TypedAgentBox<SinsAgent> {};
+
+void bind_sins_agent(py::module_& m) {
+  py::class_<SinsBox, AgentBox> cls(
+      m, "SinsAgent",
+      "A SINS agent (agent `sins`; thesis ch. 5), made by lara.make_agent(\"sins\", scenario). It saves and "
+      "loads between trials; it does not pickle (its scenario is not part of its state).");
+  def_agent_io<SinsBox>(cls,
+                        "The agent's state between trials as bytes (kind sins-agent): the case library, the trial "
+                        "and event counters and the selection and noise streams.",
+                        "Restore a to_bytes() state into this agent, which must have the same parameters; a loaded "
+                        "agent continues exactly as the saved one would. ValueError during a trial; RuntimeError "
+                        "(agent unchanged) for bad bytes.",
+                        /*picklable=*/false);
+}
+
 /// Properties of lara.Agent (bound in bind_episode.cpp) for the navigation agents.
 void bind_agent_views(py::module_& m) {
   auto agent = py::reinterpret_borrow<py::class_<AgentBox>>(m.attr("Agent"));
@@ -412,6 +460,11 @@ void bind_nav(py::module_& m) {
   bind_signals(m);
   bind_sins(m);
   bind_agent_views(m);
+  bind_sins_agent(m);
+}
+
+py::object wrap_sins(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
+  return boxed<SinsBox>(std::move(agent), std::move(observations), std::move(actions));
 }
 
 }  // namespace lara::python

@@ -52,6 +52,8 @@ struct TypedAgentBox : AgentBox {
 /// (with their methods), else a plain lara.Agent; `observations` and `actions` are its boxes.
 /// Defined in bind_learn.cpp.
 py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
+/// wrap_agent for a SinsAgent: a lara.SinsAgent. Defined in bind_nav.cpp.
+py::object wrap_sins(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
 
 /// `space` as a BoxSpace: a lara.BoxSpace, or any object with `low` and `high` arrays (such
 /// as a gymnasium.spaces.Box). TypeError naming `what` otherwise.

@@ -6,6 +6,7 @@ parameters and SINS state an agent shows while it drives, world sequences trial 
 the same SINS experiment through lara.run_experiment and the command line."""
 
 import os
+import pickle
 import subprocess
 
 import numpy as np
@@ -304,6 +305,65 @@ def test_schema_params_and_sins_state_follow_a_sins_trial():
     assert agent.memory_size == agent.sins_state["positions"]
     assert repr(lara.make_agent("zero", s)).startswith("Agent(name='zero'")
     assert lara.make_agent("zero", s).schema_params is None and lara.make_agent("zero", s).sins_state is None
+
+
+def test_a_sins_agent_saved_between_trials_goes_on_as_the_original(tmp_path):
+    s = lara.make_problem("rover-navigation", seed=4, clutter=0.15, time_limit=300)
+    a = lara.make_agent("sins", s, seed=5)
+    assert isinstance(a, lara.SinsAgent)
+    for t in range(2):
+        lara.run_episode(s.environment, s.task, a, seed=1, stream=t)
+    path = tmp_path / "sins.bin"
+    a.save(str(path))
+    b = lara.make_agent("sins", s, seed=99)  # another seed: the loaded streams replace its own
+    b.load(str(path))
+    assert b.to_bytes() == a.to_bytes() == path.read_bytes()
+    between_trials = ("cases", "positions", "learning", "trials", "created", "extended", "adapted")
+    assert [b.sins_state[k] for k in between_trials] == [a.sins_state[k] for k in between_trials]
+    assert b.sins_state["cases"] > 0 and b.sins_state["trials"] == 2
+    for t in range(2, 4):
+        ra = lara.run_episode(s.environment, s.task, a, seed=1, stream=t)
+        rb = lara.run_episode(s.environment, s.task, b, seed=1, stream=t)
+        assert (ra.steps, ra.cost) == (rb.steps, rb.cost)
+    assert b.to_bytes() == a.to_bytes()
+    fresh = lara.make_agent("sins", s, seed=99)
+    with pytest.raises(RuntimeError):
+        fresh.from_bytes(b"LARAbin\0 not a sins agent")
+    assert fresh.sins_state["cases"] == 0  # unchanged by the refused load
+    with pytest.raises(RuntimeError, match="input size is 4, this SINS agent's is 8"):
+        lara.make_agent("sins", s, seed=5, inputs="history-parameters").from_bytes(a.to_bytes())
+    with pytest.raises(TypeError, match="pickle"):
+        pickle.dumps(a)
+
+
+def test_a_case_library_saves_loads_and_pickles(tmp_path):
+    rng = np.random.default_rng(3)
+    params = lara.CasePerceptionParams(window=2, max_case_length=6, max_cases=10)
+    p = lara.CasePerception(2, 1, 3, params)
+    for _ in range(4):
+        length = int(rng.integers(1, 7))
+        p.add_case(rng.uniform(size=(2, length)), rng.uniform(size=(1, length)), rng.normal(size=(3, length)))
+    path = tmp_path / "library.bin"
+    p.save(str(path))
+    loaded, unpickled = lara.CasePerception.load(str(path)), pickle.loads(pickle.dumps(p))
+    for q in (loaded, unpickled, lara.CasePerception.from_bytes(p.to_bytes())):
+        assert q.to_bytes() == p.to_bytes() == path.read_bytes()
+        assert (q.case_count, q.positions) == (p.case_count, p.positions)
+    history = rng.uniform(size=(8, 2))
+    for q in (p, loaded):
+        q.begin()
+    for x in history:  # the same matches and the same learning from the same history
+        m, n = p.observe(x, learning=True), loaded.observe(x, learning=True)
+        assert (m.case_index, m.position, m.distance) == (n.case_index, n.position, n.distance)
+        y = rng.uniform(size=1)
+        assert p.learn(y) == loaded.learn(y)
+    assert loaded.to_bytes() == p.to_bytes()
+    damaged = bytearray(p.to_bytes())
+    damaged[len(damaged) // 2] ^= 0xFF
+    with pytest.raises(RuntimeError):
+        lara.CasePerception.from_bytes(bytes(damaged))
+    with pytest.raises(RuntimeError, match="missing.bin"):
+        lara.CasePerception.load(str(tmp_path / "missing.bin"))
 
 
 def test_schema_params_follow_a_learning_momentum_trial():
