@@ -167,12 +167,6 @@ class Sweep:
     select: str = "cp"
     profiles: Tuple[str, ...] = ()
 
-    def factor(self, name: str) -> SweepFactor:
-        for f in self.factors:
-            if f.name == name:
-                return f
-        raise KeyError(name)
-
     def points(self) -> List[Tuple[Tuple[str, str], ...]]:
         """The design's points, as (factor, level label) pairs, in the design's order."""
         doe = require("pyDOE3", "a sweep's design")
@@ -191,10 +185,10 @@ class Sweep:
         out: List[Run] = []
         for p, levels in enumerate(self.points()):
             config = self.experiment(levels)
+            resolved = _resolved(config, f"{self.path}: point {p} ({_describe(levels)})")
             for r in range(self.replications):
                 seed = self.first_seed + r
-                out.append(Run(run_key(config, seed, f"{self.path}: point {p} ({_describe(levels)})"), p, r, seed,
-                               levels, config))
+                out.append(Run(_key(resolved, seed), p, r, seed, levels, config))
         return out
 
     def experiment(self, levels: Sequence[Tuple[str, str]]) -> Dict[str, Any]:
@@ -233,19 +227,30 @@ def _set(config: Dict[str, Any], dotted: str, value: Any) -> None:
     table[parts[-1]] = json.loads(json.dumps(value))
 
 
-def run_key(config: Mapping[str, Any], seed: int, where: str = "<sweep>") -> str:
-    """The store key of a run: the SHA-256 of its resolved configuration (as the runner
-    resolves it, defaults included; not the experiment's name or output folder) and seed."""
+def _resolved(config: Mapping[str, Any], where: str) -> Dict[str, Any]:
+    """The runner's resolved configuration of an experiment (every key with the value used),
+    without what does not change the numbers: its name, its output table and its seed."""
     from lara import _core
 
     try:
-        resolved = json.loads(_core._resolve_experiment(to_toml(config), where, "run", None, 1, int(seed)))
+        resolved = json.loads(_core._resolve_experiment(to_toml(config), where, "run", None, 1, None))
     except ValueError as e:
         raise SweepError(f"{where}: {e}") from None
-    resolved.get("experiment", {}).pop("name", None)
+    for key in ("name", "seed"):
+        resolved.get("experiment", {}).pop(key, None)
     resolved.pop("output", None)
+    return resolved
+
+
+def _key(resolved: Mapping[str, Any], seed: int) -> str:
     text = json.dumps({"config": resolved, "seed": int(seed)}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def run_key(config: Mapping[str, Any], seed: int, where: str = "<sweep>") -> str:
+    """The store key of a run: the SHA-256 of its resolved configuration (as the runner
+    resolves it, defaults included; not the experiment's name, output folder or seed) and seed."""
+    return _key(_resolved(config, where), seed)
 
 
 # --- the sweep file ----------------------------------------------------------------------------
@@ -461,7 +466,10 @@ class Store:
 
     def __init__(self, path: "str | os.PathLike[str]"):
         self.path = pathlib.Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise SweepError(f"{self.path}: cannot make the store's folder ({e.strerror})") from None
         try:
             self._db = sqlite3.connect(self.path, timeout=60, isolation_level=None)
             self._db.execute("PRAGMA journal_mode=WAL")
@@ -478,10 +486,12 @@ class Store:
             if row is None:
                 self._db.execute("INSERT INTO meta VALUES ('schema', ?)", (str(SCHEMA_VERSION),))
             elif row[0] != str(SCHEMA_VERSION):
+                self._db.execute("ROLLBACK")
+                self._db.close()
                 raise SweepError(f"{self.path}: store schema {row[0]}, this lara reads {SCHEMA_VERSION}")
             self._db.execute("COMMIT")
-        except sqlite3.DatabaseError as e:
-            raise SweepError(f"{self.path}: not a lara sweep store ({e})") from None
+        except sqlite3.Error as e:
+            raise SweepError(f"{self.path}: not a lara sweep store, or not writable ({e})") from None
 
     def close(self) -> None:
         self._db.close()
@@ -518,8 +528,12 @@ class Store:
         out = {}
         for key, st, attempts, error, trials, elapsed, backend in cur:
             if key in wanted:
-                out[key] = {"status": st, "attempts": attempts, "error": error or "",
-                            "trials": json.loads(trials) if trials else None, "elapsed": elapsed, "backend": backend}
+                try:
+                    columns = json.loads(trials) if trials else None
+                except json.JSONDecodeError as e:
+                    raise SweepError(f"{self.path}: run {key[:12]}: its trials are not JSON ({e})") from None
+                out[key] = {"status": st, "attempts": attempts, "error": error or "", "trials": columns,
+                            "elapsed": elapsed, "backend": backend}
         return out
 
 
@@ -623,7 +637,6 @@ class _Attempts:
     def __init__(self, store: Store, runs: Dict[str, Run], retries: int, backend: str, progress: Progress):
         self.store, self.runs, self.retries, self.backend, self.progress = store, runs, retries, backend, progress
         self.count: Dict[str, int] = {}
-        self.failed: List[Tuple[Run, str]] = []
 
     def finish(self, result: Dict[str, Any]) -> bool:
         """Records a result; True if the run must be tried again."""
@@ -637,7 +650,6 @@ class _Attempts:
         if n <= self.retries:
             return True
         self.store.record(run, "failed", n, error=result["error"], elapsed=result["elapsed"], backend=self.backend)
-        self.failed.append((run, result["error"]))
         self.progress.update(failed=True)
         return False
 

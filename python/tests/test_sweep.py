@@ -312,6 +312,20 @@ def test_a_file_that_is_not_a_store_is_refused(tmp_path):
     bad.write_bytes(b"this is not a database" * 100)
     with pytest.raises(sweep.SweepError, match="not a lara sweep store"):
         sweep.Store(bad)
+    newer = tmp_path / "newer.sqlite"
+    sweep.Store(newer).close()
+    sqlite3.connect(newer, isolation_level=None).execute("UPDATE meta SET value = '99' WHERE name = 'schema'")
+    with pytest.raises(sweep.SweepError, match="store schema 99, this lara reads 1"):
+        sweep.Store(newer)
+    # a damaged row is named when it is read
+    path = small(tmp_path, replications=1)
+    store = tmp_path / "s.sqlite"
+    sweep.run(path, store=store, jobs=1, quiet=True)
+    key = sweep.load_sweep(path).runs()[2].key
+    sqlite3.connect(store, isolation_level=None).execute("UPDATE runs SET trials = '{\"cost\": [1,' WHERE key = ?",
+                                                         (key,))
+    with pytest.raises(sweep.SweepError, match=f"run {key[:12]}: its trials are not JSON"):
+        sweep.runs_frame(path, store)
 
 
 # --- export and the command line -----------------------------------------------------------------
