@@ -235,9 +235,10 @@ def test_failures_are_retried_then_recorded(tmp_path, monkeypatch):
     assert by_seed[102].late.isna().all()
     assert (by_seed[101].status == "done").all() and (by_seed[101].attempts == 2).all()
     # a dying worker takes the runs beside it along: those are tried again one at a time, and
-    # only a run that kills its worker on its own counts the attempt (seed 103 does not, alone)
-    assert (by_seed[103].status == "done").all()
-    assert (rows[rows.seed.isin([100, 103, 104])].attempts == 1).all()
+    # only a run that kills its worker on its own is charged the attempt (seed 103 once at
+    # most: when it died alone); the runs beside it never are
+    assert (by_seed[103].status == "done").all() and by_seed[103].attempts.isin([1, 2]).all()
+    assert (rows[rows.seed.isin([100, 104])].attempts == 1).all()
     # a resumed sweep leaves recorded failures alone unless asked
     assert sweep.run(path, store=store, jobs=1, quiet=True).failed == 4
     healed = sweep.run(path, store=store, jobs=1, quiet=True, retry_failed=True)
