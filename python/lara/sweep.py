@@ -756,6 +756,7 @@ class SweepStatus:
     done: int
     failed: int
     errors: Tuple[Tuple[str, str], ...]  #: (run description, error) of failed runs
+    other: int = 0  #: rows of the store that are not runs of this sweep (other or older configurations)
 
     @property
     def pending(self) -> int:
@@ -764,6 +765,8 @@ class SweepStatus:
     def __str__(self) -> str:
         lines = [f"sweep {self.name}: {self.total} runs, {self.done} done, {self.failed} failed, {self.pending} "
                  f"to run (store {self.store})"]
+        if self.other:
+            lines.append(f"  the store also keeps {self.other} rows of configurations this sweep no longer makes")
         lines += [f"  failed: {where}: {error}" for where, error in self.errors]
         return "\n".join(lines)
 
@@ -780,8 +783,9 @@ def status(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLike[st
         rows = db.rows(r.key for r in runs)
         failed = [(r, rows[r.key]["error"]) for r in runs if r.key in rows and rows[r.key]["status"] == "failed"]
         done = sum(1 for r in runs if r.key in rows and rows[r.key]["status"] == "done")
+        other = len(set(db.statuses()) - {r.key for r in runs})
         return SweepStatus(sweep.name, db.path, len(runs), done, len(failed),
-                           tuple((_where(r), e) for r, e in failed))
+                           tuple((_where(r), e) for r, e in failed), other)
 
 
 def run(sweep: "Sweep | str | os.PathLike[str]", *, store: "str | os.PathLike[str] | None" = None, jobs: int = 0,

@@ -204,6 +204,9 @@ def test_runs_equal_direct_runs_and_resume_skips_them(tmp_path):
     sweep.run(more, store=store, jobs=1, stream=stream)
     assert "12/16" not in stream.text and stream.text.strip().endswith("ETA 0:00")
     assert sqlite3.connect(store).execute("SELECT COUNT(*) FROM runs").fetchone()[0] == 16
+    fewer = sweep.status(small(tmp_path, replications=2), store)  # a smaller sweep keeps the rest
+    assert (fewer.total, fewer.done, fewer.other) == (8, 8, 8)
+    assert "the store also keeps 8 rows" in str(fewer)
 
 
 class _Lines:
