@@ -775,17 +775,20 @@ def _where(run: Run) -> str:
     return f"point {run.point} ({_describe(run.levels)}), seed {run.seed}"
 
 
+def _status(sweep: Sweep, db: Store, runs: List[Run]) -> SweepStatus:
+    rows = db.rows(r.key for r in runs)
+    failed = [(r, rows[r.key]["error"]) for r in runs if r.key in rows and rows[r.key]["status"] == "failed"]
+    done = sum(1 for r in runs if r.key in rows and rows[r.key]["status"] == "done")
+    other = len(set(db.statuses()) - {r.key for r in runs})
+    return SweepStatus(sweep.name, db.path, len(runs), done, len(failed),
+                       tuple((_where(r), e) for r, e in failed), other)
+
+
 def status(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLike[str] | None" = None) -> SweepStatus:
     """How many of the sweep's runs are done, failed or still to run."""
     sweep, db = _open(sweep, store)
     with db:
-        runs = sweep.runs()
-        rows = db.rows(r.key for r in runs)
-        failed = [(r, rows[r.key]["error"]) for r in runs if r.key in rows and rows[r.key]["status"] == "failed"]
-        done = sum(1 for r in runs if r.key in rows and rows[r.key]["status"] == "done")
-        other = len(set(db.statuses()) - {r.key for r in runs})
-        return SweepStatus(sweep.name, db.path, len(runs), done, len(failed),
-                           tuple((_where(r), e) for r, e in failed), other)
+        return _status(sweep, db, sweep.runs())
 
 
 def run(sweep: "Sweep | str | os.PathLike[str]", *, store: "str | os.PathLike[str] | None" = None, jobs: int = 0,
@@ -818,7 +821,7 @@ def run(sweep: "Sweep | str | os.PathLike[str]", *, store: "str | os.PathLike[st
                 _run_ray(todo, jobs, address, attempts, runner)
         finally:
             progress.close()
-    return status(sweep, store if store is not None else default_store(sweep))
+        return _status(sweep, db, runs)
 
 
 def _response_value(response: Response, trials: Mapping[str, list], where: str) -> float:
@@ -861,10 +864,14 @@ def runs_frame(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLik
     """The store's rows for the sweep's runs as a pandas DataFrame: key, point, replication,
     seed, one column per factor, status, attempts, error, one column per response (NaN for
     failed runs); ordered by point, then replication."""
-    pd = require("pandas", "lara.sweep.runs_frame")
     sweep, db = _open(sweep, store)
     with db:
         runs, rows = _collect(sweep, db, partial)
+    return _runs_frame(sweep, runs, rows, failed)
+
+
+def _runs_frame(sweep: Sweep, runs: List[Run], rows: Mapping[str, Dict[str, Any]], failed: bool):
+    pd = require("pandas", "lara.sweep.runs_frame")
     records = []
     for r in runs:
         row = rows.get(r.key)
@@ -885,10 +892,14 @@ def runs_frame(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLik
 def trials_frame(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLike[str] | None" = None):
     """Every done run's per-trial metrics in long format: point, replication, seed, one column
     per factor, trial (1-based) and one column per metric."""
-    pd = require("pandas", "lara.sweep.trials_frame")
     sweep, db = _open(sweep, store)
     with db:
         runs, rows = _collect(sweep, db, True)
+    return _trials_frame(sweep, runs, rows)
+
+
+def _trials_frame(sweep: Sweep, runs: List[Run], rows: Mapping[str, Dict[str, Any]]):
+    pd = require("pandas", "lara.sweep.trials_frame")
     frames = []
     for r in runs:
         row = rows.get(r.key)
@@ -910,15 +921,12 @@ def study(sweep: "Sweep | str | os.PathLike[str]", store: "str | os.PathLike[str
     """The sweep's done runs as a lara.analysis.Study (failed runs are left out)."""
     from lara import analysis
 
-    sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
-    if not partial:
-        with Store(store if store is not None else default_store(sweep)) as db:
-            _collect(sweep, db, False)
-    runs = runs_frame(sweep, store, partial=True, failed=False)
+    sweep, db = _open(sweep, store)
+    with db:
+        plan, rows = _collect(sweep, db, partial)
+    runs = _runs_frame(sweep, plan, rows, failed=False)
     runs = runs.drop(columns=["key", "status", "attempts", "error"]).reset_index(drop=True)
-    profiles = trials_frame(sweep, store) if sweep.profiles else None
-    if profiles is not None:
-        profiles = profiles.drop(columns=["point", "seed"])
+    profiles = _trials_frame(sweep, plan, rows).drop(columns=["point", "seed"]) if sweep.profiles else None
     return analysis.Study(
         name=sweep.name, title=f"Sweep {sweep.name}",
         factors=tuple(analysis.Factor(f.name, f.labels, f.role) for f in sweep.factors),
@@ -945,11 +953,11 @@ def export(sweep: "Sweep | str | os.PathLike[str]", path: "str | os.PathLike[str
     """Writes the runs table (or, with `trials`, the per-trial table) to `path`: CSV, or Parquet
     when the name ends in .parquet (needs pyarrow). Written to a temporary file, then renamed."""
     path = pathlib.Path(path)
-    frame = trials_frame(sweep, store) if trials else runs_frame(sweep, store)
     if path.suffix not in (".csv", ".parquet"):
         raise SweepError(f"{path}: export writes .csv or .parquet files")
     if path.suffix == ".parquet":
         require("pyarrow", "Parquet export")
+    frame = trials_frame(sweep, store) if trials else runs_frame(sweep, store)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:

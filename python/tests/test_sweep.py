@@ -143,7 +143,7 @@ def test_fractional_and_gsd_designs(tmp_path):
      'colour = "red"', "unknown key 'colour'"),
 ])
 def test_bad_sweep_files_name_the_field(tmp_path, body, head, mention):
-    with pytest.raises(sweep.SweepError, match=None) as err:
+    with pytest.raises(sweep.SweepError) as err:
         sweep.load_sweep(write_sweep(tmp_path, body, head=head))
     assert mention in str(err.value)
 
