@@ -40,6 +40,7 @@
 #include "lara/approx/tile_coder.hpp"
 
 #include "lara/sim/double_integrator.hpp"
+#include "lara/sim/unknown_gain.hpp"
 #include "lara/sim/unknown_mass.hpp"
 #include "lara/sim/integrator.hpp"
 #include "lara/sim/pendulum.hpp"
@@ -59,6 +60,7 @@
 #include "lara/belief/belief_dp.hpp"
 #include "lara/belief/belief_lqr.hpp"
 #include "lara/belief/dual_agent.hpp"
+#include "lara/belief/gain_dual.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'GainDualParams', 'GainDualSolution', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gain_law_control', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_gain', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -1879,6 +1879,130 @@ class FiniteHorizonParams:
     @horizon.setter
     def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+class GainDualParams:
+    """
+    Grid of the normalised dual-control program of the unknown-gain integrator.
+    
+    Fields (keyword arguments of the constructor):
+        output_nodes: grid nodes along eta = y / sigma in [0, output_max] (default 121; [2, 4001])
+        output_max: the grid's largest |eta| (default 12; (0, 1000])
+        belief_nodes: grid nodes along beta = bhat / sqrt(P) in [0, belief_max] (default 81; [2, 4001])
+        belief_max: the grid's largest |beta| (default 8; (0, 1000])
+        controls: candidate normalised controls, evenly spaced over [-control_max, control_max] (default 161; [3, 10001])
+        control_max: the largest |mu| = |u| sqrt(P) / sigma of every law (certainty equivalence is clipped to it) (default 8; (0, 1000])
+        quadrature: Gauss-Hermite nodes of the expectation over the innovation (default 9; [1, 64])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: GainDualParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def belief_max(self) -> float:
+        """
+        the grid's largest |beta| (default 8; (0, 1000])
+        """
+    @belief_max.setter
+    def belief_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def belief_nodes(self) -> int:
+        """
+        grid nodes along beta = bhat / sqrt(P) in [0, belief_max] (default 81; [2, 4001])
+        """
+    @belief_nodes.setter
+    def belief_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def control_max(self) -> float:
+        """
+        the largest |mu| = |u| sqrt(P) / sigma of every law (certainty equivalence is clipped to it) (default 8; (0, 1000])
+        """
+    @control_max.setter
+    def control_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def controls(self) -> int:
+        """
+        candidate normalised controls, evenly spaced over [-control_max, control_max] (default 161; [3, 10001])
+        """
+    @controls.setter
+    def controls(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def output_max(self) -> float:
+        """
+        the grid's largest |eta| (default 12; (0, 1000])
+        """
+    @output_max.setter
+    def output_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def output_nodes(self) -> int:
+        """
+        grid nodes along eta = y / sigma in [0, output_max] (default 121; [2, 4001])
+        """
+    @output_nodes.setter
+    def output_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def quadrature(self) -> int:
+        """
+        Gauss-Hermite nodes of the expectation over the innovation (default 9; [1, 64])
+        """
+    @quadrature.setter
+    def quadrature(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class GainDualSolution:
+    """
+    The optimal dual law of the integrator with an unknown gain, in eta = y / sigma, beta = bhat / sqrt(P) and mu = u sqrt(P) / sigma (belief/gain_dual.hpp).
+    """
+    def __init__(self, horizon: typing.SupportsInt | typing.SupportsIndex, params: GainDualParams = ...) -> None:
+        """
+        Solves `horizon` stages (the GIL is released).
+        """
+    def __repr__(self) -> str:
+        ...
+    def action_cost(self, eta: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, mu: typing.SupportsFloat | typing.SupportsIndex, to_go: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        The expected cost over sigma^2 of mu now and the optimal law after it (k >= 1).
+        """
+    def control(self, eta: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, to_go: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        The optimal normalised control mu at (eta, beta) with k >= 1 decisions to go.
+        """
+    def value(self, eta: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, to_go: typing.SupportsInt | typing.SupportsIndex) -> float:
+        """
+        V_k(eta, beta): the expected cost over sigma^2 of k decisions under the optimal law.
+        """
+    @property
+    def horizon(self) -> int:
+        """
+        N, the stages solved.
+        """
 class HandCase:
     """
     One hand-written case of the hand-case agent: a condition on the signals (bounds inclusive below, exclusive above) and the schema parameters it sets.
@@ -6467,6 +6591,10 @@ def finite_horizon_value_iteration(table: TransitionTable, params: FiniteHorizon
     """
     N sweeps of value iteration (GIL released).
     """
+def gain_law_control(law: str, eta: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, to_go: typing.SupportsInt | typing.SupportsIndex = 1, solution: GainDualSolution = None, params: GainDualParams = ...) -> float:
+    """
+    The normalised control mu of law "certainty-equivalence", "cautious" or "dual" (which needs `solution`) at (eta, beta).
+    """
 def gauss_hermite(n: typing.SupportsInt | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
     """
     (nodes, weights) of the n-point Gauss-Hermite rule for the standard normal (weights sum to 1).
@@ -6498,6 +6626,10 @@ def pendulum_wrap_angle(theta: typing.SupportsFloat | typing.SupportsIndex) -> f
 def policy_iteration(table: TransitionTable, params: PolicyIterationParams = ...) -> DpSolution:
     """
     Discounted policy iteration (GIL released).
+    """
+def posterior_gain(mean: typing.SupportsFloat | typing.SupportsIndex, std: typing.SupportsFloat | typing.SupportsIndex, u: typing.SupportsFloat | typing.SupportsIndex, dy: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
+    """
+    One Kalman step of the belief N(mean, std^2) over the gain b of y' = y + b u + noise e after the output moved by dy: (mean, std) (belief/gain_dual.hpp).
     """
 def posterior_inverse_mass(mean: typing.SupportsFloat | typing.SupportsIndex, std: typing.SupportsFloat | typing.SupportsIndex, h: typing.SupportsFloat | typing.SupportsIndex, dv: typing.SupportsFloat | typing.SupportsIndex, noise: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     """
@@ -6574,4 +6706,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1596
+_one_line_functions: int = 1628

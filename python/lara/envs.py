@@ -55,6 +55,16 @@ def _draw_double_integrator(env: "LaraEnv") -> np.ndarray:
     return img
 
 
+def _draw_integrator(env: "LaraEnv") -> np.ndarray:
+    img = _canvas(60, 240)
+    img[40, 20:221] = 0  # the scale, |y| <= 5 (five noise deviations at the default noise)
+    y = float(env.environment.state[0])
+    x = int(round(120 + 20 * float(np.clip(y, -5.5, 5.5))))
+    img[25:40, max(x - 6, 0):min(x + 6, 240)] = (200, 40, 40)
+    img[20:45, 120] = (0, 120, 0)  # the target, y = 0
+    return img
+
+
 def _draw_pendulum(env: "LaraEnv") -> np.ndarray:
     size = 128
     img = _canvas(size, size)
@@ -94,6 +104,7 @@ def _draw_rover_world(env: "LaraEnv") -> np.ndarray:
 _DRAWINGS: Dict[str, Callable[["LaraEnv"], np.ndarray]] = {
     "double-integrator": _draw_double_integrator,
     "double-integrator-unknown-mass": _draw_double_integrator,
+    "integrator-unknown-gain": _draw_integrator,
     "pendulum": _draw_pendulum,
     "rover-navigation": _draw_rover_world,
 }

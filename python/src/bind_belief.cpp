@@ -10,6 +10,7 @@
 #include "lara/core/scenario.hpp"
 #include "lara/belief/belief.hpp"
 #include "lara/belief/belief_dp.hpp"
+#include "lara/belief/gain_dual.hpp"
 
 namespace py = pybind11;
 
@@ -66,6 +67,46 @@ void bind_belief(py::module_& m) {
       .def_property_readonly("forces", &HypothesesValueIteration::forces, "The candidate forces.")
       .def_property_readonly("horizon", &HypothesesValueIteration::horizon, "N, the problem's time limit.")
       .def("__repr__", attrs_repr({"horizon", "forces"}));
+
+  m.def(
+      "posterior_gain",
+      [](double mean, double std, double u, double dy, double noise) {
+        const GainBelief b = posterior_gain({mean, std}, u, dy, noise);
+        return std::make_pair(b.mean, b.std);
+      },
+      py::arg("mean"), py::arg("std"), py::arg("u"), py::arg("dy"), py::arg("noise"),
+      "One Kalman step of the belief N(mean, std^2) over the gain b of y' = y + b u + noise e after the "
+      "output moved by dy: (mean, std) (belief/gain_dual.hpp).");
+  py::class_<GainDualParams> gain_grid(m, "GainDualParams");
+  def_params(gain_grid, "Grid of the normalised dual-control program of the unknown-gain integrator.");
+  py::class_<GainDualSolution, std::shared_ptr<GainDualSolution>>(
+      m, "GainDualSolution",
+      "The optimal dual law of the integrator with an unknown gain, in eta = y / sigma, beta = bhat / sqrt(P) "
+      "and mu = u sqrt(P) / sigma (belief/gain_dual.hpp).")
+      .def(py::init([](int horizon, const GainDualParams& params) {
+             py::gil_scoped_release release;
+             return std::make_shared<GainDualSolution>(horizon, params);
+           }),
+           py::arg("horizon"), py::arg("params") = GainDualParams{},
+           "Solves `horizon` stages (the GIL is released).")
+      .def("value", &GainDualSolution::value, py::arg("eta"), py::arg("beta"), py::arg("to_go"),
+           "V_k(eta, beta): the expected cost over sigma^2 of k decisions under the optimal law.")
+      .def("action_cost", &GainDualSolution::action_cost, py::arg("eta"), py::arg("beta"), py::arg("mu"),
+           py::arg("to_go"), "The expected cost over sigma^2 of mu now and the optimal law after it (k >= 1).")
+      .def("control", &GainDualSolution::control, py::arg("eta"), py::arg("beta"), py::arg("to_go"),
+           "The optimal normalised control mu at (eta, beta) with k >= 1 decisions to go.")
+      .def_property_readonly("horizon", &GainDualSolution::horizon, "N, the stages solved.")
+      .def("__repr__", attrs_repr({"horizon"}));
+  m.def(
+      "gain_law_control",
+      [](const std::string& law, double eta, double beta, int to_go, const GainDualSolution* solution,
+         const GainDualParams& params) {
+        return gain_law_control(parse_enum<GainLaw>(law, "law"), params, solution, eta, beta, to_go);
+      },
+      py::arg("law"), py::arg("eta"), py::arg("beta"), py::arg("to_go") = 1, py::arg("solution") = nullptr,
+      py::arg("params") = GainDualParams{},
+      "The normalised control mu of law \"certainty-equivalence\", \"cautious\" or \"dual\" (which needs "
+      "`solution`) at (eta, beta).");
 }
 
 }  // namespace lara::python

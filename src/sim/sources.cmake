@@ -1,4 +1,4 @@
-set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp unknown_mass.cpp pendulum.cpp)
+set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp unknown_mass.cpp unknown_gain.cpp pendulum.cpp)
 list(APPEND LARA_AREA_SOURCES world.cpp world_json.cpp ray_caster.cpp rover_world.cpp rover_tasks.cpp world_svg.cpp)
 list(APPEND LARA_AREA_SOURCES rover_physics.cpp rover_sensors.cpp rover_mission.cpp)
 find_package(box2d REQUIRED)

@@ -109,7 +109,7 @@ TEST_CASE("registry: the described defaults read back as the same parameters", "
 
 TEST_CASE("registry: unknown names list the known ones", "[unit]") {
   CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("unknown problem 'moon-lander'; known problems: "));
-  CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("double-integrator, double-integrator-unknown-mass, pendulum"));
+  CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, pendulum"));
   const Scenario s = make_problem("double-integrator");
   CHECK_THROWS_WITH(make_agent("oracle", s), Contains("unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, "));
   CHECK_THROWS_WITH(make_agent("sarsa", s, toml("approximator = { kind = \"net\" }")),

@@ -1,1 +1,1 @@
-lara_add_test_area(sim test_integrators.cpp test_double_integrator.cpp test_unknown_mass.cpp test_pendulum.cpp)
+lara_add_test_area(sim test_integrators.cpp test_double_integrator.cpp test_unknown_mass.cpp test_unknown_gain.cpp test_pendulum.cpp)
