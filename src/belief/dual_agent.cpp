@@ -22,10 +22,25 @@ BoxSpace DualAgent::value_box(const UnknownMassProblem& problem) {
   return BoxSpace(low, high, std::move(names));
 }
 
-DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params)
+std::shared_ptr<const HypothesesValueIteration> known_mass_values(const UnknownMassProblem& problem, int nodes) {
+  LARA_CHECK(problem.mass.prior == MassPrior::Hypotheses,
+             "dual: prior_value = \"known-mass\" needs the unknown mass's prior = \"hypotheses\"");
+  BeliefDpParams grid;
+  grid.position_nodes = grid.velocity_nodes = nodes;
+  grid.belief_nodes = 2;
+  return solve_hypotheses(problem, grid);
+}
+
+DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params,
+                     std::shared_ptr<const HypothesesValueIteration> known)
     : problem_(problem), v_(std::move(v)), params_((validate_params(params), params)),
       belief_(make_mass_belief(problem)), rule_(gauss_legendre(params.quadrature)) {
   LARA_CHECK(v_, "dual: the value function is missing");
+  if (params_.prior_value == DualPriorValue::KnownMass) {
+    LARA_CHECK(known && known->grid().size() > 0 && known->horizon() >= problem_.task.time_limit,
+               "dual: prior_value = \"known-mass\" needs the known-mass optima over the time limit");
+    known_ = std::move(known);
+  }
   const BoxSpace box = value_box(problem_);
   LARA_CHECK(v_->input_dim() == box.dim(), "dual: V must take ", box.dim(), " inputs (p, v, belief, time), got ",
              v_->input_dim());
@@ -38,10 +53,17 @@ DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approxim
   scratch_.resize(box.dim());
 }
 
+double DualAgent::prior_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
+  if (!known_ || t >= problem_.task.time_limit) return 0.0;
+  const double b = std::clamp(s(2), 0.0, 1.0);
+  return b * known_->value(Eigen::Vector3d(s(0), s(1), 1.0), t) +
+         (1.0 - b) * known_->value(Eigen::Vector3d(s(0), s(1), 0.0), t);
+}
+
 double DualAgent::value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
   if (t >= problem_.task.time_limit) return 0.0;
   scratch_ << s, static_cast<double>(t) / problem_.task.time_limit;
-  return v_->predict(scratch_);
+  return v_->predict(scratch_) + prior_at(s, t);
 }
 
 double DualAgent::score(double u) {
@@ -130,7 +152,7 @@ void DualAgent::act(VectorRef u) {
   // Real-time DP: V(s, t) toward the best score.
   input_ << s_, static_cast<double>(std::min(t_, problem_.task.time_limit)) / problem_.task.time_limit;
   v_->visit(input_);
-  const double f = v_->evaluate(input_, active_);
+  const double f = v_->evaluate(input_, active_) + prior_at(s_, t_);
   v_->update(active_, params_.alpha * v_->step_size_scale() * (scores_(best) - f));
   u(0) = forces_(best);
   u_prev_ = u(0);
@@ -169,6 +191,10 @@ LARA_REGISTRATION(agent_dual) {
         const auto& problem = *s.find<lara::UnknownMassProblem>();
         auto v = lara::make_approximator(p.approximator, lara::DualAgent::value_box(problem),
                                          lara::derive_seed(seed, lara::stream_id("approximator")));
-        return std::make_unique<lara::DualAgent>(problem, std::move(v), p.planning);
+        std::shared_ptr<const lara::HypothesesValueIteration> known;
+        if (p.planning.prior_value == lara::DualPriorValue::KnownMass) {
+          known = lara::known_mass_values(problem, p.planning.prior_nodes);
+        }
+        return std::make_unique<lara::DualAgent>(problem, std::move(v), p.planning, std::move(known));
       }));
 }

@@ -116,3 +116,67 @@ TEST_CASE("dual: refuses problems without an unknown mass, names a bad parameter
   CHECK(box.dim() == 5);
   CHECK(box.name(4) == "t / N");
 }
+
+TEST_CASE("dual: the known-mass prior value is the belief's mix of the known-mass optima, above the Bayes value",
+          "[oracle]") {
+  Scenario s = problem("prior_light = 0.8\n");
+  const UnknownMassProblem& p = *s.find<UnknownMassProblem>();
+  // The two-node belief program and the full one on the same (p, v) grid, forces and rule.
+  BeliefDpParams g;
+  g.position_nodes = g.velocity_nodes = 25;
+  g.actions = 11;
+  g.quadrature = 5;
+  BeliefDpParams known_grid = g;
+  known_grid.belief_nodes = 2;
+  g.belief_nodes = 25;
+  const auto known = solve_hypotheses(p, known_grid);
+  const auto bayes = solve_hypotheses(p, g);
+  double worst = -INFINITY;
+  for (const double pos : {-0.6, 0.0, 0.5}) {
+    for (const double vel : {-0.4, 0.0, 0.3}) {
+      for (const double b : {0.0, 0.25, 0.5, 0.8, 1.0}) {
+        const double mix = b * known->value(Eigen::Vector3d(pos, vel, 1.0)) +
+                           (1.0 - b) * known->value(Eigen::Vector3d(pos, vel, 0.0));
+        const double v = bayes->value(Eigen::Vector3d(pos, vel, b));
+        worst = std::max(worst, v - mix);
+        // Being told the mass can only help: the mix bounds the Bayes value from above. At b = 0
+        // and 1 both programs are the known-mass one.
+        if (b == 0.0 || b == 1.0) CHECK(v == Approx(mix).epsilon(1e-9));
+      }
+    }
+  }
+  INFO("largest excess of the Bayes value over the mix (0 at b = 0 and 1): " << worst);
+  CHECK(worst <= 1e-9);
+
+  // A fresh agent's V is the mix (its approximator is 0 everywhere; alpha 1e-6 keeps the first
+  // backup from moving it by more than 1e-5).
+  auto agent = make_agent(
+      "dual", s, Config::parse_string("prior_value = \"known-mass\"\nprior_nodes = 25\nalpha = 1e-6\n", "inline"), 1);
+  Eigen::VectorXd u(1);
+  const Eigen::Vector2d z(0.5, 0.0);
+  agent->start(z, u);
+  const auto fresh = known_mass_values(p, 25);
+  const double expected = 0.8 * fresh->value(Eigen::Vector3d(0.5, 0.0, 1.0), 1) +
+                          0.2 * fresh->value(Eigen::Vector3d(0.5, 0.0, 0.0), 1);
+  // After start() the agent has decided once (t = 1).
+  CHECK(agent->state_value(z).value() == Approx(expected).margin(1e-5));
+  CHECK_THROWS_WITH(make_agent("dual", problem("preset = \"unknown-parameter\"\n"),
+                               Config::parse_string("prior_value = \"known-mass\"\n", "inline"), 1),
+                    Contains("needs the unknown mass's prior = \"hypotheses\""));
+}
+
+TEST_CASE("dual: with the known-mass prior it beats the plain agent from the first trials", "[learning]") {
+  Scenario s = problem("prior_light = 0.8\n");
+  const Config plain = Config::parse_string("horizon = 2\nalpha = 1.0\n[approximator]\nkind = \"case-based\"\ncases = 300\nsigma = 0.3\n", "inline");
+  const Config known = Config::parse_string(
+      "horizon = 2\nalpha = 1.0\nprior_value = \"known-mass\"\nprior_nodes = 25\n[approximator]\nkind = \"case-based\"\ncases = 300\nsigma = 0.3\n",
+      "inline");
+  auto a = make_agent("dual", s, plain, 1);
+  auto b = make_agent("dual", s, known, 1);
+  auto c = make_agent("dual", s, known, 1);
+  const std::vector<double> ca = costs(s, *a, 30, 5), cb = costs(s, *b, 30, 5), cc = costs(s, *c, 30, 5);
+  CHECK(cb == cc);
+  INFO("plain " << mean(ca, 0, 30) << ", known-mass prior " << mean(cb, 0, 30));
+  // Measured at this seed: 7.77 (plain) and 1.31 (known-mass prior) over trials 1-30.
+  CHECK(mean(cb, 0, 30) < 0.6 * mean(ca, 0, 30));
+}

@@ -30,8 +30,16 @@
 /// task is finite and noisy: without it the running cost of the gusts would drive a stationary
 /// V down without bound. Actions are greedy (ties: the first candidate); exploration comes from
 /// V's optimistic start (0 where every trial costs more), as in learn/lookahead.hpp.
+///
+/// **Prior value** (`prior_value = "known-mass"`, two hypotheses): V = b V_light + (1 - b)
+/// V_heavy + the approximator, where V_light and V_heavy are the optima with the mass known (in
+/// the box, with the gusts). That mix is what the agent could expect if it were about to be told
+/// the mass, so it is an upper bound of the Bayes-optimal value, and the approximator learns the
+/// (non-positive) price of not being told: the value of information. The bound is still
+/// optimistic, so exploration still comes from it, but only where information is missing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -47,12 +55,26 @@
 
 namespace lara {
 
+/// What V starts from before it learns.
+enum class DualPriorValue {
+  None,       ///< V is the approximator alone (0 where it has not learnt: optimistic)
+  KnownMass,  ///< V = the belief's expectation of the known-mass optima + the approximator
+};
+
+template <>
+struct EnumNames<DualPriorValue> {
+  static constexpr std::array<std::pair<DualPriorValue, const char*>, 2> values{
+      {{DualPriorValue::None, "none"}, {DualPriorValue::KnownMass, "known-mass"}}};
+};
+
 /// Lookahead and learning parameters. Fields and limits: the table below.
 struct DualParams {
   double alpha = 0.5;
   int horizon = 5;
   int forces = 9;
   int quadrature = 12;
+  DualPriorValue prior_value = DualPriorValue::None;
+  int prior_nodes = 41;
 };
 
 template <>
@@ -64,7 +86,10 @@ struct ParamTraits<DualParams> {
         field("alpha", &P::alpha).above(0).max(1).doc("step of the backup V(s) += alpha * (best score - V(s))"),
         field("horizon", &P::horizon).min(1).max(1000).doc("decisions each candidate force is held for in the lookahead"),
         field("forces", &P::forces).min(2).max(1001).doc("candidate forces, evenly spaced over the force box"),
-        field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Legendre nodes per component of the predicted observation, over its staying range"));
+        field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Legendre nodes per component of the predicted observation, over its staying range"),
+        field("prior_value", &P::prior_value)
+            .doc("none, or known-mass: V starts from P(light) V_light + (1 - P(light)) V_heavy, the known-mass optima (two hypotheses only), and learns the difference"),
+        field("prior_nodes", &P::prior_nodes).min(2).max(1001).doc("known-mass: grid nodes along p and along v of the known-mass programs"));
   }
 };
 
@@ -86,11 +111,19 @@ struct ParamTraits<DualAgentParams> {
   }
 };
 
+/// The known-mass optima of a two-hypothesis problem, V_light(p, v, t) and V_heavy(p, v, t): the
+/// belief program on a belief axis of two nodes, 0 and 1, where a certain belief stays certain
+/// (so each slice is the noisy known-mass program in the box; belief/belief_dp.hpp). Cached
+/// like solve_hypotheses. Throws std::invalid_argument for a Gaussian prior.
+std::shared_ptr<const HypothesesValueIteration> known_mass_values(const UnknownMassProblem& problem, int nodes);
+
 /// The dual learning agent (see the file comment).
 class DualAgent final : public Agent {
  public:
-  /// `v` must be built over value_box(problem).
-  DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params);
+  /// `v` must be built over value_box(problem). With prior_value = known-mass, `known` holds the
+  /// known-mass optima (known_mass_values); otherwise it is ignored.
+  DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params,
+            std::shared_ptr<const HypothesesValueIteration> known = nullptr);
   void start(const ConstVectorRef& z, VectorRef u) override;
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
@@ -112,10 +145,13 @@ class DualAgent final : public Agent {
   void act(VectorRef u);
   double score(double u);
   double value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
+  // The prior part of V at (s, t): 0, or the belief's mix of the known-mass optima.
+  double prior_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
 
   UnknownMassProblem problem_;
   std::unique_ptr<Approximator> v_;
   DualParams params_;
+  std::shared_ptr<const HypothesesValueIteration> known_;
   std::unique_ptr<Perception> belief_;
   QuadratureRule rule_;
   Eigen::VectorXd forces_, scores_, s_, s_next_, input_;
