@@ -9,8 +9,9 @@ Runs the unknown-mass experiment files at one seed with two replications, record
 `--trial` of each ("two runs"), plus the known-mass optima (optimal-light with the light mass,
 optimal-heavy with the heavy one), and writes
 
-* chapter6-trajectories.png: (p, v) of the two runs of the Bayes-optimal, dual and
-  certainty-equivalence agents against optimal-light and optimal-heavy;
+* chapter6-trajectories.png: (p, v) of the two runs of the Bayes-optimal, dual (plain and with
+  the known-mass prior value) and certainty-equivalence agents against optimal-light and
+  optimal-heavy;
 * chapter6-belief-light.png: P(light) over the decisions of those runs;
 * chapter6-belief-mass.png: the belief over the mass (mean and +- one standard deviation) of
   the two runs of the dual and certainty-equivalence agents under the Gaussian prior.
@@ -105,6 +106,7 @@ def main() -> None:
 
     agents = {"Bayes-optimal": go("bayes", "unknown-mass-bayes.toml"),
               "dual": go("dual", "unknown-mass-dual.toml"),
+              "dual, known-mass prior value": go("dual-known", "unknown-mass-dual-known.toml"),
               "certainty equivalence (LQR)": go("lqr", "unknown-mass-lqr.toml")}
     light = go("optimal-light", "unknown-mass-bayes.toml", ['agent.assume="light"', "problem.true_mass=0.5"])
     heavy = go("optimal-heavy", "unknown-mass-bayes.toml", ['agent.assume="heavy"', "problem.true_mass=2.0"])
@@ -112,7 +114,8 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(7, 5.5))
     ax.plot(light[0]["p"], light[0]["v"], "k-", lw=2.5, alpha=0.35, label="optimal-light (m = 0.5)")
     ax.plot(heavy[0]["p"], heavy[0]["v"], "k--", lw=2.5, alpha=0.35, label="optimal-heavy (m = 2)")
-    colours = {"Bayes-optimal": "tab:blue", "dual": "tab:red", "certainty equivalence (LQR)": "tab:green"}
+    colours = {"Bayes-optimal": "tab:blue", "dual": "tab:red", "dual, known-mass prior value": "tab:orange",
+               "certainty equivalence (LQR)": "tab:green"}
     for label, runs in agents.items():
         for run, style in zip(runs, ("-", ":")):
             ax.plot(run["p"], run["v"], style, color=colours[label],
