@@ -284,7 +284,8 @@ CaseEvent CasePerception::learn(const ConstVectorRef& output) {
       const Eigen::VectorXd& h = history_in_[static_cast<std::size_t>(n - 1 - back)];
       for (Eigen::Index d = 0; d < input_dim_; ++d) in[d] += params_.adaptation_rate * (h(d) - in[d]);
     }
-    std::copy(output.data(), output.data() + output_dim_, &k.out[static_cast<std::size_t>(j * output_dim_)]);
+    // data() + offset, not &out[offset]: with output_dim 0 the vector is empty.
+    std::copy(output.data(), output.data() + output_dim_, k.out.data() + static_cast<std::size_t>(j * output_dim_));
     reindex(c, j - span + 1, std::min(k.length - 1, j + params_.window - 1));
     return CaseEvent::Adapted;
   }

@@ -238,6 +238,11 @@ void SinsAgent::read_state(BinaryReader in) {
   const std::int64_t trials = in.i64("trials"), created = in.i64("created"), extended = in.i64("extended"),
                      adapted = in.i64("adapted");
   if (trials < 0 || created < 0 || extended < 0 || adapted < 0) in.fail("negative trial or event counts");
+  // Far beyond any run, and far enough below the type's maximum that counting on cannot overflow.
+  constexpr std::int64_t kMaxCount = std::int64_t{1} << 53;
+  if (trials > kMaxCount || created > kMaxCount || extended > kMaxCount || adapted > kMaxCount) {
+    in.fail(detail::concat("trial or event counts above 2^53: ", trials, ", ", created, ", ", extended, ", ", adapted));
+  }
   const Rng::State selection = read_stream(in, "selection stream"), noise = read_stream(in, "noise stream");
   CasePerception library = CasePerception::read(in);
   in.expect_end();

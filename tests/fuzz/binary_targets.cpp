@@ -21,6 +21,8 @@
 #include "lara/learn/registry.hpp"
 #include "lara/learn/sarsa.hpp"
 #include "lara/memory/case_memory.hpp"
+#include "lara/nav/case_perception.hpp"
+#include "lara/nav/sins.hpp"
 
 namespace lara::fuzz {
 
@@ -185,8 +187,8 @@ Scenario& double_integrator() {
   return s;
 }
 
-std::unique_ptr<Agent> agent(const char* name, const char* toml) {
-  return make_agent(name, double_integrator(), Config::parse_string(toml, ""), 1);
+std::unique_ptr<Agent> agent(const char* name, const char* toml, const Scenario& s = double_integrator()) {
+  return make_agent(name, s, Config::parse_string(toml, ""), 1);
 }
 
 // A few decisions with a fixed observation; what matters is that nothing breaks.
@@ -321,6 +323,128 @@ BinaryTarget lqr() {
   return t;
 }
 
+// Checks a match of `cp` against the library: indices in range and, for a search (not a kept
+// case), the brute-force oracle bit for bit. The oracle finds nothing when every squared
+// distance overflows; the search then still answers, so only a finite best is compared.
+void check_match(const CasePerception& cp, const CaseMatch& m) {
+  if (m.case_index < -1 || m.case_index >= cp.case_count()) inconsistent("a matched case is out of range");
+  if (m.case_index < 0) {
+    if (cp.case_count() > 0) inconsistent("no match in a library that holds cases");
+    return;
+  }
+  const int length = cp.case_length(m.case_index);
+  if (m.position < 0 || m.position > length || (m.position == length && !m.extending)) {
+    inconsistent("a matched position is out of range");
+  }
+  if (m.kept) return;
+  const CaseMatch best = cp.best_match_brute_force();
+  if (std::isfinite(best.distance) &&
+      (m.case_index != best.case_index || m.position != best.position || !(m.distance == best.distance))) {
+    inconsistent("the search differs from the brute-force oracle");
+  }
+}
+
+// A walk of fixed inputs through the library: observe, then learn (or, every fourth step, record).
+void perceive(CasePerception& cp) {
+  cp.begin();
+  VectorXd x(cp.input_dim());
+  const VectorXd y = VectorXd::Constant(cp.output_dim(), 0.5);
+  for (int t = 0; t < 8; ++t) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) = 0.5 * std::sin(0.7 * t + static_cast<double>(i));
+    const bool learning = t % 4 != 3;
+    check_match(cp, cp.observe(x, learning));
+    if (learning) {
+      cp.learn(y);
+    } else {
+      cp.record(y);
+    }
+    const CaseMatch& m = cp.match();
+    if (m.case_index >= 0) {
+      if (m.position < 0 || m.position >= cp.case_length(m.case_index)) {
+        inconsistent("the position after learning is out of range");
+      }
+      cp.values(m.case_index, m.position).array() += 0.5;
+    }
+  }
+}
+
+BinaryTarget case_perception() {
+  // The loader is static and returns a new library: held as case_memory's are.
+  struct Holder {
+    Holder() : perception(1, 0, 0) {}
+    CasePerception perception;
+    std::string to_bytes() const { return perception.to_bytes(); }
+  };
+  const auto make = []() { return std::make_unique<Holder>(); };
+  const auto load = [](Holder& h, const std::string& bytes) { h.perception = CasePerception::from_bytes(bytes); };
+  return {"case-perception",
+          [make, load](const std::string& bytes) { perceive(load_checked<Holder>(make, load, bytes)->perception); },
+          []() {
+            CasePerceptionParams p;
+            p.window = 3;
+            p.max_case_length = 6;
+            p.max_cases = 12;
+            p.match_threshold = 0.3;
+            p.keep_threshold = 0.3;
+            CasePerception cp(2, 1, 3, p);
+            std::vector<std::string> out{cp.to_bytes()};
+            Rng rng(4, 0);
+            cp.begin();
+            VectorXd x = VectorXd::Zero(2);
+            for (int t = 0; t < 60; ++t) {
+              for (Eigen::Index i = 0; i < 2; ++i) x(i) += rng.uniform(-0.3, 0.3);
+              cp.observe(x);
+              cp.learn(VectorXd::Constant(1, static_cast<double>(t % 5)));
+              if (cp.match().case_index >= 0) cp.values(cp.match().case_index, cp.match().position)(t % 3) += 0.5;
+            }
+            out.push_back(cp.to_bytes());
+            return out;
+          }};
+}
+
+// The rover problem's default instance (a generated world), for SINS.
+Scenario& rover_navigation() {
+  static Scenario s = make_problem("rover-navigation");
+  return s;
+}
+
+// Trials cut short at 30 decisions (the task's limit is 600); SINS chooses every 5.
+void drive(Agent& a, int first_trial, int trials) {
+  Scenario& s = rover_navigation();
+  EpisodeOptions options;
+  options.max_steps = 30;
+  for (int t = first_trial; t < first_trial + trials; ++t) {
+    Rng rng(13, static_cast<std::uint64_t>(t));
+    run_episode(*s.environment, *s.task, a, rng, options);
+  }
+}
+
+// Learns in its first two trials: the fresh seed loads into a learning trial, the used one
+// (after two) into a frozen one.
+constexpr const char* kSins = R"(
+learning_trials = 2
+)";
+
+BinaryTarget sins() {
+  const auto make = []() {
+    std::unique_ptr<Agent> a = agent("sins", kSins, rover_navigation());
+    auto* typed = dynamic_cast<SinsAgent*>(a.get());
+    if (!typed) inconsistent("the registry's 'sins' is not the class expected");
+    a.release();
+    return std::unique_ptr<SinsAgent>(typed);
+  };
+  const auto load = [](SinsAgent& a, const std::string& bytes) { a.from_bytes(bytes); };
+  return {"sins",
+          [make, load](const std::string& bytes) { drive(*load_checked<SinsAgent>(make, load, bytes), 1, 1); },
+          [make]() {
+            std::unique_ptr<SinsAgent> a = make();
+            std::vector<std::string> out{a->to_bytes()};
+            drive(*a, 1, 2);
+            out.push_back(a->to_bytes());
+            return out;
+          }};
+}
+
 std::vector<BinaryTarget> make_targets() {
   const BoxSpace b3 = box(3);
   LookupTableParams table;
@@ -359,6 +483,8 @@ std::vector<BinaryTarget> make_targets() {
   t.push_back(agent_target<LookaheadAgent>("lookahead-learned", "lookahead", kLookaheadLearned));
   t.push_back(learned_model());
   t.push_back(lqr());
+  t.push_back(case_perception());  // appended: the selectors above keep their loaders
+  t.push_back(sins());
   return t;
 }
 

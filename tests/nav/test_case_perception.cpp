@@ -492,6 +492,20 @@ TEST_CASE("case perception: with adaptation_rate 0 a matched step still sets the
   CHECK(e == CaseEvent::Adapted);
 }
 
+TEST_CASE("case perception: a library without outputs adapts its inputs", "[unit]") {
+  // output_dim 0 is allowed (a perception that only recognises): adapting writes no output and
+  // must not index the empty output store (found by fuzzing under UBSan).
+  CasePerceptionParams p;
+  p.window = 1;
+  p.adaptation_rate = 0.5;
+  CasePerception cp(1, 0, 0, p);
+  cp.add_case(row({0.0}), Eigen::MatrixXd(0, 1));
+  cp.begin();
+  REQUIRE(cp.observe(vec({0.1}), true).matched);
+  CHECK(cp.learn(Eigen::VectorXd(0)) == CaseEvent::Adapted);
+  CHECK(cp.input(0, 0)(0) == Approx(0.05).margin(1e-15));
+}
+
 TEST_CASE("case perception: after many adaptations the index still agrees with brute force", "[unit]") {
   CasePerceptionParams p;
   p.window = 3;
