@@ -22,22 +22,66 @@ BoxSpace DualAgent::value_box(const UnknownMassProblem& problem) {
   return BoxSpace(low, high, std::move(names));
 }
 
-std::shared_ptr<const HypothesesValueIteration> known_mass_values(const UnknownMassProblem& problem, int nodes) {
-  LARA_CHECK(problem.mass.prior == MassPrior::Hypotheses,
-             "dual: prior_value = \"known-mass\" needs the unknown mass's prior = \"hypotheses\"");
+KnownMassValues::KnownMassValues(const UnknownMassProblem& problem, int nodes, int masses)
+    : problem_(problem), rule_(gauss_hermite(7)), horizon_(problem.task.time_limit) {
   BeliefDpParams grid;
   grid.position_nodes = grid.velocity_nodes = nodes;
   grid.belief_nodes = 2;
-  return solve_hypotheses(problem, grid);
+  UnknownMassProblem pair = problem;
+  pair.mass.prior = MassPrior::Hypotheses;
+  if (problem.mass.prior == MassPrior::Hypotheses) {
+    auto program = solve_hypotheses(pair, grid);
+    thetas_ = {1.0 / problem.mass.light_mass, 1.0 / problem.mass.heavy_mass};
+    slices_ = {{program, 1.0}, {program, 0.0}};
+    return;
+  }
+  LARA_CHECK(masses >= 2 && masses % 2 == 0, "dual.prior_masses must be even and at least 2, got ", masses);
+  const auto [theta_low, theta_high] = inverse_mass_range(problem.mass);
+  for (int k = 0; k < masses; ++k) thetas_.push_back(theta_high - (theta_high - theta_low) * k / (masses - 1));
+  for (int k = 0; k < masses; k += 2) {
+    pair.mass.light_mass = 1.0 / thetas_[k];
+    pair.mass.heavy_mass = 1.0 / thetas_[k + 1];
+    auto program = solve_hypotheses(pair, grid);
+    slices_.push_back({program, 1.0});
+    slices_.push_back({program, 0.0});
+  }
+}
+
+double KnownMassValues::slice_value(const Slice& slice, double p, double v, int t) const {
+  return slice.program->value(Eigen::Vector3d(p, v, slice.belief), t);
+}
+
+double KnownMassValues::at_theta(double theta, double p, double v, int t) const {
+  // thetas_ descend: find k with thetas_[k] >= theta >= thetas_[k + 1].
+  const std::size_t n = thetas_.size();
+  if (theta >= thetas_.front()) return slice_value(slices_.front(), p, v, t);
+  if (theta <= thetas_.back()) return slice_value(slices_.back(), p, v, t);
+  std::size_t k = 0;
+  while (k + 2 < n && theta < thetas_[k + 1]) ++k;
+  const double f = (thetas_[k] - theta) / (thetas_[k] - thetas_[k + 1]);
+  return (1.0 - f) * slice_value(slices_[k], p, v, t) + f * slice_value(slices_[k + 1], p, v, t);
+}
+
+double KnownMassValues::expected(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
+  if (t >= horizon_) return 0.0;
+  if (problem_.mass.prior == MassPrior::Hypotheses) {
+    const double b = std::clamp(s(2), 0.0, 1.0);
+    return b * slice_value(slices_[0], s(0), s(1), t) + (1.0 - b) * slice_value(slices_[1], s(0), s(1), t);
+  }
+  double sum = 0.0;
+  for (Eigen::Index j = 0; j < rule_.nodes.size(); ++j) {
+    sum += rule_.weights(j) * at_theta(s(2) + s(3) * rule_.nodes(j), s(0), s(1), t);
+  }
+  return sum;
 }
 
 DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params,
-                     std::shared_ptr<const HypothesesValueIteration> known)
+                     std::shared_ptr<const KnownMassValues> known)
     : problem_(problem), v_(std::move(v)), params_((validate_params(params), params)),
       belief_(make_mass_belief(problem)), rule_(gauss_legendre(params.quadrature)) {
   LARA_CHECK(v_, "dual: the value function is missing");
   if (params_.prior_value == DualPriorValue::KnownMass) {
-    LARA_CHECK(known && known->grid().size() > 0 && known->horizon() >= problem_.task.time_limit,
+    LARA_CHECK(known && known->horizon() >= problem_.task.time_limit,
                "dual: prior_value = \"known-mass\" needs the known-mass optima over the time limit");
     known_ = std::move(known);
   }
@@ -55,9 +99,7 @@ DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approxim
 
 double DualAgent::prior_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
   if (!known_ || t >= problem_.task.time_limit) return 0.0;
-  const double b = std::clamp(s(2), 0.0, 1.0);
-  return b * known_->value(Eigen::Vector3d(s(0), s(1), 1.0), t) +
-         (1.0 - b) * known_->value(Eigen::Vector3d(s(0), s(1), 0.0), t);
+  return known_->expected(s, t);
 }
 
 double DualAgent::value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
@@ -191,9 +233,9 @@ LARA_REGISTRATION(agent_dual) {
         const auto& problem = *s.find<lara::UnknownMassProblem>();
         auto v = lara::make_approximator(p.approximator, lara::DualAgent::value_box(problem),
                                          lara::derive_seed(seed, lara::stream_id("approximator")));
-        std::shared_ptr<const lara::HypothesesValueIteration> known;
+        std::shared_ptr<const lara::KnownMassValues> known;
         if (p.planning.prior_value == lara::DualPriorValue::KnownMass) {
-          known = lara::known_mass_values(problem, p.planning.prior_nodes);
+          known = std::make_shared<const lara::KnownMassValues>(problem, p.planning.prior_nodes, p.planning.prior_masses);
         }
         return std::make_unique<lara::DualAgent>(problem, std::move(v), p.planning, std::move(known));
       }));

@@ -155,14 +155,46 @@ TEST_CASE("dual: the known-mass prior value is the belief's mix of the known-mas
   Eigen::VectorXd u(1);
   const Eigen::Vector2d z(0.5, 0.0);
   agent->start(z, u);
-  const auto fresh = known_mass_values(p, 25);
-  const double expected = 0.8 * fresh->value(Eigen::Vector3d(0.5, 0.0, 1.0), 1) +
-                          0.2 * fresh->value(Eigen::Vector3d(0.5, 0.0, 0.0), 1);
+  const KnownMassValues fresh(p, 25, 10);
+  const double expected = 0.8 * fresh.at_theta(2.0, 0.5, 0.0, 1) + 0.2 * fresh.at_theta(0.5, 0.5, 0.0, 1);
+  BeliefDpParams agent_grid;  // the agent's: default forces and rule
+  agent_grid.position_nodes = agent_grid.velocity_nodes = 25;
+  agent_grid.belief_nodes = 2;
+  CHECK(fresh.at_theta(2.0, 0.5, 0.0, 1) == solve_hypotheses(p, agent_grid)->value(Eigen::Vector3d(0.5, 0.0, 1.0), 1));
   // After start() the agent has decided once (t = 1).
   CHECK(agent->state_value(z).value() == Approx(expected).margin(1e-5));
-  CHECK_THROWS_WITH(make_agent("dual", problem("preset = \"unknown-parameter\"\n"),
-                               Config::parse_string("prior_value = \"known-mass\"\n", "inline"), 1),
-                    Contains("needs the unknown mass's prior = \"hypotheses\""));
+}
+
+TEST_CASE("dual: under a Gaussian prior the known-mass prior value interpolates solved masses", "[oracle]") {
+  Scenario s = problem("preset = \"unknown-parameter\"\n");
+  const UnknownMassProblem& p = *s.find<UnknownMassProblem>();
+  const KnownMassValues values(p, 25, 4);
+  const std::vector<double>& thetas = values.thetas();
+  REQUIRE(thetas.size() == 4);
+  CHECK(thetas.front() == Approx(1.25 + 4 * 0.3));
+  CHECK(thetas.back() == Approx(1.25 - 4 * 0.3));
+  // The second pair of masses as a two-hypothesis program of its own.
+  UnknownMassProblem pair = p;
+  pair.mass.prior = MassPrior::Hypotheses;
+  pair.mass.light_mass = 1.0 / thetas[2];
+  pair.mass.heavy_mass = 1.0 / thetas[3];
+  BeliefDpParams g;
+  g.position_nodes = g.velocity_nodes = 25;
+  g.belief_nodes = 2;
+  const auto program = solve_hypotheses(pair, g);
+  for (const int t : {0, 30}) {
+    const double light = program->value(Eigen::Vector3d(0.3, -0.1, 1.0), t);
+    const double heavy = program->value(Eigen::Vector3d(0.3, -0.1, 0.0), t);
+    CHECK(values.at_theta(thetas[2], 0.3, -0.1, t) == light);
+    CHECK(values.at_theta(thetas[3], 0.3, -0.1, t) == heavy);
+    const double mid = 0.25 * thetas[2] + 0.75 * thetas[3];
+    CHECK(values.at_theta(mid, 0.3, -0.1, t) == Approx(0.25 * light + 0.75 * heavy).epsilon(1e-12));
+    // A nearly certain belief is the value at its mean; beyond the range, the end's value.
+    Eigen::Vector4d certain(0.3, -0.1, mid, 1e-12);
+    CHECK(values.expected(certain, t) == Approx(values.at_theta(mid, 0.3, -0.1, t)).epsilon(1e-9));
+    CHECK(values.at_theta(0.0, 0.3, -0.1, t) == heavy);
+  }
+  CHECK_THROWS_WITH(KnownMassValues(p, 25, 3), Contains("prior_masses must be even"));
 }
 
 TEST_CASE("dual: with the known-mass prior it beats the plain agent from the first trials", "[learning]") {

@@ -31,11 +31,11 @@
 /// V down without bound. Actions are greedy (ties: the first candidate); exploration comes from
 /// V's optimistic start (0 where every trial costs more), as in learn/lookahead.hpp.
 ///
-/// **Prior value** (`prior_value = "known-mass"`, two hypotheses): V = b V_light + (1 - b)
-/// V_heavy + the approximator, where V_light and V_heavy are the optima with the mass known (in
-/// the box, with the gusts). That mix is what the agent could expect if it were about to be told
-/// the mass, so it is an upper bound of the Bayes-optimal value, and the approximator learns the
-/// (non-positive) price of not being told: the value of information. The bound is still
+/// **Prior value** (`prior_value = "known-mass"`): V = E_belief[V_m] + the approximator, where
+/// V_m is the optimum with the mass m known (in the box, with the gusts; for two hypotheses
+/// b V_light + (1 - b) V_heavy; KnownMassValues). That expectation is what the agent could expect
+/// if it were about to be told the mass, so it bounds the Bayes-optimal value from above, and the
+/// approximator learns the (non-positive) price of not being told: the value of information. The bound is still
 /// optimistic, so exploration still comes from it, but only where information is missing.
 #pragma once
 
@@ -75,6 +75,7 @@ struct DualParams {
   int quadrature = 12;
   DualPriorValue prior_value = DualPriorValue::None;
   int prior_nodes = 41;
+  int prior_masses = 10;
 };
 
 template <>
@@ -88,8 +89,10 @@ struct ParamTraits<DualParams> {
         field("forces", &P::forces).min(2).max(1001).doc("candidate forces, evenly spaced over the force box"),
         field("quadrature", &P::quadrature).min(1).max(64).doc("Gauss-Legendre nodes per component of the predicted observation, over its staying range"),
         field("prior_value", &P::prior_value)
-            .doc("none, or known-mass: V starts from P(light) V_light + (1 - P(light)) V_heavy, the known-mass optima (two hypotheses only), and learns the difference"),
-        field("prior_nodes", &P::prior_nodes).min(2).max(1001).doc("known-mass: grid nodes along p and along v of the known-mass programs"));
+            .doc("none, or known-mass: V starts from the belief's expectation of the known-mass optima and learns the difference"),
+        field("prior_nodes", &P::prior_nodes).min(2).max(1001).doc("known-mass: grid nodes along p and along v of the known-mass programs"),
+        field("prior_masses", &P::prior_masses).min(2).max(64)
+            .doc("known-mass, Gaussian prior: values of 1/m solved over the prior's range (even)"));
   }
 };
 
@@ -111,19 +114,49 @@ struct ParamTraits<DualAgentParams> {
   }
 };
 
-/// The known-mass optima of a two-hypothesis problem, V_light(p, v, t) and V_heavy(p, v, t): the
-/// belief program on a belief axis of two nodes, 0 and 1, where a certain belief stays certain
-/// (so each slice is the noisy known-mass program in the box; belief/belief_dp.hpp). Cached
-/// like solve_hypotheses. Throws std::invalid_argument for a Gaussian prior.
-std::shared_ptr<const HypothesesValueIteration> known_mass_values(const UnknownMassProblem& problem, int nodes);
+/// The known-mass optima V_m(p, v, t) of the masses a problem's prior allows, and their
+/// expectation under a belief: the prior value of the dual agent. Each optimum is a slice of the
+/// belief program on a belief axis of two nodes, 0 and 1, where a certain belief stays certain,
+/// so each slice is the noisy known-mass program in the box (belief/belief_dp.hpp); the
+/// programs are cached like solve_hypotheses.
+///
+/// * Two hypotheses: one program; the expectation is b V_light + (1 - b) V_heavy.
+/// * Gaussian over theta = 1/m: `masses` values of theta evenly over the prior's range (mean +-
+///   4 std), solved two at a time; the expectation is a 7-node Gauss-Hermite rule over N(mean,
+///   std^2), each node clamped into the range and V linear in theta between the solved values.
+class KnownMassValues {
+ public:
+  /// `nodes` grid nodes along p and along v; `masses` (even, >= 2) is read for a Gaussian prior.
+  KnownMassValues(const UnknownMassProblem& problem, int nodes, int masses);
+  /// The belief's expectation of V_m at the internal state s = (p, v, belief...) and decision t.
+  double expected(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
+  /// V_m(p, v, t) for theta = 1/m (linear between the solved values for a Gaussian prior).
+  double at_theta(double theta, double p, double v, int t) const;
+  /// N, the problem's time limit.
+  int horizon() const noexcept { return horizon_; }
+  /// The solved values of theta, descending (light first).
+  const std::vector<double>& thetas() const noexcept { return thetas_; }
+
+ private:
+  struct Slice {
+    std::shared_ptr<const HypothesesValueIteration> program;
+    double belief;  // 1: the program's light mass, 0: its heavy mass
+  };
+  double slice_value(const Slice& slice, double p, double v, int t) const;
+  UnknownMassProblem problem_;
+  std::vector<double> thetas_;
+  std::vector<Slice> slices_;  // one per theta
+  QuadratureRule rule_;
+  int horizon_ = 0;
+};
 
 /// The dual learning agent (see the file comment).
 class DualAgent final : public Agent {
  public:
   /// `v` must be built over value_box(problem). With prior_value = known-mass, `known` holds the
-  /// known-mass optima (known_mass_values); otherwise it is ignored.
+  /// problem's known-mass optima; otherwise it is ignored.
   DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params,
-            std::shared_ptr<const HypothesesValueIteration> known = nullptr);
+            std::shared_ptr<const KnownMassValues> known = nullptr);
   void start(const ConstVectorRef& z, VectorRef u) override;
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
   void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
@@ -151,7 +184,7 @@ class DualAgent final : public Agent {
   UnknownMassProblem problem_;
   std::unique_ptr<Approximator> v_;
   DualParams params_;
-  std::shared_ptr<const HypothesesValueIteration> known_;
+  std::shared_ptr<const KnownMassValues> known_;
   std::unique_ptr<Perception> belief_;
   QuadratureRule rule_;
   Eigen::VectorXd forces_, scores_, s_, s_next_, input_;
