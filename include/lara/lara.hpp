@@ -20,6 +20,7 @@
 #include "lara/core/registry.hpp"
 #include "lara/core/rng.hpp"
 #include "lara/core/scenario.hpp"
+#include "lara/core/solution_cache.hpp"
 #include "lara/core/sensor.hpp"
 #include "lara/core/space.hpp"
 #include "lara/core/stepper.hpp"

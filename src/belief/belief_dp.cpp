@@ -4,12 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <mutex>
 
 #include <Eigen/Eigenvalues>
 
 #include "lara/core/check.hpp"
+#include "lara/core/solution_cache.hpp"
 #include "lara/belief/belief.hpp"
 #include "lara/learn/registry.hpp"
 
@@ -240,14 +239,8 @@ std::shared_ptr<const HypothesesValueIteration> solve_hypotheses(const UnknownMa
   normal.task.start = Eigen::Vector2d(0.0, 0.0);
   normal.task.random_start = false;
   const std::string key = format_params(normal) + " / " + format_params(params);
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const HypothesesValueIteration>> cache;
-  // One solve at a time: concurrent callers of the same grid wait for it instead of repeating it.
-  std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  auto solution = std::make_shared<const HypothesesValueIteration>(problem, params);
-  cache.emplace(key, solution);
-  return solution;
+  static SolutionCache<HypothesesValueIteration> cache;
+  return cache.get(key, [&] { return std::make_shared<const HypothesesValueIteration>(problem, params); });
 }
 
 BeliefGreedyAgent::BeliefGreedyAgent(std::shared_ptr<const HypothesesValueIteration> solution,

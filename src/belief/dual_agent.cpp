@@ -23,13 +23,14 @@ BoxSpace DualAgent::value_box(const UnknownMassProblem& problem) {
 }
 
 KnownMassValues::KnownMassValues(const UnknownMassProblem& problem, int nodes, int masses)
-    : problem_(problem), rule_(gauss_hermite(7)), horizon_(problem.task.time_limit) {
+    : hypotheses_(problem.mass.prior == MassPrior::Hypotheses), rule_(gauss_hermite(7)),
+      horizon_(problem.task.time_limit) {
   BeliefDpParams grid;
   grid.position_nodes = grid.velocity_nodes = nodes;
   grid.belief_nodes = 2;
   UnknownMassProblem pair = problem;
   pair.mass.prior = MassPrior::Hypotheses;
-  if (problem.mass.prior == MassPrior::Hypotheses) {
+  if (hypotheses_) {
     auto program = solve_hypotheses(pair, grid);
     thetas_ = {1.0 / problem.mass.light_mass, 1.0 / problem.mass.heavy_mass};
     slices_ = {{program, 1.0}, {program, 0.0}};
@@ -64,7 +65,7 @@ double KnownMassValues::at_theta(double theta, double p, double v, int t) const 
 
 double KnownMassValues::expected(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
   if (t >= horizon_) return 0.0;
-  if (problem_.mass.prior == MassPrior::Hypotheses) {
+  if (hypotheses_) {
     const double b = std::clamp(s(2), 0.0, 1.0);
     return b * slice_value(slices_[0], s(0), s(1), t) + (1.0 - b) * slice_value(slices_[1], s(0), s(1), t);
   }
@@ -98,8 +99,7 @@ DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approxim
 }
 
 double DualAgent::prior_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {
-  if (!known_ || t >= problem_.task.time_limit) return 0.0;
-  return known_->expected(s, t);
+  return known_ ? known_->expected(s, t) : 0.0;
 }
 
 double DualAgent::value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const {

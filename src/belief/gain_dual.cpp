@@ -4,13 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <mutex>
 
 #include "lara/belief/belief_dp.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/registry.hpp"
 #include "lara/core/scenario.hpp"
+#include "lara/core/solution_cache.hpp"
 #include "lara/learn/registry.hpp"
 
 namespace lara {
@@ -127,13 +126,8 @@ double GainDualSolution::control(double eta, double beta, int to_go) const {
 
 std::shared_ptr<const GainDualSolution> solve_gain_dual(int horizon, const GainDualParams& params) {
   const std::string key = std::to_string(horizon) + " / " + format_params(params);
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const GainDualSolution>> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  auto solution = std::make_shared<const GainDualSolution>(horizon, params);
-  cache.emplace(key, solution);
-  return solution;
+  static SolutionCache<GainDualSolution> cache;
+  return cache.get(key, [&] { return std::make_shared<const GainDualSolution>(horizon, params); });
 }
 
 double gain_law_control(GainLaw law, const GainDualParams& grid, const GainDualSolution* solution, double eta,
@@ -144,8 +138,7 @@ double gain_law_control(GainLaw law, const GainDualParams& grid, const GainDualS
       // mu = -eta / beta, clipped; at beta = 0 the clip itself, towards the origin.
       if (eta == 0.0) return 0.0;
       if (std::abs(beta) * limit > std::abs(eta)) return -eta / beta;
-      const double towards = (eta > 0.0) == (beta >= 0.0) ? -limit : limit;
-      return towards;
+      return (eta > 0.0) == (beta >= 0.0) ? -limit : limit;
     }
     case GainLaw::Cautious:
       return std::clamp(-beta * eta / (1.0 + beta * beta), -limit, limit);

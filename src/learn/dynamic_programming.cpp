@@ -2,8 +2,6 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/learn/dynamic_programming.hpp"
 
-#include <map>
-#include <mutex>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +9,7 @@
 #include <utility>
 
 #include "lara/core/check.hpp"
+#include "lara/core/solution_cache.hpp"
 #include "lara/learn/registry.hpp"
 
 namespace lara {
@@ -433,21 +432,17 @@ std::shared_ptr<const DpSolution> solve_finite_horizon(const Scenario& scenario,
   key += " /";
   for (int k : action_nodes) key += " " + std::to_string(k);
 
-  static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const DpSolution>> cache;
-  // One solve at a time: concurrent callers of the same grid wait for it instead of repeating it.
-  std::lock_guard<std::mutex> lock(mutex);
-  if (auto it = cache.find(key); it != cache.end()) return it->second;
-  Scenario scratch = scenario.remake();
-  KnownModel model(*scratch.environment, *scratch.task);
-  const TransitionTable table(model, RegularGrid(model.state_space(), state_nodes),
-                              RegularGrid(model.action_space(), action_nodes));
-  FiniteHorizonParams fh;
-  fh.horizon = scratch.task->time_limit();
-  fh.gamma = 1.0;
-  auto solution = std::make_shared<const DpSolution>(finite_horizon_value_iteration(table, fh));
-  cache.emplace(key, solution);
-  return solution;
+  static SolutionCache<DpSolution> cache;
+  return cache.get(key, [&] {
+    Scenario scratch = scenario.remake();
+    KnownModel model(*scratch.environment, *scratch.task);
+    const TransitionTable table(model, RegularGrid(model.state_space(), state_nodes),
+                                RegularGrid(model.action_space(), action_nodes));
+    FiniteHorizonParams fh;
+    fh.horizon = scratch.task->time_limit();
+    fh.gamma = 1.0;
+    return std::make_shared<const DpSolution>(finite_horizon_value_iteration(table, fh));
+  });
 }
 
 namespace {

@@ -143,7 +143,7 @@ class KnownMassValues {
     double belief;  // 1: the program's light mass, 0: its heavy mass
   };
   double slice_value(const Slice& slice, double p, double v, int t) const;
-  UnknownMassProblem problem_;
+  bool hypotheses_ = true;  // the prior's kind: two masses, or a Gaussian over theta
   std::vector<double> thetas_;
   std::vector<Slice> slices_;  // one per theta
   QuadratureRule rule_;
