@@ -84,13 +84,9 @@ def table(preset: str, seeds: list[int], scratch: pathlib.Path, cli: str) -> Non
         file = HERE / f"unknown-gain-{law}.toml"
         results[law] = {s: seed_costs(run(file, [f"problem.preset=\"{preset}\""], s, scratch / preset / law / f"seed-{s}",
                                           cli)) for s in seeds}
-    problem = json.loads((scratch / preset / "dual" / f"seed-{seeds[0]}" / "manifest.json").read_text())
-    problem = problem["config"]["problem"]
-    agent = json.loads((scratch / preset / "dual" / f"seed-{seeds[0]}" / "manifest.json").read_text())
-    grid = lara.GainDualParams()
-    for key in ("output_nodes", "output_max", "belief_nodes", "belief_max", "controls", "control_max",
-                "quadrature"):
-        setattr(grid, key, agent["config"]["agent"][key])
+    config = json.loads((scratch / preset / "dual" / f"seed-{seeds[0]}" / "manifest.json").read_text())["config"]
+    problem = config["problem"]
+    grid = lara.GainDualParams(**{key: config["agent"][key] for key in lara.GainDualParams()._fields()})
     n, sigma = problem["time_limit"], problem["noise"]
     solution = lara.GainDualSolution(n, grid)
     optimum = sigma ** 2 * solution.value(problem["start"] / sigma, problem["gain_mean"] / problem["gain_std"], n)
