@@ -10,6 +10,7 @@
 
 #include "agent_io.hpp"
 #include "lara/core/binary_io.hpp"
+#include "lara/approx/cmac.hpp"
 #include "lara/core/check.hpp"
 #include "lara/learn/grid.hpp"
 #include "lara/learn/registry.hpp"
@@ -18,8 +19,127 @@ namespace lara {
 
 void SarsaParams::validate() const { validate_params(*this); }
 
+// ---- the paths of the decision loop ------------------------------------------------------------
+
+// Q behind the virtual interface: any approximator, grid or random candidates, refinement.
+struct SarsaAgent::GenericPath {
+  GenericPath(Approximator& approximator, const OneStepSearch& search) : q(approximator) {
+    q_in.resize(q.input_dim());
+    q_sa.resize(q.input_dim());
+    active.reserve(q.max_active_size());
+    if (search.params().candidates == CandidateKind::Grid) grid = q.prepare_tails(search.candidates());
+  }
+
+  double choose(OneStepSearch& search, Rng& rng, const ConstVectorRef& z, VectorRef u, bool explore) {
+    const Eigen::Index nz = z.size();
+    q_in.head(nz) = z;
+    return search.select_batched(
+        [this, &z](const Eigen::MatrixXd& candidates, double* values) {
+          if (grid) {
+            q.predict_prepared(z, *grid, values);
+          } else {
+            q.predict_tails(z, candidates, values);
+          }
+        },
+        [this, nz](const Eigen::Ref<const Eigen::VectorXd>& cand) {
+          q_in.tail(q_in.size() - nz) = cand;
+          return q.predict(q_in);
+        },
+        rng, u, explore);
+  }
+  // The pair (z, u): validated and mapped once for the visit, its active set and its later
+  // value; mapped also when not learning (set_learning(true) may come next).
+  void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u, bool learning, EligibilityTraces& traces,
+                  TraceKind kind) {
+    q_sa << z, u;
+    q.map_input(q_sa, u_sa);
+    if (!learning) return;
+    q.visit_mapped(u_sa);
+    q.active_set_mapped(u_sa, active);
+    traces.mark(active, kind);
+  }
+  double pair_value() const { return q.predict_mapped(u_sa); }
+  double* linear_parameters() noexcept { return q.linear_parameters(); }
+
+  Approximator& q;
+  std::unique_ptr<PreparedTails> grid;  // the fixed grid of candidates, prepared for q
+  Eigen::VectorXd q_in;                 // scratch [z; u] for the refinement
+  Eigen::VectorXd q_sa;                 // the current pair (s, u)
+  UnitPoint u_sa;                       // q_sa mapped by q
+  ActiveSet active;
+};
+
+// A dense CMAC over a fixed grid of candidates, refinement off. The scoring keeps the head's
+// share of every tiling's key (TileCoder::head_keys) and the chosen column, so the pair's T
+// tiles are base[t] + share(t, chosen): the integers tiles_unit() would compute, without
+// mapping the pair again. Its value sums the same parameters in the same (tiling) order as
+// predict_unit, so every number equals GenericPath's bit for bit.
+struct SarsaAgent::DenseCmacPath {
+  static bool applies(const Approximator& q, const ActionSearchParams& search) {
+    const auto* cmac = dynamic_cast<const Cmac*>(&q);
+    return cmac != nullptr && !cmac->coder().hashed() && search.candidates == CandidateKind::Grid &&
+           search.refine_iterations == 0;
+  }
+
+  DenseCmacPath(Cmac& q, const OneStepSearch& search, Eigen::Index head)
+      : cmac(q), coder(q.coder()), head_dim(head), count(search.candidate_count()),
+        shares(static_cast<std::size_t>(coder.tilings()) * static_cast<std::size_t>(search.candidate_count())) {
+    coder.tail_key_shares(head_dim, search.candidates(), shares.data());
+  }
+
+  double choose(OneStepSearch& search, Rng& rng, const ConstVectorRef& z, VectorRef u, bool explore) {
+    const InputMap& map = coder.input_map();
+    for (Eigen::Index d = 0; d < head_dim; ++d) u_head[d] = map.map_coord(d, z(d));
+    coder.head_keys(u_head, head_dim, base);
+    const double value = search.select_batched(
+        [this](const Eigen::MatrixXd& /*candidates*/, double* values) {
+          coder.predict_keyed(base, shares.data(), count, values);
+        },
+        [this](const Eigen::Ref<const Eigen::VectorXd>& cand) {  // unused: no refinement
+          double point[kMaxInputDim];
+          for (Eigen::Index d = 0; d < head_dim; ++d) point[d] = u_head[d];
+          for (Eigen::Index d = head_dim; d < coder.dim(); ++d) point[d] = coder.input_map().map_coord(d, cand(d - head_dim));
+          return coder.predict_unit(point);
+        },
+        rng, u, explore);
+    chosen = search.last_choice();
+    return value;
+  }
+  void begin_pair(const ConstVectorRef& /*z*/, const ConstVectorRef& /*u*/, bool learning, EligibilityTraces& traces,
+                  TraceKind kind) {
+    const int tilings = coder.tilings();
+    const auto column = static_cast<std::size_t>(chosen);
+    for (int t = 0; t < tilings; ++t) {
+      pair[t] = static_cast<std::uint32_t>(base[t] + shares[static_cast<std::size_t>(t) * static_cast<std::size_t>(count) + column]);
+    }
+    if (learning) traces.mark_ones(pair, static_cast<std::size_t>(tilings), kind);
+  }
+  double pair_value() const noexcept {
+    const double* theta = coder.parameters().data();
+    double sum = 0.0;
+    for (int t = 0; t < coder.tilings(); ++t) sum += theta[pair[t]];
+    return sum;
+  }
+  double* linear_parameters() noexcept { return cmac.linear_parameters(); }
+
+  Cmac& cmac;
+  const TileCoder<Eigen::Dynamic>& coder;
+  Eigen::Index head_dim, count;
+  std::vector<std::uint64_t> shares;  // share(t, j) at [t * count + j]
+  double u_head[kMaxInputDim] = {};
+  std::uint64_t base[TileCoderBase::kMaxTilings] = {};
+  std::uint32_t pair[TileCoderBase::kMaxTilings] = {};  // the current pair's tiles
+  int chosen = 0;
+};
+
+template <class F>
+decltype(auto) SarsaAgent::on_path(F&& f) {
+  if (cmac_) return f(*cmac_);
+  return f(*generic_);
+}
+
 SarsaAgent::SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, BoxSpace actions,
-                       const SarsaParams& params, std::uint64_t seed)
+                       const SarsaParams& params, std::uint64_t seed, Loop loop)
     : q_(std::move(q)), observations_(std::move(observations)), actions_(std::move(actions)),
       params_(params), search_(actions_, params.search), rng_(seed, stream_id("sarsa")) {
   params_.validate();
@@ -27,52 +147,34 @@ SarsaAgent::SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, B
   const Eigen::Index n = observations_.dim() + actions_.dim();
   LARA_CHECK(q_->input_dim() == n, "sarsa: the approximator takes ", q_->input_dim(),
              " inputs; observations (", observations_.dim(), ") + actions (", actions_.dim(), ") need ", n);
-  q_in_.resize(n);
-  q_sa_.resize(n);
   u_next_.resize(actions_.dim());
-  active_.reserve(q_->max_active_size());
-  if (params_.search.candidates == CandidateKind::Grid) grid_ = q_->prepare_tails(search_.candidates());
+  if (loop == Loop::Compiled && DenseCmacPath::applies(*q_, params_.search)) {
+    cmac_ = std::make_unique<DenseCmacPath>(static_cast<Cmac&>(*q_), search_, observations_.dim());
+  } else {
+    generic_ = std::make_unique<GenericPath>(*q_, search_);
+  }
   traces_.reserve(q_->parameter_count());
 }
 
+SarsaAgent::~SarsaAgent() = default;
+// The paths refer to *q_, which a move leaves where it is.
+SarsaAgent::SarsaAgent(SarsaAgent&&) = default;
+SarsaAgent& SarsaAgent::operator=(SarsaAgent&&) = default;
+
 double SarsaAgent::value(const ConstVectorRef& z, const ConstVectorRef& u) const {
-  Eigen::VectorXd q(q_in_.size());
+  Eigen::VectorXd q(q_->input_dim());
   q << z, u;
   return q_->predict(q);
 }
 
-double SarsaAgent::choose(const ConstVectorRef& z, VectorRef u, bool explore) {
+template <class Path>
+double SarsaAgent::choose_on(Path& path, const ConstVectorRef& z, VectorRef u, bool explore) {
   observations_.validate(z, "observation");
-  const Eigen::Index nz = observations_.dim();
-  q_in_.head(nz) = z;
-  return search_.select_batched(
-      [this, &z](const Eigen::MatrixXd& candidates, double* values) {
-        if (grid_) {
-          q_->predict_prepared(z, *grid_, values);
-        } else {
-          q_->predict_tails(z, candidates, values);
-        }
-      },
-      [this, nz](const Eigen::Ref<const Eigen::VectorXd>& cand) {
-        q_in_.tail(q_in_.size() - nz) = cand;
-        return q_->predict(q_in_);
-      },
-      rng_, u, explore);
+  return path.choose(search_, rng_, z, u, explore);
 }
 
-double SarsaAgent::greedy_action(const ConstVectorRef& z, VectorRef u) { return choose(z, u, false); }
-
-void SarsaAgent::begin_pair(const ConstVectorRef& z, const ConstVectorRef& u) {
-  q_sa_ << z, u;
-  q_->map_input(q_sa_, u_sa_);  // also when not learning: set_learning(true) may come next
-  if (!learning_) return;
-  q_->visit_mapped(u_sa_);
-  q_->active_set_mapped(u_sa_, active_);
-  traces_.mark(active_, params_.traces);
-}
-
-void SarsaAgent::apply(double delta) {
-  q_->update(traces_.indices(), traces_.values(), traces_.size(), alpha_ * q_->step_size_scale() * delta);
+double SarsaAgent::greedy_action(const ConstVectorRef& z, VectorRef u) {
+  return on_path([&](auto& path) { return choose_on(path, z, u, false); });
 }
 
 double SarsaAgent::scheduled_alpha() const noexcept {
@@ -82,7 +184,7 @@ double SarsaAgent::scheduled_alpha() const noexcept {
 
 double SarsaAgent::current_alpha() const noexcept { return in_trial_ ? alpha_ : scheduled_alpha(); }
 
-void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
+void SarsaAgent::begin_trial() {
   traces_.clear();
   in_trial_ = true;
   // The schedules change between trials only (a trial's updates share one step size).
@@ -91,19 +193,24 @@ void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
     search_.set_exploration_scale(
         std::exp2(-static_cast<double>(learning_trials_) / params_.exploration_half_life));
   }
-  choose(z, u, learning_);
-  begin_pair(z, u);
 }
 
-void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
-  LARA_CHECK(in_trial_, "sarsa: step() before start() of a trial (or after its end())");
-  const double q_next = choose(z, u, learning_);
+template <class Path>
+void SarsaAgent::start_on(Path& path, const ConstVectorRef& z, VectorRef u) {
+  begin_trial();
+  choose_on(path, z, u, learning_);
+  path.begin_pair(z, u, learning_, traces_, params_.traces);
+}
+
+template <class Path>
+void SarsaAgent::step_on(Path& path, double reward, const ConstVectorRef& z, VectorRef u) {
+  const double q_next = choose_on(path, z, u, learning_);
   if (learning_) {
     // Q(s, u) with the parameters as they are now (earlier updates may have moved it).
-    const double delta = reward + params_.gamma * q_next - q_->predict_mapped(u_sa_);
+    const double delta = reward + params_.gamma * q_next - path.pair_value();
     const double alpha_delta = alpha_ * q_->step_size_scale() * delta;
     const double factor = params_.gamma * params_.lambda;
-    if (double* theta = q_->linear_parameters()) {
+    if (double* theta = path.linear_parameters()) {
       // The traces' indices come from q_'s own active sets, so only the increment needs the
       // check update() would make.
       LARA_CHECK(std::isfinite(alpha_delta), "sarsa: the TD update is not finite (delta = ", delta, ")");
@@ -113,21 +220,36 @@ void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
       traces_.drop_below(params_.trace_cutoff);
     }
   }
-  begin_pair(z, u);
+  path.begin_pair(z, u, learning_, traces_, params_.traces);
 }
 
-void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
-  LARA_CHECK(in_trial_, "sarsa: end() before start() of a trial (or after its end())");
+template <class Path>
+void SarsaAgent::end_on(Path& path, double reward, const ConstVectorRef& z, Outcome outcome) {
   in_trial_ = false;
   if (!learning_) return;
   ++learning_trials_;
   double target = reward;
   if (outcome == Outcome::Truncated) {
     // The time limit is not part of the task's state: the last state keeps its value.
-    target += params_.gamma * choose(z, u_next_, true);
+    target += params_.gamma * choose_on(path, z, u_next_, true);
   }
-  apply(target - q_->predict_mapped(u_sa_));
+  q_->update(traces_.indices(), traces_.values(), traces_.size(),
+             alpha_ * q_->step_size_scale() * (target - path.pair_value()));
   traces_.clear();
+}
+
+void SarsaAgent::start(const ConstVectorRef& z, VectorRef u) {
+  on_path([&](auto& path) { start_on(path, z, u); });
+}
+
+void SarsaAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
+  LARA_CHECK(in_trial_, "sarsa: step() before start() of a trial (or after its end())");
+  on_path([&](auto& path) { step_on(path, reward, z, u); });
+}
+
+void SarsaAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
+  LARA_CHECK(in_trial_, "sarsa: end() before start() of a trial (or after its end())");
+  on_path([&](auto& path) { end_on(path, reward, z, outcome); });
 }
 
 // ---- persistence --------------------------------------------------------------------------------

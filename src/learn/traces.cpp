@@ -40,6 +40,23 @@ void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
   }
 }
 
+void EligibilityTraces::mark_ones(const std::uint32_t* index, std::size_t n, TraceKind kind) {
+  // mark()'s two passes in one: with distinct indices and weights of 1, a replacing trace
+  // becomes max(0, 1) = 1 and an accumulating one e + 1 (0 + 1 when new).
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = index[k];
+    if (i >= slot_.size()) slot_.resize(static_cast<std::size_t>(i) + 1 + slot_.size() / 2, -1);
+    if (slot_[i] < 0) {
+      slot_[i] = static_cast<std::int32_t>(index_.size());
+      index_.push_back(i);
+      trace_.push_back(1.0);
+    } else {
+      double& e = trace_[static_cast<std::size_t>(slot_[i])];
+      e = kind == TraceKind::Replacing ? 1.0 : e + 1.0;
+    }
+  }
+}
+
 void EligibilityTraces::decay(double factor, double cutoff) {
   Eigen::Map<Eigen::ArrayXd>(trace_.data(), static_cast<Eigen::Index>(trace_.size())) *= factor;
   drop_below(cutoff);

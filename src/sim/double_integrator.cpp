@@ -29,12 +29,25 @@ void DoubleIntegrator::step(const ConstVectorRef& u) {
   actions_.validate(u, "action");
   const double a = std::clamp(u(0), -params_.force_bound, params_.force_bound) / params_.mass;
   Eigen::Vector2d x = x_;
-  integrate(
-      [a](const Eigen::Vector2d& s, Eigen::Vector2d& ds) {
-        ds(0) = s(1);
-        ds(1) = a;
-      },
-      x, params_.decision_interval, params_.substeps, params_.integrator);
+  if (params_.integrator == IntegratorKind::RK4) {
+    // integrate()'s RK4 for p' = v, v' = a written out in scalars: the same operations in the
+    // same order (so the same bits), without the stages' position entries, which nothing reads.
+    const double h = params_.decision_interval / params_.substeps;
+    double p = x(0), v = x(1);
+    for (int s = 0; s < params_.substeps; ++s) {
+      const double k1p = v, k2p = v + (0.5 * h) * a, k3p = v + (0.5 * h) * a, k4p = v + h * a;
+      p += (h / 6.0) * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+      v += (h / 6.0) * (a + 2.0 * a + 2.0 * a + a);
+    }
+    x << p, v;
+  } else {
+    integrate(
+        [a](const Eigen::Vector2d& s, Eigen::Vector2d& ds) {
+          ds(0) = s(1);
+          ds(1) = a;
+        },
+        x, params_.decision_interval, params_.substeps, params_.integrator);
+  }
   check_finite_result(x, x_, "DoubleIntegrator.step", "the state (p, v)");
   x_ = x;
 }

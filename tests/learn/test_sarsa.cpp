@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "../approx/alloc_counter.hpp"
@@ -249,4 +250,84 @@ TEST_CASE("sarsa: bad parameters and a mismatched approximator are rejected", "[
   CHECK_THROWS_WITH(SarsaAgent(std::make_unique<LookupTable>(BoxSpace::cube(3, 0, 1), lp), env.observation_space(),
                                env.action_space(), SarsaParams{}, 0),
                     Catch::Matchers::Contains("the approximator takes 3 inputs"));
+}
+
+namespace {
+
+// One configuration run by two agents, one per loop: per-trial rewards and lengths, and the
+// agents' saved states (Q, the generator, the counters) after every trial, must agree bit for bit.
+void expect_same_loops(const char* problem, const TileCoderParams& cp, const SarsaParams& p, const Skewing& skew,
+                       SarsaAgent::Loop expected_loop) {
+  Scenario s = make_problem(problem);
+  const Environment& env = *s.environment;
+  const BoxSpace joint = product(env.observation_space(), env.action_space());
+  SarsaAgent compiled(std::make_unique<Cmac>(joint, cp, skew), env.observation_space(), env.action_space(), p, 11);
+  SarsaAgent generic(std::make_unique<Cmac>(joint, cp, skew), env.observation_space(), env.action_space(), p, 11,
+                     SarsaAgent::Loop::Generic);
+  REQUIRE(compiled.loop() == expected_loop);
+  REQUIRE(generic.loop() == SarsaAgent::Loop::Generic);
+  EpisodeOptions options;
+  options.max_steps = 60;  // many truncated trials: the bootstrapped last update
+  for (std::uint64_t trial = 1; trial <= 40; ++trial) {
+    const bool learn = trial < 25 || trial > 30;  // a frozen stretch in the middle
+    compiled.set_learning(learn);
+    generic.set_learning(learn);
+    Rng rng_a(5, trial), rng_b(5, trial);
+    const EpisodeResult a = run_episode(*s.environment, *s.task, compiled, rng_a, options);
+    const EpisodeResult b = run_episode(*s.environment, *s.task, generic, rng_b, options);
+    INFO(problem << " trial " << trial);
+    REQUIRE(a.steps == b.steps);
+    REQUIRE(std::memcmp(&a.total_reward, &b.total_reward, sizeof(double)) == 0);
+    REQUIRE(compiled.to_bytes() == generic.to_bytes());
+  }
+  Eigen::VectorXd z = 0.5 * (env.observation_space().low() + env.observation_space().high()), u_a(env.action_space().dim()), u_b(u_a.size());
+  CHECK(compiled.greedy_action(z, u_a) == generic.greedy_action(z, u_b));
+  CHECK(u_a == u_b);
+}
+
+}  // namespace
+
+TEST_CASE("sarsa: the compiled CMAC loop gives the generic loop's numbers bit for bit", "[unit]") {
+  using Loop = SarsaAgent::Loop;
+  TileCoderParams cp;
+  cp.tilings = 8;
+  cp.resolution = {8, 8, 4};
+  SarsaParams p;
+  p.search.count = 9;
+  SECTION("greedy, replacing traces") {
+    p.search.exploration = ExplorationKind::Greedy;
+    expect_same_loops("double-integrator", cp, p, {}, Loop::Compiled);
+    expect_same_loops("pendulum", cp, p, {}, Loop::Compiled);
+  }
+  SECTION("epsilon-greedy, accumulating traces, discounting, both schedules, skewed inputs") {
+    p.search.exploration = ExplorationKind::EpsilonGreedy;
+    p.search.epsilon = 0.2;
+    p.traces = TraceKind::Accumulating;
+    p.gamma = 0.95;
+    p.alpha_decay = 10.0;
+    p.exploration_half_life = 8.0;
+    const Skewing skew({SkewMap::power(0.5, 2.0), SkewMap::power(0.5, 2.0), SkewMap()});
+    expect_same_loops("double-integrator", cp, p, skew, Loop::Compiled);
+    expect_same_loops("pendulum", cp, p, skew, Loop::Compiled);
+  }
+  SECTION("Boltzmann, uniform offsets, more candidates") {
+    p.search.exploration = ExplorationKind::Boltzmann;
+    p.search.temperature = 0.05;
+    p.search.count = 40;
+    cp.offsets = TileOffsets::uniform;
+    cp.tilings = 5;
+    expect_same_loops("double-integrator", cp, p, {}, Loop::Compiled);
+  }
+  SECTION("configurations without a compiled path run the generic loop") {
+    TileCoderParams hashed = cp;
+    hashed.storage = TileStorage::hashed;
+    hashed.hash_size = 4096;
+    expect_same_loops("double-integrator", hashed, p, {}, Loop::Generic);
+    SarsaParams refined = p;
+    refined.search.refine_iterations = 2;
+    expect_same_loops("double-integrator", cp, refined, {}, Loop::Generic);
+    SarsaParams random = p;
+    random.search.candidates = CandidateKind::Random;
+    expect_same_loops("double-integrator", cp, random, {}, Loop::Generic);
+  }
 }

@@ -201,36 +201,40 @@ void TileCoder<D>::tail_key_shares(Eigen::Index head_dim, const Eigen::Ref<const
 
 template <int D>
 template <bool Hashed>
-inline void TileCoder<D>::predict_shares(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares,
-                                         Eigen::Index count, double* out) const noexcept {
-  std::uint64_t base[kMaxTilings];
-  head_keys(u_head, head_dim, base);
+inline void TileCoder<D>::predict_keyed_as(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
+                                           double* out) const noexcept {
+  // One candidate at a time, its tilings summed in order (the same bits as predict_unit). The
+  // candidates' sums are independent chains that the processor overlaps; a variable-length
+  // staging array would cost a memset and a memcpy per call.
   const double* theta = theta_.data();
   const auto stride = static_cast<std::size_t>(count);
-  constexpr Eigen::Index kChunk = 32;
-  double sum[kChunk];  // per chunk; the tilings in order for each candidate, as predict_unit
-  for (Eigen::Index first = 0; first < count; first += kChunk) {
-    const Eigen::Index m = std::min(kChunk, count - first);
-    for (Eigen::Index j = 0; j < m; ++j) sum[j] = 0.0;
-    for (int t = 0; t < tilings_; ++t) {
-      const std::uint64_t* share = shares + static_cast<std::size_t>(t) * stride + static_cast<std::size_t>(first);
-      for (Eigen::Index j = 0; j < m; ++j) {
-        const std::uint64_t key = base[t] + share[j];
-        sum[j] += theta[Hashed ? slot(key) : key];
-      }
+  for (Eigen::Index j = 0; j < count; ++j) {
+    const std::uint64_t* share = shares + static_cast<std::size_t>(j);
+    double sum = 0.0;
+    for (int t = 0; t < tilings_; ++t, share += stride) {
+      const std::uint64_t key = base[t] + *share;
+      sum += theta[Hashed ? slot(key) : key];
     }
-    for (Eigen::Index j = 0; j < m; ++j) out[first + j] = sum[j];
+    out[j] = sum;
+  }
+}
+
+template <int D>
+inline void TileCoder<D>::predict_keyed(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
+                                        double* out) const noexcept {
+  if (hashed_) {
+    predict_keyed_as<true>(base, shares, count, out);
+  } else {
+    predict_keyed_as<false>(base, shares, count, out);
   }
 }
 
 template <int D>
 inline void TileCoder<D>::predict_shares_unit(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares,
                                               Eigen::Index count, double* out) const noexcept {
-  if (hashed_) {
-    predict_shares<true>(u_head, head_dim, shares, count, out);
-  } else {
-    predict_shares<false>(u_head, head_dim, shares, count, out);
-  }
+  std::uint64_t base[kMaxTilings];
+  head_keys(u_head, head_dim, base);
+  predict_keyed(base, shares, count, out);
 }
 
 template <int D>

@@ -296,6 +296,14 @@ class TileCoder : public TileCoderBase {
   void tiles_unit(const double* u, std::uint32_t* out) const noexcept;
   /// visit() at u.
   void visit_unit(const double* u);
+  /// Each tiling's share of the key of a point whose first `head_dim` entries (of the skewed
+  /// unit box) are u_head: for tiling t, t * tiles_per_tiling() plus the head dimensions' terms,
+  /// into base[0..tilings()). A tile key is base[t] plus its tail's share (tail_key_shares()).
+  void head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept;
+  /// predict_shares_unit() with the head's shares already computed by head_keys(): `count`
+  /// values into out, bit for bit the same. (Dense or hashed, as the coder is.)
+  void predict_keyed(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
+                     double* out) const noexcept;
 
  private:
   // The hot loops, for a compile-time dimension N (D, or for D = Dynamic the fixed N in 1..4
@@ -304,11 +312,9 @@ class TileCoder : public TileCoderBase {
   double predict_n(const double* u) const noexcept;
   template <int N>
   void keys_n(const double* u, std::uint64_t* out) const noexcept;
-  // Each tiling's key share of the head u_head[0..head_dim), t * N included, into base.
-  void head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept;
   template <bool Hashed>
-  void predict_shares(const double* u_head, Eigen::Index head_dim, const std::uint64_t* shares, Eigen::Index count,
-                      double* out) const noexcept;
+  void predict_keyed_as(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
+                        double* out) const noexcept;
   template <int N, bool Hashed>
   void predict_tails_n(const double* u_head, Eigen::Index head_dim, const Eigen::Ref<const Eigen::MatrixXd>& tails,
                        double* out) const noexcept;

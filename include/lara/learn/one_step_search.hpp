@@ -100,6 +100,9 @@ class OneStepSearch {
   /// it between trials); 1 by default. A temperature scaled below 1e-300 chooses greedily.
   void set_exploration_scale(double scale);
   double exploration_scale() const noexcept { return scale_; }
+  /// The column of candidates() that the last select() chose, or -1 when the refinement moved
+  /// the action away from every candidate (or nothing was selected yet).
+  int last_choice() const noexcept { return last_choice_; }
 
   /// Scores every candidate with `score(u) -> double` (higher is better), chooses one under
   /// the exploration rule (or greedily when `explore` is false), refines a greedy choice when
@@ -125,6 +128,7 @@ class OneStepSearch {
   std::vector<int> ties_;
   Eigen::VectorXd trial_, step_;
   double scale_ = 1.0;
+  int last_choice_ = -1;
 };
 
 template <class Score>
@@ -167,6 +171,7 @@ double OneStepSearch::select_batched(const ScoreAll& score_all, const Score& sco
   // Element-wise copies: GCC 12 mis-sizes vectorised stores into a Ref here (-Wstringop-overflow).
   auto take = [&](int i) {
     for (Eigen::Index d = 0; d < u.size(); ++d) u(d) = candidates_(d, i);
+    last_choice_ = i;
   };
   if (chosen >= 0) {
     take(chosen);
@@ -196,6 +201,7 @@ double OneStepSearch::select_batched(const ScoreAll& score_all, const Score& sco
             best = v;
             for (Eigen::Index e = 0; e < u.size(); ++e) u(e) = trial_(e);
             improved = true;
+            last_choice_ = -1;
             break;
           }
         }

@@ -90,8 +90,16 @@ struct ParamTraits<SarsaAgentParams> {
 class SarsaAgent final : public Agent {
  public:
   /// `q` must be built over product(observations, actions) (its input dimension is checked).
+  /// With `loop = Compiled` the agent runs the compiled decision loop for Q's concrete type
+  /// when there is one (a dense CMAC over a grid of candidates without refinement), and the
+  /// loop over the virtual Approximator interface otherwise; `Generic` always runs the latter.
+  /// Both give the same actions and updates bit for bit.
+  enum class Loop { Compiled, Generic };
   SarsaAgent(std::unique_ptr<Approximator> q, BoxSpace observations, BoxSpace actions,
-             const SarsaParams& params, std::uint64_t seed);
+             const SarsaParams& params, std::uint64_t seed, Loop loop = Loop::Compiled);
+  ~SarsaAgent() override;
+  SarsaAgent(SarsaAgent&&);
+  SarsaAgent& operator=(SarsaAgent&&);
 
   void start(const ConstVectorRef& z, VectorRef u) override;
   void step(double reward, const ConstVectorRef& z, VectorRef u) override;
@@ -112,6 +120,8 @@ class SarsaAgent final : public Agent {
   double value(const ConstVectorRef& z, const ConstVectorRef& u) const;
   /// The greedy action at z (no exploration), written into u; returns its value.
   double greedy_action(const ConstVectorRef& z, VectorRef u);
+  /// The loop the agent runs: Compiled only when Q has a compiled path.
+  Loop loop() const noexcept { return cmac_ ? Loop::Compiled : Loop::Generic; }
   /// Live traces (for tests and diagnostics).
   const EligibilityTraces& traces() const noexcept { return traces_; }
   /// True between start() and end(): a trial is in progress.
@@ -153,24 +163,37 @@ class SarsaAgent final : public Agent {
   void load(const std::string& path);
 
  private:
+  // The decision loop is written once, over a "path" type: how Q scores the candidates, forms
+  // the active set of the current pair and values it (sarsa.cpp). GenericPath uses the virtual
+  // Approximator interface (any approximator, any candidates); DenseCmacPath is the compiled
+  // composition for a dense CMAC over a fixed grid of candidates, which reuses the chosen
+  // candidate's tiles from the scoring. Both give the same numbers bit for bit.
+  struct GenericPath;
+  struct DenseCmacPath;
+  template <class Path>
+  double choose_on(Path& path, const ConstVectorRef& z, VectorRef u, bool explore);
+  template <class Path>
+  void start_on(Path& path, const ConstVectorRef& z, VectorRef u);
+  template <class Path>
+  void step_on(Path& path, double reward, const ConstVectorRef& z, VectorRef u);
+  template <class Path>
+  void end_on(Path& path, double reward, const ConstVectorRef& z, Outcome outcome);
+  template <class F>
+  decltype(auto) on_path(F&& f);
+
   BinaryWriter write_state() const;
   void read_state(BinaryReader in, std::uint32_t version);
-  double choose(const ConstVectorRef& z, VectorRef u, bool explore);
-  void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u);
-  void apply(double delta);
   double scheduled_alpha() const noexcept;  // alpha after learning_trials_ trials
+  void begin_trial();                       // the schedules of the trial starting
 
   std::unique_ptr<Approximator> q_;
-  std::unique_ptr<PreparedTails> grid_;  // the fixed grid of candidates, prepared for q_
   BoxSpace observations_, actions_;
   SarsaParams params_;
   OneStepSearch search_;
   Rng rng_;
   EligibilityTraces traces_;
-  ActiveSet active_;
-  Eigen::VectorXd q_in_;   // scratch [z; u] for scoring candidates
-  Eigen::VectorXd q_sa_;   // the current pair (s, u)
-  UnitPoint u_sa_;         // q_sa_ mapped by q_ (visit, active set and the next TD error use it)
+  std::unique_ptr<GenericPath> generic_;  // exactly one of the two paths is set
+  std::unique_ptr<DenseCmacPath> cmac_;
   Eigen::VectorXd u_next_;
   bool learning_ = true;
   bool in_trial_ = false;

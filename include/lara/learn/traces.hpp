@@ -35,6 +35,9 @@ class EligibilityTraces {
   /// Marks the parameters of an active set: replacing sets e_i to the largest weight of i in
   /// the set (a set may repeat an index), accumulating adds every weight of i to e_i.
   void mark(const ActiveSet& active, TraceKind kind);
+  /// mark() of the set of `n` distinct indices, each with weight 1 (a dense CMAC's tiles, one
+  /// per tiling): the same traces, without the set's weight array.
+  void mark_ones(const std::uint32_t* index, std::size_t n, TraceKind kind);
   /// e_i *= factor for every trace, and drops the traces that fall below `cutoff`.
   void decay(double factor, double cutoff);
   /// Drops the traces whose magnitude is below `cutoff` (decay() without the scaling, for a
