@@ -3,6 +3,8 @@
 #include "lara/core/space.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "lara/core/check.hpp"
 
@@ -41,8 +43,9 @@ bool BoxSpace::contains(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   return true;
 }
 
-void BoxSpace::validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const {
+void BoxSpace::fail_validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const {
   check_vector(x, dim(), field);
+  throw std::logic_error(std::string("BoxSpace::fail_validate: ") + field + " passed its check");
 }
 
 void BoxSpace::validate_inside(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -51,14 +54,6 @@ void BoxSpace::validate_inside(const Eigen::Ref<const Eigen::VectorXd>& x,
   for (Eigen::Index i = 0; i < dim(); ++i) {
     LARA_CHECK(x(i) >= low_(i) && x(i) <= high_(i), field, "[", i, "] (", name(i), ") = ", x(i),
                " is outside [", low_(i), ", ", high_(i), "]");
-  }
-}
-
-void BoxSpace::clamp(Eigen::Ref<Eigen::VectorXd> x) const {
-  LARA_ASSERT(x.size() == dim());
-  for (Eigen::Index i = 0; i < dim(); ++i) {
-    if (x(i) < low_(i)) x(i) = low_(i);
-    else if (x(i) > high_(i)) x(i) = high_(i);
   }
 }
 

@@ -47,7 +47,7 @@ OneStepSearch::OneStepSearch(BoxSpace actions, const ActionSearchParams& params)
     }
   }
   values_.resize(static_cast<std::size_t>(n));
-  ties_.reserve(static_cast<std::size_t>(n));
+  ties_.resize(static_cast<std::size_t>(n));
   trial_.resize(m);
   step_.resize(m);
 }

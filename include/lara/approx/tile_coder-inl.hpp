@@ -113,17 +113,46 @@ inline double TileCoder<D>::predict_unit(const double* u) const noexcept {
 }
 
 template <int D>
-inline void TileCoder<D>::head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
+template <int H, int T>
+inline void TileCoder<D>::head_keys_n(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
+  const Eigen::Index h = H == Eigen::Dynamic ? head_dim : H;
+  const int tilings = T == Eigen::Dynamic ? tilings_ : T;
   const auto stride = static_cast<std::size_t>(dim());
   const double* off = offsets_.data();
-  for (int t = 0; t < tilings_; ++t, off += stride) {
+  for (int t = 0; t < tilings; ++t, off += stride) {
     std::uint64_t key = static_cast<std::uint64_t>(t) * tiles_per_tiling_;
-    for (Eigen::Index d = 0; d < head_dim; ++d) {
+    for (Eigen::Index d = 0; d < h; ++d) {
       const auto k = static_cast<std::size_t>(d);
       key += static_cast<std::uint64_t>(static_cast<std::int64_t>(u_head[d] * scale_[k] + off[d])) * stride_[k];
     }
     base[t] = key;
   }
+}
+
+template <int D>
+template <class F>
+inline decltype(auto) TileCoder<D>::with_tilings(F&& f) const noexcept {
+  switch (tilings_) {
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 8: return f(std::integral_constant<int, 8>{});
+    case 16: return f(std::integral_constant<int, 16>{});
+    default: return f(std::integral_constant<int, Eigen::Dynamic>{});
+  }
+}
+
+template <int D>
+inline void TileCoder<D>::head_keys(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept {
+  // Integer sums: the order of the terms does not change a key, so every version is exact.
+  // Compiled for the common head dimensions and tiling counts, so that the loops unroll.
+  with_tilings([&](auto tilings) {
+    constexpr int kT = decltype(tilings)::value;
+    switch (head_dim) {
+      case 1: return this->template head_keys_n<1, kT>(u_head, head_dim, base);
+      case 2: return this->template head_keys_n<2, kT>(u_head, head_dim, base);
+      case 3: return this->template head_keys_n<3, kT>(u_head, head_dim, base);
+      default: return this->template head_keys_n<Eigen::Dynamic, kT>(u_head, head_dim, base);
+    }
+  });
 }
 
 template <int D>
@@ -200,18 +229,20 @@ void TileCoder<D>::tail_key_shares(Eigen::Index head_dim, const Eigen::Ref<const
 }
 
 template <int D>
-template <bool Hashed>
+template <bool Hashed, int T>
 inline void TileCoder<D>::predict_keyed_as(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
                                            double* out) const noexcept {
   // One candidate at a time, its tilings summed in order (the same bits as predict_unit). The
   // candidates' sums are independent chains that the processor overlaps; a variable-length
-  // staging array would cost a memset and a memcpy per call.
+  // staging array would cost a memset and a memcpy per call. With T fixed the tiling loop
+  // unrolls and the head's key shares stay in registers across the candidates.
+  const int tilings = T == Eigen::Dynamic ? tilings_ : T;
   const double* theta = theta_.data();
   const auto stride = static_cast<std::size_t>(count);
   for (Eigen::Index j = 0; j < count; ++j) {
     const std::uint64_t* share = shares + static_cast<std::size_t>(j);
     double sum = 0.0;
-    for (int t = 0; t < tilings_; ++t, share += stride) {
+    for (int t = 0; t < tilings; ++t, share += stride) {
       const std::uint64_t key = base[t] + *share;
       sum += theta[Hashed ? slot(key) : key];
     }
@@ -222,11 +253,14 @@ inline void TileCoder<D>::predict_keyed_as(const std::uint64_t* base, const std:
 template <int D>
 inline void TileCoder<D>::predict_keyed(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
                                         double* out) const noexcept {
-  if (hashed_) {
-    predict_keyed_as<true>(base, shares, count, out);
-  } else {
-    predict_keyed_as<false>(base, shares, count, out);
-  }
+  with_tilings([&](auto tilings) {
+    constexpr int kT = decltype(tilings)::value;
+    if (hashed_) {
+      this->template predict_keyed_as<true, kT>(base, shares, count, out);
+    } else {
+      this->template predict_keyed_as<false, kT>(base, shares, count, out);
+    }
+  });
 }
 
 template <int D>

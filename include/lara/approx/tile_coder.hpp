@@ -312,7 +312,9 @@ class TileCoder : public TileCoderBase {
   double predict_n(const double* u) const noexcept;
   template <int N>
   void keys_n(const double* u, std::uint64_t* out) const noexcept;
-  template <bool Hashed>
+  template <int H, int T>
+  void head_keys_n(const double* u_head, Eigen::Index head_dim, std::uint64_t* base) const noexcept;
+  template <bool Hashed, int T>
   void predict_keyed_as(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
                         double* out) const noexcept;
   template <int N, bool Hashed>
@@ -320,6 +322,10 @@ class TileCoder : public TileCoderBase {
                        double* out) const noexcept;
   template <int N>
   void tiles_n(const double* u, std::uint32_t* out) const noexcept;
+  // Calls f(std::integral_constant<int, T>{}) with T = tilings() when it is 4, 8 or 16,
+  // Eigen::Dynamic otherwise.
+  template <class F>
+  decltype(auto) with_tilings(F&& f) const noexcept;
   // Calls f(std::integral_constant<int, N>{}) with the N above.
   template <class F>
   decltype(auto) with_dim(F&& f) const noexcept;

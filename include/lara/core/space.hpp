@@ -5,11 +5,13 @@
 /// ch. 2). Approximators map their inputs into the unit box through a BoxSpace before skewing.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "lara/core/check.hpp"
 #include "lara/core/rng.hpp"
 
 namespace lara {
@@ -36,13 +38,24 @@ class BoxSpace {
 
   /// True when x has dim() finite entries, each within its bounds.
   bool contains(const Eigen::Ref<const Eigen::VectorXd>& x) const;
-  /// Throws std::invalid_argument naming `field` unless x has dim() finite entries.
-  void validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const;
+  /// Throws std::invalid_argument naming `field` unless x has dim() finite entries. (Inline:
+  /// every decision validates its vectors, and the passing check is a few instructions.)
+  void validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const {
+    bool ok = x.size() == low_.size();
+    for (Eigen::Index i = 0; ok && i < x.size(); ++i) ok = std::isfinite(x(i));
+    if (!ok) fail_validate(x, field);
+  }
   /// validate(x) and also require x to lie inside the box.
   void validate_inside(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const;
 
   /// Clamps x into the box in place (x must have dim() entries; NaN stays NaN).
-  void clamp(Eigen::Ref<Eigen::VectorXd> x) const;
+  void clamp(Eigen::Ref<Eigen::VectorXd> x) const {
+    LARA_ASSERT(x.size() == dim());
+    for (Eigen::Index i = 0; i < x.size(); ++i) {
+      if (x(i) < low_(i)) x(i) = low_(i);
+      else if (x(i) > high_(i)) x(i) = high_(i);
+    }
+  }
   /// The clamped copy of x.
   Eigen::VectorXd clamped(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
@@ -57,6 +70,9 @@ class BoxSpace {
 
   friend bool operator==(const BoxSpace& a, const BoxSpace& b);
   friend bool operator!=(const BoxSpace& a, const BoxSpace& b) { return !(a == b); }
+
+  /// The error of validate() (never returns).
+  [[noreturn]] void fail_validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const;
 
  private:
   Eigen::VectorXd low_, high_, width_, inv_width_;

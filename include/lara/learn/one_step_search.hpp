@@ -178,9 +178,10 @@ double OneStepSearch::select_batched(const ScoreAll& score_all, const Score& sco
     return values_[static_cast<std::size_t>(chosen)];
   }
   // Greedy, with random tie-breaking (an untrained estimate ties everywhere).
-  ties_.clear();
-  for (int i = 0; i < n; ++i) if (values_[static_cast<std::size_t>(i)] == best) ties_.push_back(i);
-  chosen = ties_.size() == 1 ? ties_[0] : ties_[rng.below(ties_.size())];
+  int* ties = ties_.data();  // n entries
+  std::size_t tied = 0;
+  for (int i = 0; i < n; ++i) if (values_[static_cast<std::size_t>(i)] == best) ties[tied++] = i;
+  chosen = tied == 1 ? ties[0] : ties[rng.below(tied)];
   take(chosen);
   if (params_.refine_iterations > 0) {
     // Pattern search from the best candidate, inside the action box: each pass tries +-step
