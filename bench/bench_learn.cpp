@@ -8,8 +8,9 @@
 //                 and the loop's own work (BM_EpisodeLoop)
 //   update        the rest: the TD update over the live traces, their decay, marking the pair
 // and the same full step for SARSA over instance- and case-based memories holding 10k cases,
-// with their ratio to the CMAC's step. The headline is lara's CMAC step against the same
-// trial written as one hand-fused function (fused_cmac_sarsa.hpp), whose rewards are first
+// with their ratio to the CMAC's step. The headlines are lara's CMAC steps on the double
+// integrator and on the pendulum swing-up (8 tilings of 10 x 10 x 4, 5 torques) against the
+// same trials written as hand-fused functions (fused_cmac_sarsa.hpp), whose rewards are first
 // checked to equal lara's to the last bit.
 //   build/release/bench/bench_learn
 #include <benchmark/benchmark.h>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "lara/approx/case_based.hpp"
 #include "lara/approx/cmac.hpp"
@@ -31,16 +33,27 @@
 
 namespace {
 
-std::unique_ptr<lara::SarsaAgent> make_cmac_agent(const lara::Environment& env) {
+// 8 tilings of `resolution` tiles over (x0, x1, u), `forces` grid candidates, greedy: the
+// learners the fused loops (fused_cmac_sarsa.hpp) spell out.
+std::unique_ptr<lara::SarsaAgent> make_cmac_agent(const lara::Environment& env, std::vector<int> resolution,
+                                                  int forces) {
   lara::TileCoderParams cp;
   cp.tilings = 8;
-  cp.resolution = {8, 8, 4};
+  cp.resolution = std::move(resolution);
   lara::SarsaParams p;
-  p.search.count = 9;
+  p.search.count = forces;
   p.search.exploration = lara::ExplorationKind::Greedy;
   const lara::BoxSpace joint = lara::product(env.observation_space(), env.action_space());
   return std::make_unique<lara::SarsaAgent>(std::make_unique<lara::Cmac>(joint, cp), env.observation_space(),
                                             env.action_space(), p, 1);
+}
+
+std::unique_ptr<lara::SarsaAgent> make_cmac_agent(const lara::Environment& env) {
+  return make_cmac_agent(env, {8, 8, 4}, lara::bench::DoubleIntegratorPlant::kForces);
+}
+
+std::unique_ptr<lara::SarsaAgent> make_pendulum_cmac_agent(const lara::Environment& env) {
+  return make_cmac_agent(env, {10, 10, 4}, lara::bench::PendulumPlant::kForces);
 }
 
 lara::SarsaParams memory_agent_params() {
@@ -82,9 +95,9 @@ std::unique_ptr<lara::SarsaAgent> make_case_agent(const lara::Environment& env) 
 
 using AgentFactory = std::unique_ptr<lara::SarsaAgent> (*)(const lara::Environment&);
 
-// Whole learning trials; reports ns per decision.
-void full_step(benchmark::State& state, AgentFactory make) {
-  lara::Scenario s = lara::make_problem("double-integrator");
+// Whole learning trials of `problem`; reports ns per decision.
+void full_step(benchmark::State& state, const char* problem, AgentFactory make) {
+  lara::Scenario s = lara::make_problem(problem);
   auto agent = make(*s.environment);
   long long steps = 0;
   std::uint64_t trial = 0;
@@ -104,19 +117,22 @@ void full_step(benchmark::State& state, AgentFactory make) {
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["steps_per_trial"] = static_cast<double>(steps) / static_cast<double>(trial);
 }
-BENCHMARK_CAPTURE(full_step, cmac, make_cmac_agent)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(full_step, instance_10k, make_instance_agent)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(full_step, case_10k, make_case_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, cmac, "double-integrator", make_cmac_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, instance_10k, "double-integrator", make_instance_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, case_10k, "double-integrator", make_case_agent)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(full_step, pendulum_cmac, "pendulum", make_pendulum_cmac_agent)->Unit(benchmark::kMicrosecond);
 
-// The hand-fused trial, renewed as full_step renews lara's agent.
+// A hand-fused trial, renewed as full_step renews lara's agent.
+template <class Plant>
 void full_step_fused(benchmark::State& state) {
-  auto agent = std::make_unique<lara::bench::FusedCmacSarsa>(1);
+  using Fused = lara::bench::FusedCmacSarsa<Plant>;
+  auto agent = std::make_unique<Fused>(1);
   long long steps = 0;
   std::uint64_t trial = 0;
   for (auto _ : state) {
     if (trial % 1000 == 999) {
       state.PauseTiming();
-      agent = std::make_unique<lara::bench::FusedCmacSarsa>(1);
+      agent = std::make_unique<Fused>(1);
       state.ResumeTiming();
     }
     ++trial;
@@ -125,14 +141,18 @@ void full_step_fused(benchmark::State& state) {
   state.counters["steps"] = static_cast<double>(steps);
   state.counters["steps_per_trial"] = static_cast<double>(steps) / static_cast<double>(trial);
 }
-BENCHMARK(full_step_fused)->Name("full_step/fused")->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(full_step_fused, lara::bench::DoubleIntegratorPlant)->Name("full_step/fused")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(full_step_fused, lara::bench::PendulumPlant)->Name("full_step/pendulum_fused")
+    ->Unit(benchmark::kMicrosecond);
 
-// The fused loop must be the same computation: the sum of the rewards of 300 learning trials
+// A fused loop must be the same computation: the sum of the rewards of 300 learning trials
 // (and their decisions), equal bit for bit to lara's agent's.
-bool fused_matches_lara() {
+template <class Plant>
+bool fused_matches_lara(const char* problem, AgentFactory make) {
   constexpr int kTrials = 300;
-  lara::Scenario s = lara::make_problem("double-integrator");
-  auto agent = make_cmac_agent(*s.environment);
+  lara::Scenario s = lara::make_problem(problem);
+  auto agent = make(*s.environment);
   double lara_sum = 0.0;
   long long lara_steps = 0;
   for (std::uint64_t trial = 1; trial <= kTrials; ++trial) {
@@ -141,13 +161,13 @@ bool fused_matches_lara() {
     lara_sum += r.total_reward;
     lara_steps += r.steps;
   }
-  lara::bench::FusedCmacSarsa fused(1);
+  lara::bench::FusedCmacSarsa<Plant> fused(1);
   double fused_sum = 0.0;
   long long fused_steps = 0;
   for (int trial = 1; trial <= kTrials; ++trial) fused_sum += fused.trial(&fused_steps);
   const bool equal = std::memcmp(&lara_sum, &fused_sum, sizeof(double)) == 0 && lara_steps == fused_steps;
-  std::printf("reward checksum over %d trials: lara %.17g (%lld decisions), fused loop %.17g (%lld decisions): %s\n",
-              kTrials, lara_sum, lara_steps, fused_sum, fused_steps, equal ? "equal" : "DIFFERENT");
+  std::printf("%s: reward checksum over %d trials: lara %.17g (%lld decisions), fused loop %.17g (%lld decisions): %s\n",
+              problem, kTrials, lara_sum, lara_steps, fused_sum, fused_steps, equal ? "equal" : "DIFFERENT");
   return equal;
 }
 
@@ -219,7 +239,9 @@ void print_breakdown(const lara::bench::Times& t, std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (!fused_matches_lara()) {
+  const bool di = fused_matches_lara<lara::bench::DoubleIntegratorPlant>("double-integrator", make_cmac_agent);
+  const bool pendulum = fused_matches_lara<lara::bench::PendulumPlant>("pendulum", make_pendulum_cmac_agent);
+  if (!di || !pendulum) {
     std::fprintf(stderr, "bench_learn: the fused loop is not lara's computation; its ratio would mean nothing\n");
     return 1;
   }
@@ -227,6 +249,8 @@ int main(int argc, char** argv) {
   summary.measure(cpu_ns_per_decision, "CPU time per decision");
   summary.ratios("CMAC SARSA(lambda) step, lara against the hand-fused loop (baseline; goal: med/med <= 1.2x)",
                  "full_step/fused", {"full_step/cmac"});
+  summary.ratios("pendulum CMAC SARSA(lambda) step, lara against the hand-fused loop (baseline; goal: med/med <= 1.3x)",
+                 "full_step/pendulum_fused", {"full_step/pendulum_cmac"});
   summary.ratios("SARSA's full step, ratio to the CMAC agent's (baseline)", "full_step/cmac",
                  {"full_step/instance_10k", "full_step/case_10k"});
   summary.ratios("search (9 candidates), ratio to the CMAC agent's (baseline)", "search/cmac",

@@ -98,6 +98,21 @@ void Pendulum::step(const ConstVectorRef& u) {
       omega = std::clamp(omega + acceleration(theta, omega, tau) * h, -params_.max_speed, params_.max_speed);
       theta += omega * h;
     }
+  } else if (params_.integrator == IntegratorKind::RK4) {
+    // integrate()'s RK4 written out in scalars: the same operations in the same order (so the
+    // same bits) without the Eigen temporaries.
+    for (int s = 0; s < params_.substeps; ++s) {
+      const double k1t = omega, k1o = acceleration(theta, omega, tau);
+      const double t2t = theta + (0.5 * h) * k1t, t2o = omega + (0.5 * h) * k1o;
+      const double k2t = t2o, k2o = acceleration(t2t, t2o, tau);
+      const double t3t = theta + (0.5 * h) * k2t, t3o = omega + (0.5 * h) * k2o;
+      const double k3t = t3o, k3o = acceleration(t3t, t3o, tau);
+      const double t4t = theta + h * k3t, t4o = omega + h * k3o;
+      const double k4t = t4o, k4o = acceleration(t4t, t4o, tau);
+      theta += (h / 6.0) * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+      omega += (h / 6.0) * (k1o + 2.0 * k2o + 2.0 * k3o + k4o);
+    }
+    omega = std::clamp(omega, -params_.max_speed, params_.max_speed);
   } else {
     Eigen::Vector2d x(theta, omega);
     integrate(
