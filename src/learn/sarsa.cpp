@@ -112,7 +112,12 @@ struct SarsaAgent::DenseCmacPath {
     for (int t = 0; t < tilings; ++t) {
       pair[t] = static_cast<std::uint32_t>(base[t] + shares[static_cast<std::size_t>(t) * static_cast<std::size_t>(count) + column]);
     }
-    if (learning) traces.mark_ones(pair, static_cast<std::size_t>(tilings), kind);
+    if (!learning) return;
+    switch (tilings) {  // unrolled for the common tiling counts
+      case 8: return traces.mark_ones_n<8>(pair, 8, kind);
+      case 16: return traces.mark_ones_n<16>(pair, 16, kind);
+      default: return traces.mark_ones(pair, static_cast<std::size_t>(tilings), kind);
+    }
   }
   double pair_value() const noexcept {
     const double* theta = coder.parameters().data();

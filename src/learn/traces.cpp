@@ -17,18 +17,30 @@ TraceKind parse_trace_kind(const std::string& name, const char* field) { return 
 
 void EligibilityTraces::reserve(std::size_t parameter_count) {
   if (slot_.size() < parameter_count) slot_.resize(parameter_count, -1);
-  index_.reserve(std::min<std::size_t>(parameter_count, 1 << 16));
-  trace_.reserve(index_.capacity());
+  // Live traces have distinct indices, so there are never more than parameter_count of them.
+  const std::size_t room = std::min<std::size_t>(parameter_count, 1 << 16);
+  if (index_.size() < room) {
+    index_.resize(room);
+    trace_.resize(room);
+  }
+}
+
+void EligibilityTraces::grow(std::size_t more) {
+  const std::size_t n = std::max(size_ + more, 2 * index_.size());
+  index_.resize(n);
+  trace_.resize(n);
 }
 
 void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
+  make_room(active.size());
   // Pass 1: give every index of the set a slot; replacing traces restart from 0.
   for (std::uint32_t i : active.index) {
     if (i >= slot_.size()) slot_.resize(static_cast<std::size_t>(i) + 1 + slot_.size() / 2, -1);
     if (slot_[i] < 0) {
-      slot_[i] = static_cast<std::int32_t>(index_.size());
-      index_.push_back(i);
-      trace_.push_back(0.0);
+      slot_[i] = static_cast<std::int32_t>(size_);
+      index_[size_] = i;
+      trace_[size_] = 0.0;
+      ++size_;
     } else if (kind == TraceKind::Replacing) {
       trace_[static_cast<std::size_t>(slot_[i])] = 0.0;
     }
@@ -40,25 +52,8 @@ void EligibilityTraces::mark(const ActiveSet& active, TraceKind kind) {
   }
 }
 
-void EligibilityTraces::mark_ones(const std::uint32_t* index, std::size_t n, TraceKind kind) {
-  // mark()'s two passes in one: with distinct indices and weights of 1, a replacing trace
-  // becomes max(0, 1) = 1 and an accumulating one e + 1 (0 + 1 when new).
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t i = index[k];
-    if (i >= slot_.size()) slot_.resize(static_cast<std::size_t>(i) + 1 + slot_.size() / 2, -1);
-    if (slot_[i] < 0) {
-      slot_[i] = static_cast<std::int32_t>(index_.size());
-      index_.push_back(i);
-      trace_.push_back(1.0);
-    } else {
-      double& e = trace_[static_cast<std::size_t>(slot_[i])];
-      e = kind == TraceKind::Replacing ? 1.0 : e + 1.0;
-    }
-  }
-}
-
 void EligibilityTraces::decay(double factor, double cutoff) {
-  Eigen::Map<Eigen::ArrayXd>(trace_.data(), static_cast<Eigen::Index>(trace_.size())) *= factor;
+  Eigen::Map<Eigen::ArrayXd>(trace_.data(), static_cast<Eigen::Index>(size_)) *= factor;
   drop_below(cutoff);
 }
 
@@ -67,7 +62,7 @@ void EligibilityTraces::drop_below(double cutoff) {
   // A dropped trace is replaced by the last one (examined next), so live traces never shift and
   // only a moved trace's slot is rewritten. The order of the traces is not observable in the
   // update: indices are distinct, so each parameter receives one independent addition.
-  std::size_t n = index_.size();
+  std::size_t n = size_;
   if (n == 0) return;
   double* trace = trace_.data();
   if (!(Eigen::Map<const Eigen::ArrayXd>(trace, static_cast<Eigen::Index>(n)).abs().minCoeff() < cutoff)) return;
@@ -84,8 +79,7 @@ void EligibilityTraces::drop_below(double cutoff) {
       slot_[index_[k]] = static_cast<std::int32_t>(k);
     }
   }
-  index_.resize(n);
-  trace_.resize(n);
+  size_ = n;
 }
 
 void EligibilityTraces::apply_and_decay(double* theta, double alpha_delta, double factor, double cutoff) noexcept {
@@ -96,7 +90,7 @@ void EligibilityTraces::apply_and_decay(double* theta, double alpha_delta, doubl
   std::uint32_t* index = index_.data();
   double* trace = trace_.data();
   std::int32_t* slot = slot_.data();
-  std::size_t n = index_.size(), k = 0;
+  std::size_t n = size_, k = 0;
   while (k < n) {
     const std::uint32_t i = index[k];
     const double e0 = trace[k];
@@ -113,14 +107,12 @@ void EligibilityTraces::apply_and_decay(double* theta, double alpha_delta, doubl
       slot[index[k]] = static_cast<std::int32_t>(k);
     }
   }
-  index_.resize(n);
-  trace_.resize(n);
+  size_ = n;
 }
 
 void EligibilityTraces::clear() noexcept {
-  for (std::uint32_t i : index_) slot_[i] = -1;
-  index_.clear();
-  trace_.clear();
+  for (std::size_t k = 0; k < size_; ++k) slot_[index_[k]] = -1;
+  size_ = 0;
 }
 
 double EligibilityTraces::trace(std::uint32_t i) const noexcept {

@@ -232,20 +232,34 @@ template <int D>
 template <bool Hashed, int T>
 inline void TileCoder<D>::predict_keyed_as(const std::uint64_t* base, const std::uint64_t* shares, Eigen::Index count,
                                            double* out) const noexcept {
-  // One candidate at a time, its tilings summed in order (the same bits as predict_unit). The
-  // candidates' sums are independent chains that the processor overlaps; a variable-length
-  // staging array would cost a memset and a memcpy per call. With T fixed the tiling loop
-  // unrolls and the head's key shares stay in registers across the candidates.
+  // Each candidate's tilings summed in order (the same bits as predict_unit), four candidates
+  // at a time: their sums are independent chains in registers, so the additions overlap
+  // instead of waiting on each other (and nothing is staged in memory). With T fixed the
+  // tiling loop unrolls.
   const int tilings = T == Eigen::Dynamic ? tilings_ : T;
   const double* theta = theta_.data();
   const auto stride = static_cast<std::size_t>(count);
-  for (Eigen::Index j = 0; j < count; ++j) {
+  const auto at = [&](std::uint64_t key) { return theta[Hashed ? slot(key) : key]; };
+  Eigen::Index j = 0;
+  for (; j + 4 <= count; j += 4) {
+    const std::uint64_t* share = shares + static_cast<std::size_t>(j);
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    for (int t = 0; t < tilings; ++t, share += stride) {
+      const std::uint64_t b = base[t];
+      s0 += at(b + share[0]);
+      s1 += at(b + share[1]);
+      s2 += at(b + share[2]);
+      s3 += at(b + share[3]);
+    }
+    out[j] = s0;
+    out[j + 1] = s1;
+    out[j + 2] = s2;
+    out[j + 3] = s3;
+  }
+  for (; j < count; ++j) {
     const std::uint64_t* share = shares + static_cast<std::size_t>(j);
     double sum = 0.0;
-    for (int t = 0; t < tilings; ++t, share += stride) {
-      const std::uint64_t key = base[t] + *share;
-      sum += theta[Hashed ? slot(key) : key];
-    }
+    for (int t = 0; t < tilings; ++t, share += stride) sum += at(base[t] + *share);
     out[j] = sum;
   }
 }
