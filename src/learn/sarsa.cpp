@@ -107,6 +107,7 @@ struct SarsaAgent::DenseCmacPath {
   }
   void begin_pair(const ConstVectorRef& /*z*/, const ConstVectorRef& /*u*/, bool learning, EligibilityTraces& traces,
                   TraceKind kind) {
+    LARA_ASSERT(chosen >= 0);  // a grid candidate: applies() rules out the refinement
     const int tilings = coder.tilings();
     const auto column = static_cast<std::size_t>(chosen);
     for (int t = 0; t < tilings; ++t) {

@@ -71,10 +71,10 @@ class BoxSpace {
   friend bool operator==(const BoxSpace& a, const BoxSpace& b);
   friend bool operator!=(const BoxSpace& a, const BoxSpace& b) { return !(a == b); }
 
-  /// The error of validate() (never returns).
+ private:
+  // The error of validate() (never returns).
   [[noreturn]] void fail_validate(const Eigen::Ref<const Eigen::VectorXd>& x, const char* field) const;
 
- private:
   Eigen::VectorXd low_, high_, width_, inv_width_;
   std::vector<std::string> names_;
 };
