@@ -236,7 +236,9 @@ def test_failures_are_retried_then_recorded(tmp_path, monkeypatch):
     by_seed = {seed: group for seed, group in rows.groupby("seed")}
     assert (by_seed[102].status == "failed").all() and (by_seed[102].attempts == 3).all()
     assert by_seed[102].late.isna().all()
-    assert (by_seed[101].status == "done").all() and (by_seed[101].attempts == 2).all()
+    # seed 101 always fails its first attempt, so "done" means it was tried again; the count is 2
+    # unless that first failure was lost with a dying worker (then it is not charged)
+    assert (by_seed[101].status == "done").all() and by_seed[101].attempts.isin([1, 2]).all()
     # a dying worker takes the runs beside it along: those are tried again one at a time, and
     # only a run that kills its worker on its own is charged the attempt (seed 103 once at
     # most: when it died alone); the runs beside it never are
@@ -248,6 +250,23 @@ def test_failures_are_retried_then_recorded(tmp_path, monkeypatch):
     assert (healed.done, healed.failed) == (20, 0)
     with pytest.raises(sweep.SweepError, match="not in the store"):
         sweep.analyze(small(tmp_path, replications=6), store)
+
+
+def test_a_run_that_fails_once_is_charged_two_attempts(tmp_path, monkeypatch):
+    # no worker dies in this sweep, so every attempt's result arrives and is counted
+    markers = tmp_path / "markers"
+    markers.mkdir()
+    monkeypatch.setenv("LARA_TEST_MARKERS", str(markers))
+    monkeypatch.syspath_prepend(str(pathlib.Path(__file__).parent))
+    import sweep_faults
+
+    path = write_sweep(tmp_path, SMALL, head="trials = 6\nreplications = 2\nfirst_seed = 100\nretries = 2")
+    store = tmp_path / "s.sqlite"
+    result = sweep.run(path, store=store, jobs=2, quiet=True, runner=sweep_faults.faulty)
+    assert (result.done, result.failed) == (8, 0)
+    rows = sweep.runs_frame(path, store)
+    assert (rows.status == "done").all()
+    assert rows.set_index("seed").attempts.groupby(level=0).unique().map(list).to_dict() == {100: [1], 101: [2]}
 
 
 def _sweep_cli(*args, **kw):
