@@ -8,6 +8,8 @@ add_library(lara_cli_lib STATIC cli.cpp)
 lara_target_defaults(lara_cli_lib)
 target_include_directories(lara_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(lara_cli_lib PUBLIC lara::lara PRIVATE CLI11::CLI11)
+# the Python extension links it too (lara._core._cli)
+set_target_properties(lara_cli_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(lara_cli main.cpp)
 set_target_properties(lara_cli PROPERTIES OUTPUT_NAME lara)

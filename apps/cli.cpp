@@ -13,7 +13,10 @@
 #include <atomic>
 #include <cstdarg>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <iomanip>
@@ -48,7 +51,9 @@ struct RunArgs {
   int trials = 0, replications = 0, jobs = 0;
   std::string out;
   bool resume = false, quiet = false;
+  std::vector<std::string> command_line;  // as given, for the hand-over to Python
 };
+
 
 // An integer option: the whole text an integer (no sign but '-', no spaces, no fraction) in
 // [lo, hi], else one short message naming the value.
@@ -211,6 +216,7 @@ struct ProblemFacts {
   std::string reference;
 };
 ProblemFacts problem_facts(const ProblemEntry& p) {
+  if (p.family) return {{"(depends on the member)"}, ""};  // a family has no default instance
   const Scenario s = make_problem(p.name);
   return {agent_names(s), s.reference};
 }
@@ -219,6 +225,7 @@ ProblemFacts problem_facts(const ProblemEntry& p) {
 std::vector<std::string> problems_for(const AgentEntry& a) {
   std::vector<std::string> out;
   for (const ProblemEntry* p : problems().entries()) {
+    if (p->family) continue;
     const Scenario s = make_problem(p->name);
     if (!a.requirement || a.requirement(s).empty()) out.push_back(p->name);
   }
@@ -456,7 +463,52 @@ std::string problem_table(const RunArgs& args) {
   return text;
 }
 
+// True when a run target (a problem name, or an experiment file's [problem] name) is a
+// Gymnasium environment. A file that cannot be read says so later, on the usual path.
+bool names_gymnasium_problem(const std::string& target) {
+  std::string name = target;
+  if (is_experiment_file(target)) {
+    try {
+      name = Config::parse_file(target).table("problem").string("name", "");
+    } catch (const std::exception&) {
+      return false;
+    }
+  }
+  return name.rfind("gymnasium:", 0) == 0;
+}
+
+// Gymnasium environments are Python objects: without lara's Python module in this process (the
+// compiled command line), the run goes to `python -m lara`, which runs this same command line
+// inside the interpreter (lara.__main__). LARA_PYTHON names the interpreter (default python3).
+int hand_to_python(const RunArgs& args, std::ostream& out, std::ostream& err) {
+  const char* chosen = std::getenv("LARA_PYTHON");
+  const std::string python = chosen && *chosen ? chosen : "python3";
+  static const char* const kBootstrap =
+      "import sys\n"
+      "try:\n"
+      "    import lara.__main__ as m, gymnasium\n"
+      "except ImportError as e:\n"
+      "    sys.exit('lara: error: Gymnasium problems run through lara\\'s Python module, and ' + sys.executable + "
+      "' cannot import it (' + str(e) + '): pip install \"lara[gym]\" there, or set LARA_PYTHON to an interpreter "
+      "that has it')\n"
+      "sys.exit(m.main(sys.argv[1:], in_process=True))\n";
+  std::vector<std::string> argv = {python, "-c", kBootstrap};
+  argv.insert(argv.end(), args.command_line.begin() + 1, args.command_line.end());
+  std::vector<char*> pointers;
+  for (auto& a : argv) pointers.push_back(a.data());
+  pointers.push_back(nullptr);
+  out.flush();
+  err.flush();
+  std::fflush(nullptr);
+  ::execvp(python.c_str(), pointers.data());
+  err << "lara: error: '" << quote_for_message(args.target) << "' is a Gymnasium environment, which runs through "
+      << "lara's Python module, and '" << python << "' could not be started (" << std::strerror(errno)
+      << "); set LARA_PYTHON to a Python that has lara[gym]\n";
+  return kExitUsage;
+}
+
 int run(const RunArgs& args, std::ostream& out, std::ostream& err) {
+  if (!problems().find("gymnasium") && names_gymnasium_problem(args.target)) return hand_to_python(args, out, err);
   if (is_experiment_file(args.target)) return run_experiment_file(args, out, err);
   // A problem name: one trial, the quick way to try a problem and an agent.
   const Scenario scenario = make_problem(args.target, Config::parse_string(problem_table(args), ""));
@@ -488,6 +540,7 @@ int main(const std::vector<std::string>& arguments, std::ostream& out, std::ostr
   app.footer("Exit codes: 0 success, 1 a run failed, 2 bad usage or input, 130 interrupted.");
 
   RunArgs args;
+  args.command_line = arguments;
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Run an experiment file (replications x trials, results folder) or one trial of a problem");
   run_cmd->add_option("target", args.target, "An experiments/*.toml file, or a problem name (see `lara list`)")

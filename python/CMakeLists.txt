@@ -16,9 +16,15 @@ pybind11_add_module(_core MODULE
   src/bind_approx.cpp
   src/bind_memory.cpp
   src/bind_learn.cpp
-  src/bind_gym.cpp src/bind_belief.cpp src/errors.cpp)
+  src/bind_gym.cpp src/bind_gymnasium.cpp src/bind_belief.cpp src/errors.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
+# The command line inside the interpreter (lara._core._cli): `python -m lara run` of a
+# gymnasium:<id> problem runs it here, where the Python-made problems are registered.
+if(TARGET lara_cli_lib)
+  target_link_libraries(_core PRIVATE lara_cli_lib)
+  target_compile_definitions(_core PRIVATE LARA_PYTHON_HAS_CLI=1)
+endif()
 target_compile_definitions(_core PRIVATE LARA_PYTHON_VERSION="${PROJECT_VERSION}")
 # lara is compiled with -fPIC, so inside the extension every call between lara's own functions
 # would go through the PLT; binding them at link time gives the runner the CLI's speed

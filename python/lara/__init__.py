@@ -125,6 +125,8 @@ from lara._core import (
 from lara.experiment import ExperimentResult, TrialResult, load_results, run_experiment, run_trial
 from lara import registry
 from lara.registry import describe, make_agent, make_problem
+from lara.gymnasium_adapter import GymnasiumProblem, from_gymnasium
+from lara.learner import Learner  # also adds SarsaAgent.for_env
 from lara import _core as _core_module
 
 
@@ -261,6 +263,9 @@ __all__ = [
     "ExperimentResult",
     "TrialResult",
     "make_problem",
+    "from_gymnasium",
+    "GymnasiumProblem",
+    "Learner",
     "make_agent",
     "describe",
     "registry",

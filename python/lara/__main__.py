@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import pathlib
+import re
 import subprocess
 import sys
 from typing import List, Optional
@@ -21,13 +22,39 @@ def cli_path() -> pathlib.Path:
     return pathlib.Path(__file__).resolve().parent / "bin" / ("lara.exe" if os.name == "nt" else "lara")
 
 
-def main(argv: Optional[List[str]] = None) -> int:
-    """Runs the compiled command line with `argv` (default: this process's arguments)."""
+def _names_gymnasium_problem(args: List[str]) -> bool:
+    """True for ``run`` of a gymnasium:<id> problem or of a file whose [problem] name is one."""
+    if args[:1] != ["run"]:
+        return False
+    for a in args[1:]:
+        if a.startswith("gymnasium:"):
+            return True
+        if a.endswith(".toml") and os.path.isfile(a):
+            try:
+                text = pathlib.Path(a).read_text()
+            except (OSError, UnicodeDecodeError):
+                return False
+            return re.search(r'^\s*name\s*=\s*["\']gymnasium:', text, re.MULTILINE) is not None
+    return False
+
+
+def main(argv: Optional[List[str]] = None, in_process: bool = False) -> int:
+    """Runs the compiled command line with `argv` (default: this process's arguments). Runs of
+    Gymnasium environments (gymnasium:<id> problems) run in this interpreter, where they are
+    registered; so does everything when `in_process` (the compiled runner's hand-over)."""
     args = sys.argv[1:] if argv is None else list(argv)
     if args[:1] == ["sweep"]:  # sweeps run in Python (lara.sweep); the rest is the compiled runner
         from lara.sweep import main as sweep_main
 
         return sweep_main(args[1:])
+    if in_process or _names_gymnasium_problem(args):
+        from lara import _core
+
+        if not hasattr(_core, "_cli"):
+            print("lara: this package was built without its command line (LARA_BUILD_APPS=ON)", file=sys.stderr)
+            return 2
+        sys.stdout.flush()
+        return _core._cli(["lara", *args])
     exe = cli_path()
     if not exe.is_file():
         print(f"lara: the command-line runner is not installed with this package ({exe} is missing); "

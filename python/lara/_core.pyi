@@ -3887,7 +3887,7 @@ class PythonEnvironment(Environment):
         """
 class PythonTask(Task):
     """
-    A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).
+    A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once); optionally is_truncated(x_next) -> bool, for trials that stop before the time limit without terminating (such as a wrapped Gymnasium environment's).
     """
     def __init__(self, task: typing.Any) -> None:
         ...
@@ -4703,6 +4703,11 @@ class SarsaAgent(Agent):
     """
     Gradient-descent SARSA(lambda) with one-step search over Q(s, u) (SPEC sections 3 and 5; thesis ch. 4). The agent owns a *copy* of the approximator `q` (read it back through agent.q). Pickles, with to_bytes/from_bytes/save/load, between trials.
     """
+    @classmethod
+    def for_env(cls, env, *, approximator: str | dict[str, typing.Any] = 'cmac', seed: int = 0, **params: typing.Any) -> 'lara.learner.Learner':
+        """
+        A Learner of this agent kind on a Gymnasium environment (lara.Learner).
+        """
     def __getstate__(self) -> tuple[typing.Any, BoxSpace, BoxSpace, SarsaParams, bytes]:
         ...
     def __init__(self, q: Approximator, observations: BoxSpace, actions: BoxSpace, params: SarsaParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
@@ -5756,6 +5761,10 @@ class Task:
         """
         Whether the trial ends in x_next.
         """
+    def is_truncated(self, x_next: typing.Any) -> bool:
+        """
+        Whether the trial stops in x_next before the time limit (false for most tasks).
+        """
     def reward(self, x: typing.Any, u: typing.Any, x_next: typing.Any) -> float:
         """
         The reward of a transition (float64 arrays are read in place).
@@ -6533,6 +6542,10 @@ class _VectorCore:
         """
         How many sub-environments the next step resets.
         """
+def _cli(argv: collections.abc.Sequence[str]) -> int:
+    """
+    Runs the lara command line in this process (argv[0] is the program name); returns its exit code.
+    """
 def _make_agent(name: str, scenario: Scenario, params: str, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Any:
     """
     Build a registered agent for a scenario from its parameters as TOML text (see lara.make_agent).
@@ -6548,6 +6561,10 @@ def _noop() -> None:
 def _noop_arrays(u: numpy.typing.NDArray[numpy.float64], out: numpy.typing.NDArray[numpy.float64]) -> None:
     """
     Takes two float64 arrays and does nothing (benchmark baseline of step_into).
+    """
+def _python_scenario(env: typing.Any, task: typing.Any, name: str, why: str) -> Scenario:
+    """
+    A Scenario over a Python environment and task that cannot be set to a state (lara.GymnasiumProblem.scenario): what the registry's agents are built for.
     """
 def _resolve_experiment(text: str, source: str, default_name: str, trials: typing.SupportsInt | typing.SupportsIndex | None = None, replications: typing.SupportsInt | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex | None = None) -> str:
     """
@@ -6706,4 +6723,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1628
+_one_line_functions: int = 1631

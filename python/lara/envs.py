@@ -251,6 +251,8 @@ def _register() -> None:
     of its instance as max_episode_steps and, where an exact optimum is known analytically (the
     LQR), 1.5 times its cost as the reward threshold (the thesis's target for learners)."""
     for entry in _core.registry()["problems"]:
+        if entry["family"]:  # gymnasium:<id> problems are Gymnasium's own environments already
+            continue
         name = entry["name"]
         presets = entry["presets"] or [None]
         for i, preset in enumerate(presets):

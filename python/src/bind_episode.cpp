@@ -114,6 +114,7 @@ PythonTask::PythonTask(py::object task) : task_(std::move(task)) {
     }
   }
   time_limit_ = task_.attr("time_limit").cast<int>();
+  has_truncation_ = py::hasattr(task_, "is_truncated");
   if (time_limit_ < 1) throw py::value_error("task.time_limit must be >= 1, got " + std::to_string(time_limit_));
 }
 
@@ -137,6 +138,12 @@ double PythonTask::reward(const ConstVectorRef& x, const ConstVectorRef& u, cons
 bool PythonTask::is_terminal(const ConstVectorRef& x_next) const {
   py::gil_scoped_acquire gil;
   return py::bool_(task_.attr("is_terminal")(to_numpy(x_next)));
+}
+
+bool PythonTask::is_truncated(const ConstVectorRef& x_next) const {
+  if (!has_truncation_) return false;
+  py::gil_scoped_acquire gil;
+  return py::bool_(task_.attr("is_truncated")(to_numpy(x_next)));
 }
 
 // ---- PythonAgent ------------------------------------------------------------------------------
@@ -289,13 +296,19 @@ void bind_episode(py::module_& m) {
         py::object keep;
         return t.is_terminal(read_view(x, py::len(x), "x_next", keep));
       }, py::arg("x_next"), "Whether the trial ends in x_next.")
+      .def("is_truncated", [](const Task& t, py::handle x) {
+        py::object keep;
+        return t.is_truncated(read_view(x, py::len(x), "x_next", keep));
+      }, py::arg("x_next"), "Whether the trial stops in x_next before the time limit (false for most tasks).")
       .def_property_readonly("time_limit", &Task::time_limit, "Decisions per trial.")
       .def("__repr__", attrs_repr({"time_limit"}));
 
   py::class_<PythonTask, Task>(
       m, "PythonTask",
       "A Task written in Python. The wrapped object provides initial_state(rng: lara.Rng) -> x0, "
-      "reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once).")
+      "reward(x, u, x_next) -> float, is_terminal(x_next) -> bool and an int time_limit (read once); "
+      "optionally is_truncated(x_next) -> bool, for trials that stop before the time limit without "
+      "terminating (such as a wrapped Gymnasium environment's).")
       .def(py::init<py::object>(), py::arg("task"))
       .def_property_readonly("object", &PythonTask::object, "The wrapped Python object.")
       .def("__repr__", [](py::object self) {

@@ -81,6 +81,7 @@ void bind_experiment(py::module_& m) {
       py::dict d = entry_dict(*p);
       d["presets"] = p->params.presets;
       d["metrics"] = p->metric_names;
+      d["family"] = p->family;
       problem_list.append(d);
     }
     for (const AgentEntry* a : agents().entries()) agent_list.append(entry_dict(*a));

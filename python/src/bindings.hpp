@@ -16,6 +16,7 @@ void bind_approx(pybind11::module_& m);
 void bind_memory(pybind11::module_& m);
 void bind_learn(pybind11::module_& m);
 void bind_gym(pybind11::module_& m);
+void bind_gymnasium(pybind11::module_& m);
 void bind_belief(pybind11::module_& m);
 void bind_nav(pybind11::module_& m);
 /// One-line errors (python/src/errors.cpp); called last, when every function is bound.

@@ -93,11 +93,13 @@ class PythonTask final : public Task {
   double reward(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& x_next) const override;
   bool is_terminal(const ConstVectorRef& x_next) const override;
   int time_limit() const override { return time_limit_; }
+  bool is_truncated(const ConstVectorRef& x_next) const override;
   const py::object& object() const { return task_; }
 
  private:
   py::object task_;
   int time_limit_ = 0;
+  bool has_truncation_ = false;
 };
 
 /// An Agent implemented by a Python object with start(z) -> u, step(reward, z) -> u and

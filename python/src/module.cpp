@@ -19,6 +19,7 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_world(m);
   lara::python::bind_nav(m);  // after bind_world (MotorSchemaParams, RoverObservationLayout)
   lara::python::bind_gym(m);
+  lara::python::bind_gymnasium(m);  // the problem family gymnasium:<id>
   lara::python::bind_belief(m);
   lara::python::install_error_handling(m);
 }

@@ -4,6 +4,7 @@
 member and module-level function says what it is: walked over the whole module, so a new binding
 without them fails here, with the offenders listed."""
 
+import inspect
 import re
 
 import numpy as np
@@ -36,6 +37,8 @@ def member_docs(cls, name, member):
         return [(member.__doc__ or "").strip()]
     if isinstance(member, (staticmethod, classmethod)):
         member = member.__func__
+    if inspect.isfunction(member):  # written in Python (SarsaAgent.for_env): no signature line
+        return [(member.__doc__ or "").strip()]
     return overload_docs(name, getattr(member, "__doc__", None))
 
 

@@ -318,6 +318,55 @@ std::string Config::string(const std::string& key, const std::string& fallback,
   return v;
 }
 
+namespace {
+
+// A TOML value as JSON. `key` is its dotted key; the keys of the values and tables inside go to
+// `leaves` and `tables` (entries of arrays are not keys). A date/time has no JSON form: its key
+// goes to `date`.
+nlohmann::json to_json(const toml::node& n, const std::string& key, std::vector<std::string>& leaves,
+                       std::vector<std::string>& tables, std::string& date) {
+  if (const toml::table* t = n.as_table()) {
+    tables.push_back(key);
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [k, v] : *t) out[std::string(k.str())] = to_json(v, key + "." + std::string(k.str()), leaves, tables, date);
+    return out;
+  }
+  leaves.push_back(key);
+  if (const toml::array* a = n.as_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    std::vector<std::string> inner_leaves, inner_tables;
+    for (const auto& v : *a) out.push_back(to_json(v, key, inner_leaves, inner_tables, date));
+    return out;
+  }
+  if (const auto* v = n.as_string()) return v->get();
+  if (const auto* v = n.as_integer()) return v->get();
+  if (const auto* v = n.as_floating_point()) return v->get();
+  if (const auto* v = n.as_boolean()) return v->get();
+  if (date.empty()) date = key;
+  return nullptr;
+}
+
+}  // namespace
+
+std::string Config::json_table(const std::string& key) const {
+  const toml::node* n = as_table(table_).get(key);
+  if (n && !n->is_table()) fail(key, "must be a table, got " + type_name(*n));
+  if (!n) {
+    doc_->record(full(key), nlohmann::json::object());
+    return "{}";
+  }
+  std::vector<std::string> leaves, tables;
+  std::string date;
+  nlohmann::json value = to_json(*n, full(key), leaves, tables, date);
+  if (!date.empty()) {
+    throw ConfigError(where(doc_->source, n->source().begin.line) + date + " is a date/time, which has no JSON form");
+  }
+  doc_->record(full(key), value);
+  for (const auto& k : leaves) doc_->read_keys.insert(k);
+  for (const auto& k : tables) doc_->tables.insert(k);
+  return value.dump();
+}
+
 std::string Config::required_string(const std::string& key, const std::vector<std::string>& allowed) const {
   if (!has(key)) fail(key, "is required" + (allowed.empty() ? std::string() : " (one of " + list(allowed) + ")"));
   return string(key, "", allowed);

@@ -27,20 +27,64 @@ const Registry<ProblemEntry>& problems() {
   return registry();
 }
 
-std::vector<std::string> problem_names() { return problems().names(); }
+std::vector<std::string> problem_names() {
+  std::vector<std::string> out;
+  for (const ProblemEntry* e : problems().entries()) {
+    if (!e->family) out.push_back(e->name);
+  }
+  return out;
+}
 
 std::vector<std::string> preset_names(std::string_view problem) { return problems().get(problem).params.presets; }
 
+std::string ProblemConfig::name() const {
+  if (!entry) return variant;
+  return variant.empty() ? entry->name : entry->name + ":" + variant;
+}
+
+namespace {
+
+// The entry a problem name refers to, and the variant of a family ("" otherwise).
+std::pair<const ProblemEntry*, std::string> find_problem(std::string_view name) {
+  const std::size_t colon = name.find(':');
+  if (colon == std::string_view::npos) {
+    const ProblemEntry& entry = problems().get(name);
+    if (entry.family) {
+      throw std::invalid_argument("problem '" + entry.name + "' is a family: name one of its members, '" + entry.name +
+                                  ":<id>'");
+    }
+    return {&entry, ""};
+  }
+  const std::string family(name.substr(0, colon));
+  const std::string variant(name.substr(colon + 1));
+  const ProblemEntry* entry = problems().find(family);
+  if (!entry && family == "gymnasium") {
+    throw std::invalid_argument("problem '" + quote_for_message(name) + "' is a Gymnasium environment, which runs through "
+                                "lara's Python module: run the file with lara.run_experiment or `python -m lara run` "
+                                "(pip install 'lara[gym]'); the lara command hands it to Python when it can import lara");
+  }
+  if (!entry || !entry->family) {
+    throw std::invalid_argument("unknown problem '" + quote_for_message(name) + "': '" + quote_for_message(family) +
+                                "' is not a registered family of problems");
+  }
+  if (variant.empty()) throw std::invalid_argument("problem '" + quote_for_message(name) + "' names no member after ':'");
+  return {entry, variant};
+}
+
+}  // namespace
+
 std::shared_ptr<const ProblemConfig> read_problem(std::string_view name, const Config& table) {
-  const ProblemEntry& entry = problems().get(name);
+  const auto [found, variant] = find_problem(name);
+  const ProblemEntry& entry = *found;
   auto config = std::make_shared<ProblemConfig>();
   config->entry = &entry;
+  config->variant = variant;
   config->params = entry.params.read(table);
   read_params(table.table("sensor"), config->sensor);
   if (config->sensor.keep.empty() && !config->sensor.noise.empty()) {
     table.table("sensor").fail("noise", "needs the entries it applies to: give sensor.keep");
   }
-  config->canonical = entry.name + " " + entry.params.format(config->params) + " " + format_params(config->sensor);
+  config->canonical = config->name() + " " + entry.params.format(config->params) + " " + format_params(config->sensor);
   config->where = table;
   return config;
 }
@@ -48,7 +92,7 @@ std::shared_ptr<const ProblemConfig> read_problem(std::string_view name, const C
 Scenario make_problem(std::shared_ptr<const ProblemConfig> config, std::uint64_t seed) {
   LARA_CHECK(config && config->entry, "make_problem: the problem configuration is empty");
   Scenario s;
-  s.problem = config->entry->name;
+  s.problem = config->name();
   s.config = config;
   s.seed = seed;
   try {
@@ -102,7 +146,7 @@ Scenario Scenario::without_sensor() const {
   LARA_CHECK(config, "Scenario::without_sensor: the scenario has no configuration");
   auto plain = std::make_shared<ProblemConfig>(*config);
   plain->sensor = SensorParams{};
-  plain->canonical = plain->entry->name + " " + plain->entry->params.format(plain->params) + " " +
+  plain->canonical = plain->name() + " " + plain->entry->params.format(plain->params) + " " +
                      format_params(plain->sensor);
   return make_problem(std::move(plain), seed);
 }

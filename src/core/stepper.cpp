@@ -44,7 +44,8 @@ StepResult Stepper::step(const ConstVectorRef& u, VectorRef z) {
   env_.observe(z);
   ++steps_;
   r.terminated = task_.is_terminal(env_.state());
-  r.truncated = !r.terminated && steps_ >= (max_steps_ > 0 ? max_steps_ : task_.time_limit());
+  r.truncated = !r.terminated && (steps_ >= (max_steps_ > 0 ? max_steps_ : task_.time_limit()) ||
+                                  task_.is_truncated(env_.state()));
   return r;
 }
 

@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/experiment/experiment.hpp"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "lara/core/check.hpp"
@@ -44,7 +45,28 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   spec.seed = static_cast<std::uint64_t>(settings.seed);
 
   const Config problem = config.table("problem");
-  spec.problem = read_problem(problem.required_string("name", problem_names()), problem);
+  const std::string problem_name = problem.required_string("name");
+  if (problem_name.find(':') == std::string::npos) {
+    // A plain name is one of the registered problems (families need "<family>:<member>").
+    std::vector<std::string> known = problem_names();
+    if (std::find(known.begin(), known.end(), problem_name) == known.end()) {
+      std::string list;
+      for (const auto& n : known) list += (list.empty() ? "" : ", ") + n;
+      for (const ProblemEntry* e : problems().entries()) {
+        if (e->family) list += ", " + e->name + ":<id>";
+      }
+      problem.fail("name", "must be one of " + list + "; got '" + quote_for_message(problem_name) + "'");
+    }
+    spec.problem = read_problem(problem_name, problem);
+  } else {
+    try {
+      spec.problem = read_problem(problem_name, problem);
+    } catch (const ConfigError&) {
+      throw;
+    } catch (const std::invalid_argument& e) {  // no such family, or one this program lacks
+      problem.fail("name", std::string("cannot be used here: ") + e.what());
+    }
+  }
   const Config agent = config.table("agent");
   spec.agent = read_agent(agent.required_string("name", agents().names()), agent);
 

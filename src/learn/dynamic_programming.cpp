@@ -473,6 +473,7 @@ class ValueIterationAgent final : public Agent {
 
 std::string value_iteration_requirement(const Scenario& s) {
   if (const std::string why = needs_full_state(s); !why.empty()) return why;
+  if (const auto* fixed = s.find<NoStateReset>()) return "needs a model that can start from any state: " + fixed->why;
   if (s.environment->state_space().dim() > 4) return "needs a state of at most 4 dimensions (a grid over the box)";
   return "";
 }

@@ -320,6 +320,10 @@ LARA_REGISTRATION(agent_lookahead) {
         const Environment& env = *s.environment;
         std::unique_ptr<TransitionModel> model;
         if (p.model.kind == ModelKind::Known) {
+          if (const auto* fixed = s.find<NoStateReset>()) {
+            throw std::invalid_argument("lookahead: model.kind = \"known\" steps a copy of the environment from the "
+                                        "states it plans over, and " + fixed->why + "; use model.kind = \"learned\"");
+          }
           // The model steps a scratch copy of the problem, never the trial's own environment.
           auto scratch = std::make_shared<Scenario>(s.remake());
           model = std::make_unique<KnownTransitionModel>(*scratch->environment, *scratch->task, scratch);

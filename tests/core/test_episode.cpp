@@ -72,7 +72,19 @@ class Pusher final : public Agent {
   double push_;
 };
 
+// A walk that some outside limit stops at |x| >= 2 before the time limit: truncation, not
+// termination (a wrapped Gymnasium environment's truncated flag).
+class FencedWalk final : public Task {
+ public:
+  void initial_state(Rng&, VectorRef x0) const override { x0.setZero(); }
+  double reward(const ConstVectorRef&, const ConstVectorRef&, const ConstVectorRef&) const override { return -1.0; }
+  bool is_terminal(const ConstVectorRef& x) const override { return std::abs(x(0)) >= 3.0; }
+  int time_limit() const override { return 10; }
+  bool is_truncated(const ConstVectorRef& x) const override { return std::abs(x(0)) >= 2.0; }
+};
+
 static_assert(is_environment_v<Walker> && is_task_v<WalkTask> && is_agent_v<Pusher>);
+static_assert(detail::has_truncation<FencedWalk>::value && detail::has_truncation<Task>::value);
 static_assert(!is_environment_v<int> && !is_task_v<Walker> && !is_agent_v<WalkTask>);
 
 }  // namespace
@@ -151,4 +163,24 @@ TEST_CASE("episode: a NaN or wrong-size action is rejected naming the field", "[
                     Catch::Matchers::Contains("action[0] must be finite"));
   CHECK_THROWS_WITH(env.state_space().validate(Eigen::Vector2d(0, 0), "state"),
                     Catch::Matchers::Contains("state must have 1 entries, got 2"));
+}
+
+TEST_CASE("episode: a task that truncates stops the trial early, and termination comes first", "[unit]") {
+  Walker env;
+  FencedWalk fenced;
+  Pusher walker(1.0);
+  Rng rng(1);
+  const EpisodeResult r = run_episode(env, fenced, walker, rng);
+  CHECK(r.outcome == Outcome::Truncated);
+  CHECK(r.steps == 2);
+  CHECK(walker.log == std::vector<std::string>{"start", "step", "end-truncated"});
+  // Through the type-erased Task the same override answers.
+  const Task& erased = fenced;
+  Pusher again(1.0);
+  CHECK(run_episode(env, erased, again, rng).steps == 2);
+  // A task without is_truncated never truncates before its limit (the base's default).
+  WalkTask plain(10);
+  CHECK_FALSE(static_cast<const Task&>(plain).is_truncated(Eigen::VectorXd::Constant(1, 2.5)));
+  CHECK_FALSE(task_truncates(plain, Eigen::VectorXd::Constant(1, 2.5)));
+  CHECK(task_truncates(fenced, Eigen::VectorXd::Constant(1, 2.5)));
 }

@@ -70,3 +70,44 @@ TEST_CASE("stepper: actions are checked and clamped, limits and order enforced",
   CHECK(stepper.step(u, z).truncated);
   CHECK_THROWS_WITH(stepper.set_max_steps(-1), "max_steps must be >= 0, got -1");
 }
+
+namespace {
+
+// The double integrator's task with an outside limit: a trial also stops once p <= 0.9.
+class StopsNearStart final : public Task {
+ public:
+  explicit StopsNearStart(const Task& inner) : inner_(inner) {}
+  void initial_state(Rng& rng, VectorRef x0) const override { inner_.initial_state(rng, x0); }
+  double reward(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& xn) const override {
+    return inner_.reward(x, u, xn);
+  }
+  bool is_terminal(const ConstVectorRef& x) const override { return inner_.is_terminal(x); }
+  int time_limit() const override { return inner_.time_limit(); }
+  bool is_truncated(const ConstVectorRef& x) const override { return x(0) <= 0.9; }
+
+ private:
+  const Task& inner_;
+};
+
+}  // namespace
+
+TEST_CASE("stepper: a task's own truncation ends the trial as in run_episode", "[unit]") {
+  Scenario a = make_problem("double-integrator"), b = make_problem("double-integrator");
+  StopsNearStart task_a(*a.task), task_b(*b.task);
+  auto agent = make_agent("lqr", a);
+  Rng rng(3);
+  const EpisodeResult expected = run_episode(*a.environment, task_a, *agent, rng);
+  REQUIRE(expected.outcome == Outcome::Truncated);
+  REQUIRE(expected.steps < a.task->time_limit());
+
+  Stepper stepper(*b.environment, task_b);
+  auto twin = make_agent("lqr", b);
+  Eigen::VectorXd z(2), u(1);
+  stepper.reset(0, 0, z);
+  twin->start(z, u);
+  StepResult r;
+  while (!(r = stepper.step(u, z)).truncated && !r.terminated) twin->step(r.reward, z, u);
+  CHECK(r.truncated);
+  CHECK_FALSE(r.terminated);
+  CHECK(stepper.steps() == expected.steps);
+}

@@ -174,3 +174,20 @@ TEST_CASE("config: the resolved hash follows the values used, defaults included"
   CHECK(hash_of(kGood) == hash_of(kGood));
   CHECK(hash_of(kGood) != hash_of(replace(kGood, "seed = 11", "seed = 12")));
 }
+
+TEST_CASE("config: a free-form table reads as JSON with every entry in it read", "[unit]") {
+  const Config c = Config::parse_string(
+      "[problem]\nname = \"x\"\n[problem.kwargs]\ng = 9.5\nmode = \"fast\"\nsizes = [1, 2]\non = true\n"
+      "[problem.kwargs.inner]\nk = 3\n",
+      "t.toml");
+  const Config problem = c.table("problem");
+  problem.string("name", "");
+  CHECK(problem.json_table("kwargs") == R"({"g":9.5,"inner":{"k":3},"mode":"fast","on":true,"sizes":[1,2]})");
+  CHECK_NOTHROW(c.finish());  // the nested table and its keys count as read
+  CHECK_THAT(c.resolved_json(), Contains("\"mode\": \"fast\""));
+  CHECK(problem.json_table("absent") == "{}");
+  // Not a table; a date/time (no JSON form).
+  const Config bad = Config::parse_string("kwargs = 3\n[other]\nwhen = 1979-05-27\n", "b.toml");
+  CHECK_THROWS_WITH(bad.json_table("kwargs"), Equals("b.toml:1: kwargs must be a table, got an integer"));
+  CHECK_THROWS_WITH(bad.json_table("other"), Equals("b.toml:2: other.when is a date/time, which has no JSON form"));
+}

@@ -4,9 +4,11 @@
 // parameters from the one description, errors that name the key, the exact references.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <string>
 
 #include "lara/core/episode.hpp"
+#include "lara/experiment/experiment.hpp"
 #include "lara/approx/registry.hpp"
 #include "lara/learn/registry.hpp"
 #include "lara/sim/double_integrator.hpp"
@@ -145,4 +147,50 @@ TEST_CASE("registry: value iteration on the double integrator comes close to the
   CHECK(r.outcome == Outcome::Truncated);
   CHECK(r.cost() >= lqr - 1e-9);
   CHECK(r.cost() <= 1.01 * lqr);
+}
+
+namespace {
+
+struct NoFields {};
+
+}  // namespace
+
+template <>
+struct lara::ParamTraits<NoFields> {
+  static constexpr const char* name = "no-fields";
+  static auto fields() { return std::make_tuple(); }
+};
+
+TEST_CASE("registry: a family of problems is named '<family>:<member>'", "[unit]") {
+  // A family whose members are double integrators of the mass written after the colon.
+  if (!problems().find("test-masses")) {
+    ProblemEntry family = ProblemEntry::of<NoFields>(
+        "test-masses", "double integrators of a given mass", [](const NoFields&, std::uint64_t, Scenario& out) {
+          DoubleIntegratorParams p;
+          p.mass = std::stod(out.config->variant);
+          out.environment = std::make_unique<DoubleIntegrator>(p);
+          out.task = std::make_unique<DoubleIntegratorTask>(p);
+        });
+    family.family = true;
+    register_problem(std::move(family));
+  }
+  const Scenario s = make_problem("test-masses:2.5");
+  CHECK(s.problem == "test-masses:2.5");
+  CHECK(s.config->variant == "2.5");
+  CHECK(s.config->canonical.rfind("test-masses:2.5 ", 0) == 0);
+  // The family is not a problem by itself, and not among the problem names.
+  CHECK_THROWS_WITH(make_problem("test-masses"), Contains("is a family: name one of its members, 'test-masses:<id>'"));
+  const auto names = problem_names();
+  CHECK(std::find(names.begin(), names.end(), "test-masses") == names.end());
+  CHECK_THROWS_WITH(make_problem("test-masses:"), Contains("names no member after ':'"));
+  CHECK_THROWS_WITH(make_problem("pendulum:x"), Contains("'pendulum' is not a registered family of problems"));
+  // Without lara's Python module there is no gymnasium family; the message says where it runs.
+  CHECK_THROWS_WITH(make_problem("gymnasium:Pendulum-v1"), Contains("runs through lara's Python module"));
+  const char* file = "[experiment]\nname = \"g\"\ntrials = 1\n[problem]\nname = \"gymnasium:Pendulum-v1\"\n[agent]\nname = \"zero\"\n";
+  CHECK_THROWS_WITH(load_experiment(Config::parse_string(file, "g.toml")),
+                    Contains("g.toml:5: problem.name cannot be used here: problem 'gymnasium:Pendulum-v1' is a Gymnasium environment"));
+  // An experiment file's unknown plain name still lists the problems, families as '<family>:<id>'.
+  const char* unknown = "[experiment]\nname = \"g\"\ntrials = 1\n[problem]\nname = \"moon\"\n[agent]\nname = \"zero\"\n";
+  CHECK_THROWS_WITH(load_experiment(Config::parse_string(unknown, "u.toml")),
+                    Contains("test-masses:<id>; got 'moon'"));
 }

@@ -88,6 +88,12 @@ class Config {
   std::vector<std::vector<double>> matrix(const std::string& key,
                                           const std::vector<std::vector<double>>& fallback) const;
 
+  /// The table at `key` as JSON object text ("{}" when absent), every entry in it recorded as
+  /// read: free-form settings lara passes on without reading them itself (a Gymnasium
+  /// environment's keyword arguments). A value that is not a table, or a date/time inside it,
+  /// is a ConfigError.
+  std::string json_table(const std::string& key) const;
+
   /// Records `value` as the value used for the dotted key (a command-line override), replacing
   /// what the getter recorded.
   void resolve(const std::string& dotted_key, std::int64_t value) const;

@@ -3,7 +3,7 @@
 /// \file
 /// The episode ("trial") loop: environment, task and agent in synchronous discrete time
 /// (SPEC section 1). A trial ends at a terminal state of the task (termination) or at its time
-/// limit (truncation); the agent is told which.
+/// limit or a state where the task truncates it (truncation); the agent is told which.
 #pragma once
 
 #include "lara/core/agent.hpp"
@@ -81,7 +81,7 @@ EpisodeResult run_episode(Env& env, const Tsk& task, Agt& agent, Rng& rng,
       agent.end(r, z, Outcome::Terminated);
       break;
     }
-    if (result.steps >= limit) {
+    if (result.steps >= limit || task_truncates(task, env.state())) {
       result.outcome = Outcome::Truncated;
       agent.end(r, z, Outcome::Truncated);
       break;

@@ -59,6 +59,13 @@ struct ParamTraits<SensorParams> {
   }
 };
 
+/// A fact of problems whose environment cannot be put into a chosen state (a wrapped Gymnasium
+/// environment starts only where its seeded reset puts it): agents that plan through a copy of
+/// the environment (a known model, dynamic programming) do not act in them. `why` says so.
+struct NoStateReset {
+  std::string why;
+};
+
 struct ProblemEntry;
 
 /// The validated configuration of a problem: which problem, its typed parameters and its
@@ -67,8 +74,13 @@ struct ProblemConfig {
   const ProblemEntry* entry = nullptr;
   std::any params;
   SensorParams sensor;
+  /// For an entry that is a family of problems (ProblemEntry::family), the part of the name
+  /// after "<entry>:" ("Pendulum-v1" in "gymnasium:Pendulum-v1"); empty otherwise.
+  std::string variant;
   /// "name key=value ..." of every parameter: identifies the instance (with the seed).
   std::string canonical;
+  /// The problem's full name: the entry's, with ":<variant>" for a family.
+  std::string name() const;
   /// The table it was read from, to name file and line when building fails (read-only use).
   std::optional<Config> where;
 };
@@ -120,6 +132,9 @@ struct ProblemEntry {
   std::string name;         ///< "double-integrator"
   std::string description;  ///< one line
   ParamSchema params;       ///< the keys of its [problem] table (besides name and sensor)
+  /// True for a family of problems named "<name>:<variant>" (the build reads the variant from
+  /// out.config->variant), such as "gymnasium:Pendulum-v1"; the bare name is then not a problem.
+  bool family = false;
   /// Fills environment, task, facts, reference, seeded and observation bounds of `out` from
   /// parameters read by params.read; `seed` may draw the instance (a world).
   std::function<void(const std::any& params, std::uint64_t seed, Scenario& out)> build;
@@ -148,13 +163,15 @@ struct ProblemEntry {
 const ProblemEntry& register_problem(ProblemEntry entry);
 /// The problem registry, built-ins included.
 const Registry<ProblemEntry>& problems();
-/// The registered problem names, sorted.
+/// The registered problem names, sorted (families, which are no problem by themselves, left out).
 std::vector<std::string> problem_names();
 /// The presets of a problem (empty when it has none).
 std::vector<std::string> preset_names(std::string_view problem);
 
 /// Reads the parameters of problem `name` from `table` (its keys and `sensor`; a `name` key
-/// there is the caller's to read). Errors are ConfigError with file and line; an unknown name
+/// there is the caller's to read). "<family>:<variant>" names a member of a family entry; a
+/// "gymnasium:<id>" name while no "gymnasium" entry is registered (the C++ library alone, without
+/// lara's Python module) is std::invalid_argument saying so. Errors are ConfigError with file and line; an unknown name
 /// is std::invalid_argument listing the known ones.
 std::shared_ptr<const ProblemConfig> read_problem(std::string_view name, const Config& table);
 /// Builds an instance (thread-safe; `config` is shared by the scenario). A parameter

@@ -15,6 +15,10 @@
 /// | `t.time_limit()` | `int`: decisions per trial; reaching it truncates (bootstraps) |
 /// | `t.criterion()` | `PerformanceCriterion` used to score a trial |
 ///
+/// Optionally, `t.is_truncated(x_next)` (`bool`): the trial stops in x_next before the time
+/// limit without x_next being terminal (it bootstraps, like the time limit). Tasks whose trials
+/// end only at the time limit leave it out; `task_truncates(t, x_next)` asks a task that has it.
+///
 /// `is_task_v<T>` checks these; `Task` is the type-erased form.
 #pragma once
 
@@ -39,6 +43,9 @@ class Task {
   virtual bool is_terminal(const ConstVectorRef& x_next) const = 0;
   virtual int time_limit() const = 0;
   virtual PerformanceCriterion criterion() const { return {}; }
+  /// True when the trial stops in x_next before the time limit, x_next not being terminal (an
+  /// outside limit, such as a wrapped Gymnasium environment's); false by default.
+  virtual bool is_truncated(const ConstVectorRef& /*x_next*/) const { return false; }
 };
 
 namespace detail {
@@ -61,5 +68,23 @@ struct is_task<
 /// True when T meets the task requirements above.
 template <class T>
 inline constexpr bool is_task_v = detail::is_task<T>::value;
+
+namespace detail {
+template <class T, class = void>
+struct has_truncation : std::false_type {};
+template <class T>
+struct has_truncation<T, std::void_t<decltype(bool(std::declval<const T&>().is_truncated(
+                             std::declval<const Eigen::VectorXd&>())))>> : std::true_type {};
+}  // namespace detail
+
+/// t.is_truncated(x_next) for a task that has it; false (at no cost) for one that does not.
+template <class T, class X>
+bool task_truncates(const T& t, const X& x_next) {
+  if constexpr (detail::has_truncation<T>::value) {
+    return t.is_truncated(x_next);
+  } else {
+    return false;
+  }
+}
 
 }  // namespace lara

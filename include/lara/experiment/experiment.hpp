@@ -63,7 +63,7 @@ struct ExperimentSpec {
   std::uint64_t config_hash = 0;   ///< a stable hash of resolved_json (guards --resume)
 
   /// The problem's registry name.
-  const std::string& problem_name() const { return problem->entry->name; }
+  std::string problem_name() const { return problem->name(); }
   /// The agent's registry name.
   const std::string& agent_name() const { return agent->entry->name; }
 };
