@@ -7,7 +7,10 @@ import re
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
-def test_readme_python_blocks_run(capsys):
+def test_readme_python_blocks_run(capsys, tmp_path, monkeypatch):
+    # in a scratch folder (the blocks write files), with the experiment files where they expect them
+    (tmp_path / "experiments").symlink_to(ROOT / "experiments")
+    monkeypatch.chdir(tmp_path)
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert blocks, "the README has no Python quick-start"
