@@ -394,6 +394,20 @@ int show(std::ostream& out, const std::string& target) {
 
 // ---- run ----------------------------------------------------------------------------------------
 
+// The greedy evaluation points of a finished run (the last ten when there are more).
+void print_evaluations(std::ostream& out, const ExperimentSpec& spec) {
+  const auto points = summarize_evaluations(read_evaluations(spec.output_dir + "/evaluations.csv"));
+  if (points.empty()) return;
+  out << "greedy evaluation (" << spec.evaluation.episodes << " episodes per point, return per replication):\n"
+      << "  trial  training steps  return mean  ci95      min        max\n";
+  const std::size_t first = points.size() > 10 ? points.size() - 10 : 0;
+  for (std::size_t i = first; i < points.size(); ++i) {
+    const auto& p = points[i];
+    out << printf_line("  %5d  %14.0f  %11.3f  %-8.3f  %-9.3f  %.3f\n", p.trial, p.training_steps_mean, p.return_mean,
+                       p.return_ci95, p.return_min, p.return_max);
+  }
+}
+
 int run_experiment_file(const RunArgs& args, std::ostream& out, std::ostream& err) {
   ExperimentOverrides overrides;
   // The options' validators let only values >= 1 (seed >= 0) through; 0 and -1 mean unset.
@@ -442,6 +456,7 @@ int run_experiment_file(const RunArgs& args, std::ostream& out, std::ostream& er
     }
     const auto rows = read_summary(spec.output_dir);
     print_summary(out, rows);
+    if (spec.evaluation.every > 0) print_evaluations(out, spec);
     if (auto optimum = reference_cost(make_problem(spec.problem, 0))) {
       out << printf_line("optimal cost (reference): %.4f  last-trial cost / optimum: %.3f\n", *optimum,
                          rows.back().cost_mean / *optimum);

@@ -87,6 +87,7 @@ class ExperimentResult:
     replications_resumed: int
     trials: Any = field(default=None, repr=False)   #: pandas.DataFrame of trials.csv (complete runs)
     summary: Any = field(default=None, repr=False)  #: pandas.DataFrame of summary.csv (complete runs)
+    evaluations: Any = field(default=None, repr=False)  #: pandas.DataFrame of evaluations.csv ([evaluation] runs)
 
     def to_dict(self) -> Dict[str, Any]:
         """The fields as a dict."""
@@ -135,7 +136,11 @@ def run_experiment(config: Union[str, pathlib.Path, Mapping[str, Any]], *, trial
 
 def load_results(results: Union[str, pathlib.Path]) -> Dict[str, Any]:
     """trials.csv and summary.csv of a results folder as pandas DataFrames (``{"trials",
-    "summary"}``; pandas: ``pip install 'lara[analysis]'``)."""
+    "summary"}``, and ``"evaluations"`` when the run had greedy evaluation episodes; pandas:
+    ``pip install 'lara[analysis]'``)."""
     pd = require("pandas", "lara.load_results")
     folder = pathlib.Path(results)
-    return {"trials": pd.read_csv(folder / "trials.csv"), "summary": pd.read_csv(folder / "summary.csv")}
+    out = {"trials": pd.read_csv(folder / "trials.csv"), "summary": pd.read_csv(folder / "summary.csv")}
+    if (folder / "evaluations.csv").exists():
+        out["evaluations"] = pd.read_csv(folder / "evaluations.csv")
+    return out

@@ -45,6 +45,39 @@ void check_outcome_is_finite(double r, const char* what) {
 
 }  // namespace
 
+namespace {
+
+// The thread state a worker thread keeps (CallbackGil), released when the thread exits.
+struct KeptThreadState {
+  bool checked = false, kept = false;
+  ~KeptThreadState() {
+    if (!kept || !Py_IsInitialized()) return;
+    py::gil_scoped_acquire gil;  // finds the kept state
+    gil.dec_ref();               // so that this acquire's release deletes it
+  }
+};
+
+// Before the callback's own acquire: in a thread without a Python thread state, make one that
+// stays (an acquire whose count is raised once more than it is lowered).
+py::gil_scoped_acquire& keep_thread_state(py::gil_scoped_acquire& gil) {
+  thread_local KeptThreadState state;
+  if (!state.checked) {
+    state.checked = true;
+    // pybind11 records the states it makes for threads without one (a Python thread's own is
+    // not recorded); a count of 1 means this acquire, just made, is the only one holding it
+    PyThreadState* made = py::detail::get_internals().tstate.get();
+    if (made != nullptr && made->gilstate_counter == 1) {
+      gil.inc_ref();
+      state.kept = true;
+    }
+  }
+  return gil;
+}
+
+}  // namespace
+
+CallbackGil::CallbackGil() { keep_thread_state(gil_); }
+
 BoxSpace box_from(py::handle space, const std::string& what) {
   if (py::isinstance<BoxSpace>(space)) return space.cast<BoxSpace>();
   if (py::hasattr(space, "low") && py::hasattr(space, "high")) {
@@ -78,20 +111,20 @@ PythonEnvironment::PythonEnvironment(py::object env) : env_(std::move(env)) {
 }
 
 PythonEnvironment::~PythonEnvironment() {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   env_ = py::object();
 }
 
 void PythonEnvironment::reset(const ConstVectorRef& x, Rng& /*rng: a Python environment seeds itself*/) {
   states_.validate(x, "state");
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   env_.attr("reset")(to_numpy(x));
   x_ = x;
 }
 
 void PythonEnvironment::step(const ConstVectorRef& u) {
   actions_.validate(u, "action");
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   py::object x = env_.attr("step")(to_numpy(u));
   read_vector(x, x_, "env.step() result (the new state)");
 }
@@ -101,7 +134,7 @@ void PythonEnvironment::observe(VectorRef z) {
     z = x_;
     return;
   }
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   read_vector(env_.attr("observe")(), z, "env.observe() result");
 }
 
@@ -119,30 +152,30 @@ PythonTask::PythonTask(py::object task) : task_(std::move(task)) {
 }
 
 PythonTask::~PythonTask() {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   task_ = py::object();
 }
 
 void PythonTask::initial_state(Rng& rng, VectorRef x0) const {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   read_vector(task_.attr("initial_state")(rng), x0, "task.initial_state() result");
 }
 
 double PythonTask::reward(const ConstVectorRef& x, const ConstVectorRef& u, const ConstVectorRef& x_next) const {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   const double r = task_.attr("reward")(to_numpy(x), to_numpy(u), to_numpy(x_next)).cast<double>();
   check_outcome_is_finite(r, "task.reward() result");
   return r;
 }
 
 bool PythonTask::is_terminal(const ConstVectorRef& x_next) const {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   return py::bool_(task_.attr("is_terminal")(to_numpy(x_next)));
 }
 
 bool PythonTask::is_truncated(const ConstVectorRef& x_next) const {
   if (!has_truncation_) return false;
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   return py::bool_(task_.attr("is_truncated")(to_numpy(x_next)));
 }
 
@@ -158,27 +191,27 @@ PythonAgent::PythonAgent(py::object agent, Eigen::Index action_dim) : agent_(std
 }
 
 PythonAgent::~PythonAgent() {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   agent_ = py::object();
 }
 
 void PythonAgent::start(const ConstVectorRef& z, VectorRef u) {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   read_vector(agent_.attr("start")(to_numpy(z)), u, "agent.start() result (the action)");
 }
 
 void PythonAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   read_vector(agent_.attr("step")(reward, to_numpy(z)), u, "agent.step() result (the action)");
 }
 
 void PythonAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   agent_.attr("end")(reward, to_numpy(z), outcome);
 }
 
 std::string PythonAgent::name() const {
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   if (py::hasattr(agent_, "name")) return py::str(agent_.attr("name"));
   return py::str(py::type::handle_of(agent_).attr("__name__"));
 }

@@ -94,7 +94,7 @@ ParamSchema gymnasium_schema() {
 
 void build(const std::any& params, std::uint64_t seed, Scenario& out) {
   const auto& p = std::any_cast<const GymnasiumParams&>(params);
-  py::gil_scoped_acquire gil;
+  CallbackGil gil;
   py::tuple made = adapter().attr("_build")(out.config->variant, p.kwargs_json, p.fields.observation_low,
                                             p.fields.observation_high, p.fields.time_limit, seed);
   out.environment = std::make_unique<PythonEnvironment>(made[0]);

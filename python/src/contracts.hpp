@@ -55,6 +55,20 @@ py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSp
 /// wrap_agent for a SinsAgent: a lara.SinsAgent. Defined in bind_nav.cpp.
 py::object wrap_sins(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
 
+/// The GIL for a callback into Python. A thread Python did not start (a runner's worker) has
+/// no Python thread state, and pybind11's gil_scoped_acquire would create and destroy one at
+/// every callback, most of what a callback costs; such a thread keeps the state its first
+/// callback made until the thread exits.
+class CallbackGil {
+ public:
+  CallbackGil();
+  CallbackGil(const CallbackGil&) = delete;
+  CallbackGil& operator=(const CallbackGil&) = delete;
+
+ private:
+  pybind11::gil_scoped_acquire gil_;
+};
+
 /// `space` as a BoxSpace: a lara.BoxSpace, or any object with `low` and `high` arrays (such
 /// as a gymnasium.spaces.Box). TypeError naming `what` otherwise.
 BoxSpace box_from(py::handle space, const std::string& what);

@@ -5,6 +5,7 @@ make_problem, experiment files, the runner and the command line."""
 
 import json
 import os
+import pathlib
 import subprocess
 import sys
 
@@ -15,6 +16,8 @@ gymnasium = pytest.importorskip("gymnasium")
 from gymnasium import spaces  # noqa: E402
 
 import lara  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
 class Point(gymnasium.Env):
@@ -193,6 +196,10 @@ kwargs = { g = 9.81 }
 [agent]
 name = "sarsa"
 approximator = { kind = "cmac", tilings = 4, resolution = [6] }
+
+[evaluation]
+every = 2
+episodes = 3
 """
 
 
@@ -201,6 +208,14 @@ def test_an_experiment_file_runs_from_python_and_the_command_line_alike(tmp_path
     path.write_text(EXPERIMENT)
     py = lara.run_experiment(path, out=tmp_path / "py")
     assert py.complete and len(py.trials) == 8
+    assert len(py.evaluations) == 2 * 2 * 3 and set(py.evaluations.trial) == {2, 4}
+    # greedy episodes e start alike at every point; training steps are the trials' own
+    first = py.trials[(py.trials.replication == 0) & (py.trials.trial <= 2)].steps.sum()
+    assert (py.evaluations[(py.evaluations.replication == 0) & (py.evaluations.trial == 2)].training_steps == first).all()
+    # worker threads (jobs=2) call into Python as the main thread does: the same files
+    two = lara.run_experiment(path, out=tmp_path / "two", jobs=2)
+    assert (tmp_path / "two" / "trials.csv").read_text() == (tmp_path / "py" / "trials.csv").read_text()
+    assert (tmp_path / "two" / "evaluations.csv").read_text() == (tmp_path / "py" / "evaluations.csv").read_text()
     manifest = json.loads((tmp_path / "py" / "manifest.json").read_text())
     assert json.dumps(manifest).count(gymnasium.__version__) >= 1
     # the compiled command line hands the file to this interpreter's lara
@@ -214,6 +229,7 @@ def test_an_experiment_file_runs_from_python_and_the_command_line_alike(tmp_path
     a = (tmp_path / "py" / "trials.csv").read_text()
     b = (tmp_path / "cli" / "trials.csv").read_text()
     assert a == b and len(a.splitlines()) == 9
+    assert (tmp_path / "cli" / "evaluations.csv").read_text() == (tmp_path / "py" / "evaluations.csv").read_text()
     # without an interpreter that has lara, the message says what to do
     bad = subprocess.run([exe, "run", str(path), "--out", str(tmp_path / "no")], capture_output=True, text=True,
                          env=dict(os.environ, LARA_PYTHON="/nonexistent/python"), timeout=60)
@@ -252,3 +268,9 @@ def test_the_learner_api_trains_predicts_saves_and_continues_identically(tmp_pat
         lara.SarsaAgent.for_env(gymnasium.make("lara-test/Point-v0"), approximator="net")
     with pytest.raises(ValueError, match="total_steps must be >= 0"):
         model.learn(total_steps=-1)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "experiments" / "gymnasium").glob("*.toml")), ids=lambda p: p.name)
+def test_the_gymnasium_experiment_files_run(path, tmp_path):
+    r = lara.run_experiment(path, trials=2, replications=1, out=tmp_path / "out")
+    assert r.complete and len(r.trials) == 2

@@ -11,7 +11,7 @@ namespace lara {
 namespace {
 
 // Builds one replication's problem and agent, as the runner will.
-void check_buildable(const ExperimentSpec& spec, const Config& output) {
+void check_buildable(const ExperimentSpec& spec, const Config& output, const Config& evaluation) {
   const Scenario scenario = make_problem(spec.problem, 0);
   if (!spec.value_map.empty()) {
     if (spec.value_map.size() != 2) output.fail("value_map", "must have 2 entries (nodes per observation dimension)");
@@ -20,7 +20,11 @@ void check_buildable(const ExperimentSpec& spec, const Config& output) {
                                    std::to_string(scenario.environment->observation_space().dim()));
     }
   }
-  make_agent(*spec.agent, scenario, 0);
+  auto agent = make_agent(*spec.agent, scenario, 0);
+  if (spec.evaluation.every > 0 && !agent->set_learning(false)) {
+    evaluation.fail("every", "needs an agent that can stop learning for its evaluation episodes (sarsa); '" +
+                                 spec.agent_name() + "' cannot");
+  }
 }
 
 }  // namespace
@@ -78,12 +82,14 @@ ExperimentSpec load_experiment(const Config& config, const ExperimentOverrides& 
   }
   for (std::int64_t n : output.integers("value_map", {}, 2, 1000)) spec.value_map.push_back(static_cast<int>(n));
   spec.output_dir = output.string("directory", "results/" + spec.name);
+  const Config evaluation = config.table("evaluation");
+  read_params(evaluation, spec.evaluation);
   if (!overrides.output_dir.empty()) config.resolve("output.directory", spec.output_dir = overrides.output_dir);
 
   // Build one replication's parts now, so that every combination is checked up front; what
   // fails here (a world file that cannot be read, say) is the file's fault: a ConfigError.
   try {
-    check_buildable(spec, output);
+    check_buildable(spec, output, evaluation);
   } catch (const std::runtime_error& e) {
     throw ConfigError(config.source() + ": " + e.what());
   }

@@ -97,6 +97,69 @@ std::string value_map_path(const std::string& dir, int replication, int trial) {
   return dir + "/values/rep-" + padded(replication) + "-trial-" + padded(trial) + ".csv";
 }
 
+std::string evaluation_path(const std::string& dir, int replication) {
+  return dir + "/replications/rep-" + padded(replication) + "-evaluations.csv";
+}
+
+namespace {
+const char* const kEvaluationHeader = "replication,trial,training_steps,episode,steps,outcome,total_reward,cost";
+}  // namespace
+
+void write_evaluations(const std::string& path, const std::vector<EvaluationRecord>& rows) {
+  write_file_atomic(path, [&](std::ostream& out) {
+    out << kEvaluationHeader << '\n';
+    for (const auto& e : rows) {
+      out << e.replication << ',' << e.trial << ',' << e.training_steps << ',' << e.episode << ',' << e.steps << ','
+          << to_string(e.outcome) << ',' << g17(e.total_reward) << ',' << g17(e.cost) << '\n';
+    }
+  });
+}
+
+void write_evaluation_aggregate(const std::string& dir, int replications) {
+  write_file_atomic(dir + "/evaluations.csv", [&](std::ostream& out) {
+    out << kEvaluationHeader << '\n';
+    for (int r = 0; r < replications; ++r) {
+      const std::string path = evaluation_path(dir, r);
+      std::ifstream in(path);
+      LARA_CHECK_IO(in.good(), path, ": cannot open");
+      std::string line;
+      std::getline(in, line);
+      LARA_CHECK_IO(line == kEvaluationHeader, path, ": unexpected header");
+      while (std::getline(in, line)) out << line << '\n';
+    }
+  });
+}
+
+std::vector<EvaluationRecord> read_evaluations(const std::string& path) {
+  std::ifstream in(path);
+  LARA_CHECK_IO(in.good(), path, ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  LARA_CHECK_IO(line == kEvaluationHeader, path, ": unexpected header");
+  std::vector<EvaluationRecord> out;
+  for (int row = 2; std::getline(in, line); ++row) {
+    std::vector<std::string> c;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
+    LARA_CHECK_IO(c.size() == 8 && (c[5] == "terminated" || c[5] == "truncated"), path, ":", row, ": malformed row");
+    EvaluationRecord e;
+    try {
+      e.replication = std::stoi(c[0]);
+      e.trial = std::stoi(c[1]);
+      e.training_steps = std::stoll(c[2]);
+      e.episode = std::stoi(c[3]);
+      e.steps = std::stoi(c[4]);
+      e.total_reward = std::stod(c[6]);
+      e.cost = std::stod(c[7]);
+    } catch (const std::exception&) {
+      LARA_CHECK_IO(false, path, ":", row, ": malformed row");
+    }
+    e.outcome = c[5] == "terminated" ? Outcome::Terminated : Outcome::Truncated;
+    out.push_back(e);
+  }
+  return out;
+}
+
 // Replication files hold the trial rows plus the wall time as a last column.
 void write_replication(const std::string& path, const std::vector<TrialRecord>& rows,
                        const std::vector<std::string>& metrics) {

@@ -25,9 +25,34 @@ std::uint64_t replication_seed(const ExperimentSpec& spec, int r) {
 
 namespace {
 
+// Greedy episodes after training trial t (learning off), appended to `out`. Episode e starts from
+// the same generator at every evaluation point, apart from the training trials' streams.
+void evaluate(const ExperimentSpec& spec, Scenario& scenario, Agent& agent, std::uint64_t seed, int replication,
+              int t, long long training_steps, std::vector<EvaluationRecord>& out) {
+  const bool off = agent.set_learning(false);
+  LARA_CHECK(off, "agent '", spec.agent_name(), "' cannot stop learning for evaluation episodes");
+  const std::uint64_t base = derive_seed(seed, stream_id("evaluation"));
+  for (int e = 1; e <= spec.evaluation.episodes; ++e) {
+    Rng rng(base, static_cast<std::uint64_t>(e));
+    const EpisodeResult r = run_episode(*scenario.environment, *scenario.task, agent, rng);
+    EvaluationRecord row;
+    row.replication = replication;
+    row.trial = t;
+    row.training_steps = training_steps;
+    row.episode = e;
+    row.steps = r.steps;
+    row.outcome = r.outcome;
+    row.total_reward = r.total_reward;
+    row.cost = r.cost();
+    out.push_back(row);
+  }
+  agent.set_learning(true);
+}
+
 std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int replication,
                                                  const std::atomic<bool>* cancel, const std::string& results_dir,
-                                                 std::atomic<long long>* trials_counter) {
+                                                 std::atomic<long long>* trials_counter,
+                                                 std::vector<EvaluationRecord>* evaluations) {
   const std::uint64_t seed = replication_seed(spec, replication);
   Scenario scenario = make_problem(spec.problem, seed);
   auto agent = make_agent(*spec.agent, scenario, derive_seed(seed, stream_id("agent")));
@@ -37,6 +62,8 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
   TrajectoryRecorder recorder;
   // Problems with trial metrics record every trial's states to compute them.
   const bool metrics = !problem.metric_names.empty();
+  long long training_steps = 0;
+  std::vector<EvaluationRecord> discarded;
   for (int t = 1; t <= spec.trials; ++t) {
     if (cancel && cancel->load()) break;
     const bool record = std::find(spec.record_trials.begin(), spec.record_trials.end(), t) != spec.record_trials.end();
@@ -60,6 +87,10 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
     if (metrics) row.metrics = problem.metrics(recorder, r);
     rows.push_back(row);
     if (trials_counter) ++*trials_counter;
+    training_steps += r.steps;
+    if (spec.evaluation.every > 0 && t % spec.evaluation.every == 0) {
+      evaluate(spec, scenario, *agent, seed, replication, t, training_steps, evaluations ? *evaluations : discarded);
+    }
     if (record && !results_dir.empty()) {
       recorder.write_csv(trajectory_path(results_dir, replication, t));
       if (!spec.value_map.empty()) {
@@ -76,7 +107,7 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
 std::vector<TrialRecord> run_replication(const ExperimentSpec& spec, int replication, const std::atomic<bool>* cancel,
                                          const std::string& results_dir) {
   if (!results_dir.empty() && !spec.record_trials.empty()) fs::create_directories(results_dir + "/trajectories");
-  return run_replication_counted(spec, replication, cancel, results_dir, nullptr);
+  return run_replication_counted(spec, replication, cancel, results_dir, nullptr, nullptr);
 }
 
 RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options) {
@@ -106,7 +137,7 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
     fs::remove_all(dir + "/replications", ec);
     fs::remove_all(dir + "/trajectories", ec);
     fs::remove_all(dir + "/values", ec);
-    for (const char* f : {"trials.csv", "summary.csv", "timing.csv"}) fs::remove(dir + "/" + f, ec);
+    for (const char* f : {"trials.csv", "summary.csv", "timing.csv", "evaluations.csv"}) fs::remove(dir + "/" + f, ec);
   }
   fs::create_directories(dir + "/replications");
   // A killed writer may leave its temporary file (never a partial result file); sweep them.
@@ -133,9 +164,12 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
       const std::size_t i = next.fetch_add(1);
       if (i >= todo.size() || stop.load() || (options.cancel && options.cancel->load())) return;
       try {
+        std::vector<EvaluationRecord> evaluations;
         std::vector<TrialRecord> rows =
-            run_replication_counted(spec, todo[i], options.cancel, dir, &trials_done);
+            run_replication_counted(spec, todo[i], options.cancel, dir, &trials_done, &evaluations);
         if (static_cast<int>(rows.size()) == spec.trials) {
+          // before the replication's own file, whose presence marks the replication done
+          if (spec.evaluation.every > 0) write_evaluations(evaluation_path(dir, todo[i]), evaluations);
           write_replication(replication_path(dir, todo[i]), rows, metric_names);
           ++finished;
         }
@@ -190,6 +224,7 @@ RunSummary run_experiment(const ExperimentSpec& spec, const RunOptions& options)
     for (auto& row : read_replication(replication_path(dir, r), spec.trials, metric_names)) all.push_back(row);
   }
   write_aggregates(dir, all, metric_names);
+  if (spec.evaluation.every > 0) write_evaluation_aggregate(dir, spec.replications);
   write_text_atomic(manifest_path, manifest_json(spec, seeds, "complete", started, now_iso8601(), jobs));
   summary.complete = true;
   return summary;

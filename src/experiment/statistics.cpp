@@ -4,10 +4,47 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <tuple>
 
 #include "lara/core/check.hpp"
 
 namespace lara {
+
+std::vector<EvaluationSummary> summarize_evaluations(const std::vector<EvaluationRecord>& records) {
+  // (trial, replication) -> sum of returns, episodes, training steps
+  std::map<int, std::map<int, std::tuple<double, int, long long>>> points;
+  for (const auto& e : records) {
+    auto& [sum, count, steps] = points[e.trial][e.replication];
+    sum += e.total_reward;
+    ++count;
+    steps = e.training_steps;
+  }
+  std::vector<EvaluationSummary> out;
+  for (const auto& [trial, reps] : points) {
+    EvaluationSummary s;
+    s.trial = trial;
+    s.n = static_cast<int>(reps.size());
+    std::vector<double> means;
+    double steps = 0;
+    for (const auto& [rep, v] : reps) {
+      means.push_back(std::get<0>(v) / std::get<1>(v));
+      steps += static_cast<double>(std::get<2>(v));
+    }
+    s.training_steps_mean = steps / s.n;
+    double mean = 0;
+    for (double m : means) mean += m;
+    mean /= s.n;
+    double var = 0;
+    for (double m : means) var += (m - mean) * (m - mean);
+    s.return_mean = mean;
+    s.return_ci95 = s.n > 1 ? student_t_975(s.n - 1) * std::sqrt(var / (s.n - 1) / s.n) : 0.0;
+    s.return_min = *std::min_element(means.begin(), means.end());
+    s.return_max = *std::max_element(means.begin(), means.end());
+    out.push_back(s);
+  }
+  return out;
+}
 
 double student_t_975(int df) {
   LARA_CHECK(df >= 1, "student_t_975: degrees of freedom must be at least 1, got ", df);

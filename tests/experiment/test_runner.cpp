@@ -317,3 +317,57 @@ TEST_CASE("runner: a sensor and a perception function from the experiment file",
   CHECK_THROWS_WITH(spec("sensor = { keep = [0], noise = [0.1, 0.2] }", "name = \"zero\""), Contains("sensor.noise"));
   fs::remove_all(dir);
 }
+
+TEST_CASE("runner: greedy evaluation episodes at intervals leave Q alone", "[unit]") {
+  const fs::path dir = fresh_dir("evaluation");
+  const std::string text = "[experiment]\ntrials = 6\nreplications = 2\nseed = 4\n[problem]\nname = \"double-integrator\"\n"
+                           "random_start = true\n[agent]\nname = \"sarsa\"\nsearch = { exploration = \"epsilon-greedy\", "
+                           "epsilon = 0.2 }\n[agent.approximator]\nkind = \"cmac\"\nresolution = [4, 4, 4]\n"
+                           "[evaluation]\nevery = 3\nepisodes = 4\n[output]\ndirectory = \"" + dir.string() + "\"\n";
+  const ExperimentSpec spec = load_experiment(Config::parse_string(text, "e.toml"));
+  REQUIRE(run_experiment(spec).complete);
+  const auto rows = read_evaluations((dir / "evaluations.csv").string());
+  REQUIRE(rows.size() == 2u * 2u * 4u);  // replications x points x episodes
+  // training_steps is the sum of the trials' steps up to the point, as trials.csv has them
+  const std::string trials = slurp(dir / "trials.csv");
+  std::istringstream lines(trials);
+  std::string line;
+  std::getline(lines, line);
+  long long steps_r0_t3 = 0;
+  for (int k = 0; k < 3 && std::getline(lines, line); ++k) steps_r0_t3 += std::stoll(line.substr(line.find(',', 2) + 1));
+  CHECK(rows[0].replication == 0);
+  CHECK(rows[0].trial == 3);
+  CHECK(rows[0].training_steps == steps_r0_t3);
+  CHECK(rows[4].trial == 6);
+  CHECK(rows[8].replication == 1);
+
+  // The same points by hand: train three trials, then four greedy episodes change nothing in Q
+  // (the training trials that follow are what they would be anyway, up to the agent's tie-breaks).
+  const std::uint64_t seed = replication_seed(spec, 0);
+  Scenario s = make_problem(spec.problem, seed);
+  auto agent = make_agent(*spec.agent, s, derive_seed(seed, stream_id("agent")));
+  for (int t = 1; t <= 3; ++t) {
+    Rng rng(seed, static_cast<std::uint64_t>(t));
+    run_episode(*s.environment, *s.task, *agent, rng);
+  }
+  const std::string q_before = dynamic_cast<SarsaAgent&>(*agent).q().to_bytes();
+  REQUIRE(agent->set_learning(false));
+  for (int e = 1; e <= 4; ++e) {
+    Rng rng(derive_seed(seed, stream_id("evaluation")), static_cast<std::uint64_t>(e));
+    CHECK(run_episode(*s.environment, *s.task, *agent, rng).total_reward == rows[static_cast<std::size_t>(e - 1)].total_reward);
+  }
+  CHECK(dynamic_cast<SarsaAgent&>(*agent).q().to_bytes() == q_before);
+  // The summary: one point per trial multiple, over both replications.
+  const auto points = summarize_evaluations(rows);
+  REQUIRE(points.size() == 2);
+  CHECK(points[0].n == 2);
+  CHECK(points[1].trial == 6);
+  CHECK(points[0].return_min <= points[0].return_mean);
+  CHECK(points[0].return_mean <= points[0].return_max);
+
+  // Agents that cannot stop learning are refused, naming the key.
+  const std::string lqr = "[experiment]\ntrials = 2\n[problem]\nname = \"double-integrator\"\n[agent]\nname = \"lqr\"\n"
+                          "[evaluation]\nevery = 1\n";
+  CHECK_THROWS_WITH(load_experiment(Config::parse_string(lqr, "l.toml")),
+                    Contains("l.toml:8: evaluation.every needs an agent that can stop learning"));
+}

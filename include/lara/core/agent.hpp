@@ -63,6 +63,12 @@ class Agent {
     static_cast<void>(z);
     return std::nullopt;
   }
+  /// Switches learning and exploration off (greedy evaluation episodes that leave what was
+  /// learned alone) or back on. Returns false, changing nothing, for an agent that cannot.
+  virtual bool set_learning(bool on) {
+    static_cast<void>(on);
+    return false;
+  }
 };
 
 namespace detail {

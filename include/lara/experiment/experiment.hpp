@@ -46,6 +46,24 @@ struct ParamTraits<ExperimentParams> {
   }
 };
 
+/// The [evaluation] table: greedy episodes (learning and exploration off) at set intervals, the
+/// learning curve of an agent as its user would deploy it.
+struct EvaluationParams {
+  int every = 0;      ///< after every this many training trials (0: no evaluation)
+  int episodes = 10;  ///< episodes per evaluation point
+};
+
+template <>
+struct ParamTraits<EvaluationParams> {
+  static constexpr const char* name = "evaluation";
+  static auto fields() {
+    using P = EvaluationParams;
+    return std::make_tuple(
+        field("every", &P::every).min(0).max(1000000).doc("greedy evaluation after every this many trials (0: none)"),
+        field("episodes", &P::episodes).min(1).max(100000).doc("greedy episodes per evaluation point"));
+  }
+};
+
 /// A validated experiment.
 struct ExperimentSpec {
   std::string name;                              ///< [experiment] name; default: the file's stem
@@ -58,6 +76,7 @@ struct ExperimentSpec {
                                    ///< (those beyond a --trials override are dropped)
   std::vector<int> value_map;      ///< [output] value_map = [n0, n1]: value-function grid written after
                                    ///< recorded trials (empty: none)
+  EvaluationParams evaluation;     ///< [evaluation]: greedy episodes at intervals (every = 0: none)
   std::string output_dir;          ///< [output] directory; default "results/<name>"
   std::string resolved_json;       ///< every key read, with the value used (defaults included)
   std::uint64_t config_hash = 0;   ///< a stable hash of resolved_json (guards --resume)

@@ -11,6 +11,7 @@
 /// | `trials.csv` | every replication x trial: `replication,trial,steps,outcome,total_reward,cost,criterion,memory`, then the problem's metrics |
 /// | `summary.csv` | per trial across replications: `trial,n,steps_mean,steps_sd,steps_ci95,cost_mean,cost_sd,cost_ci95,terminated_fraction`, then `M_n,M_mean,M_ci95` per problem metric M |
 /// | `timing.csv` | `replication,trial,wall_time_s` (kept apart so the other files are reproducible) |
+/// | `evaluations.csv` | with `[evaluation] every = N`: `replication,trial,training_steps,episode,steps,outcome,total_reward,cost`, one row per greedy episode (also `replications/rep-NNNN-evaluations.csv`, written before the replication's own file) |
 /// | `trajectories/rep-NNNN-trial-NNNN.csv` | recorded trials (TrajectoryRecorder CSV) |
 /// | `values/rep-NNNN-trial-NNNN.csv` | with `[output] value_map = [n0, n1]` (2-D observations only): after each recorded trial, the agent's state_value() on an n0 x n1 grid over the observation box, `<z0 name>,<z1 name>,value`, z0 varying slowest (agents without one write nothing) |
 ///
@@ -39,6 +40,18 @@ std::string replication_path(const std::string& dir, int replication);
 std::string trajectory_path(const std::string& dir, int replication, int trial);
 /// `<dir>/values/rep-NNNN-trial-NNNN.csv`.
 std::string value_map_path(const std::string& dir, int replication, int trial);
+
+/// `<dir>/replications/rep-NNNN-evaluations.csv`.
+std::string evaluation_path(const std::string& dir, int replication);
+/// Writes one replication's evaluation episodes.
+void write_evaluations(const std::string& path, const std::vector<EvaluationRecord>& rows);
+/// Writes evaluations.csv into `dir` from the replication files of replications 0..n-1, in
+/// order; std::runtime_error naming a file that is missing or has a wrong header.
+void write_evaluation_aggregate(const std::string& dir, int replications);
+
+/// Reads evaluations.csv (or a replication's evaluation file); std::runtime_error naming the
+/// path for a wrong header or a malformed row.
+std::vector<EvaluationRecord> read_evaluations(const std::string& path);
 
 /// Writes one finished replication's rows (with wall times).
 void write_replication(const std::string& path, const std::vector<TrialRecord>& rows,

@@ -27,6 +27,19 @@ struct TrialRecord {
   double wall_time_s = 0.0;     ///< not part of trials.csv (see timing.csv)
 };
 
+/// One greedy evaluation episode ([evaluation] every = N): learning off, after training trial
+/// `trial`, which ended `training_steps` environment steps into the replication.
+struct EvaluationRecord {
+  int replication = 0;           ///< 0-based
+  int trial = 0;                 ///< the training trial it follows, 1-based
+  long long training_steps = 0;  ///< environment steps of training trials 1..trial
+  int episode = 0;               ///< 1-based; episode e starts alike at every evaluation point
+  int steps = 0;
+  Outcome outcome = Outcome::Truncated;
+  double total_reward = 0.0;
+  double cost = 0.0;
+};
+
 /// One row of summary.csv.
 struct SummaryRow {
   int trial = 0;
@@ -50,6 +63,17 @@ struct SummaryRow {
 /// happen" and is left out).
 std::vector<SummaryRow> summarize(const std::vector<TrialRecord>& records,
                                   const std::vector<std::string>& metric_names = {});
+/// One evaluation point across replications: each replication's mean return over its episodes,
+/// then the mean, the 95% CI half-width, the smallest and the largest of those.
+struct EvaluationSummary {
+  int trial = 0;
+  int n = 0;                        ///< replications
+  double training_steps_mean = 0;   ///< mean over replications of the training steps behind it
+  double return_mean = 0, return_ci95 = 0, return_min = 0, return_max = 0;
+};
+/// The evaluation points of `records`, by trial.
+std::vector<EvaluationSummary> summarize_evaluations(const std::vector<EvaluationRecord>& records);
+
 /// The 0.975 quantile of Student's t with `df` degrees of freedom (df >= 1).
 double student_t_975(int df);
 

@@ -77,6 +77,7 @@ class PerceivingAgent final : public Agent {
   /// "<inner>+<perception>", e.g. "lqr+observer".
   std::string name() const override { return inner_->name() + "+" + perception_->name(); }
   std::size_t memory_size() const override { return inner_->memory_size(); }
+  bool set_learning(bool on) override { return inner_->set_learning(on); }
   /// The current internal state s.
   const Eigen::VectorXd& internal_state() const noexcept { return s_; }
   const Agent& inner() const noexcept { return *inner_; }

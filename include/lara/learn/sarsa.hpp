@@ -111,7 +111,10 @@ class SarsaAgent final : public Agent {
   std::optional<double> state_value(const ConstVectorRef& z) const override;
 
   /// Turns learning and exploration on (default) or off.
-  void set_learning(bool on) noexcept { learning_ = on; }
+  bool set_learning(bool on) noexcept override {
+    learning_ = on;
+    return true;
+  }
   bool learning() const noexcept { return learning_; }
   const Approximator& q() const noexcept { return *q_; }
   Approximator& q() noexcept { return *q_; }
