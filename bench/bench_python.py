@@ -3,7 +3,7 @@
 # SPDX-FileCopyrightText: lara contributors
 """Benchmarks of the Python bindings, each against a baseline measured in the same run.
 
-    .venv/bin/python bench/bench_python.py [step] [knn] [run] [gym] [vector] [loop] [--cli build/release/apps/lara]
+    .venv/bin/python bench/bench_python.py [step] [knn] [run] [gym] [vector] [loop] [learner] [--cli build/release/apps/lara]
 
 * step: per-call cost of DoubleIntegrator.step_into(u, out) (the raw _core simulator writing
   into the caller's buffer) and of .step(u), against a pybind11 call that does nothing and one
@@ -18,6 +18,9 @@
   .step (both with Gymnasium's wrappers), per step; goal: lara at least 5x faster.
 * vector: gymnasium.make_vec("lara/PendulumGymnasiumV1-v0", num_envs=64) against SyncVectorEnv of
   the same 64 lara environments, per environment-step; goal: at least 20x faster.
+* learner: lara.SarsaAgent.for_env(env).learn on Pendulum-v1 and MountainCarContinuous-v0
+  against the environment alone stepped by a Python loop, seconds per 10,000 steps (no goal:
+  the figure docs/benchmarks-gymnasium.md quotes).
 * loop: a Python-driven trial loop (env.step_into + task.reward + task.is_terminal +
   agent.step_into, SARSA over a CMAC on the double integrator) against the same trials in
   lara's C++ loop (run_episode), per decision; goal: within 3x.
@@ -312,12 +315,53 @@ def bench_loop(trials=100):
            f"Python within 3x of C++ (median ratio {ratio:.2f}x)", ratio <= 3)
 
 
+def bench_learner(steps=10_000, repeats=5):
+    """lara.Learner training (SARSA over a CMAC, through lara's C++ loop calling the Gymnasium
+    environment back) against the environment alone stepped by a Python loop with a fixed
+    action, per 10,000 steps: what lara adds to the environment's own cost."""
+    import gymnasium
+
+    def bare(env_id):
+        env = gymnasium.make(env_id)
+
+        def run():
+            env.reset(seed=0)
+            action = env.action_space.sample() * 0
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    env.reset()
+            return (time.perf_counter() - t0) / steps * 10_000
+        return run
+
+    def learner(env_id, **kw):
+        def run():
+            model = lara.SarsaAgent.for_env(gymnasium.make(env_id), seed=1, **kw)
+            t0 = time.perf_counter()
+            model.learn(total_steps=steps)
+            return (time.perf_counter() - t0) / steps * 10_000
+        return run
+
+    for env_id in ("Pendulum-v1", "MountainCarContinuous-v0"):
+        results = interleaved({f"{env_id} alone (Python loop)": bare(env_id),
+                               f"lara SarsaAgent.for_env(...).learn": learner(env_id, approximator="cmac-skewed")},
+                              repeats=repeats)
+        print(f"{env_id}: seconds per 10,000 environment steps, {repeats} interleaved repeats")
+        print(f"  {'':44s} {'min':>9s} {'median':>9s}")
+        for name, (lo, med) in results.items():
+            print(f"  {name:44s} {lo:8.3f}s {med:8.3f}s")
+        names = list(results)
+        print(f"  learning / environment alone (median): {results[names[1]][1] / results[names[0]][1]:.2f}x")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("which", nargs="*", help="benchmarks to run: step, knn, run, gym, vector, loop (default: all)")
+    parser.add_argument("which", nargs="*",
+                        help="benchmarks to run: step, knn, run, gym, vector, loop, learner (default: all)")
     parser.add_argument("--cli", default=os.environ.get("LARA_CLI", str(ROOT / "build" / "release" / "apps" / "lara")))
     args = parser.parse_args()
-    every = ["step", "knn", "run", "gym", "vector", "loop"]
+    every = ["step", "knn", "run", "gym", "vector", "loop", "learner"]
     args.which = args.which or every
     unknown = set(args.which) - set(every)
     if unknown:
@@ -330,7 +374,7 @@ def main():
         bench_knn()
     if "run" in args.which:
         bench_run(args.cli)
-    for name, fn in (("gym", bench_gym), ("vector", bench_vector), ("loop", bench_loop)):
+    for name, fn in (("gym", bench_gym), ("vector", bench_vector), ("loop", bench_loop), ("learner", bench_learner)):
         if name in args.which:
             fn()
 

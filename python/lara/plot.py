@@ -132,6 +132,56 @@ def _save_figure(plt: object, fig: object, out: pathlib.Path, dpi: int = 100) ->
     return out
 
 
+def read_evaluations(results: "str | pathlib.Path") -> Dict[int, List["tuple[float, float]"]]:
+    """Per replication, the (training steps, mean greedy return) of each evaluation point of a
+    results folder's evaluations.csv."""
+    path = pathlib.Path(results) / "evaluations.csv"
+    if not path.exists():
+        raise ValueError(f"{results}: no evaluations.csv (the experiment needs an [evaluation] table)")
+    sums: Dict["tuple[int, int]", List[float]] = {}
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        for row in reader:
+            key = (int(row["replication"]), int(row["trial"]))
+            entry = sums.setdefault(key, [float(row["training_steps"]), 0.0, 0.0])
+            entry[1] += float(row["total_reward"])
+            entry[2] += 1
+    if not sums:
+        raise ValueError(f"{path}: no evaluation episodes")
+    out: Dict[int, List["tuple[float, float]"]] = {}
+    for (rep, _), (steps, total, n) in sorted(sums.items()):
+        out.setdefault(rep, []).append((steps, total / n))
+    return out
+
+
+def plot_evaluations(results: Sequence["str | pathlib.Path"], out: "str | pathlib.Path",
+                     labels: Optional[Sequence[str]] = None, references: Sequence["tuple[str, float]"] = (),
+                     title: Optional[str] = None) -> pathlib.Path:
+    """The greedy return against training steps: each replication thin, the mean over them at
+    each evaluation point thick (plotted at the mean training steps), reference returns dashed."""
+    plt, out, labels = _start_figure(out, results, labels, "results folders")
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for folder, label in zip(results, labels):
+        reps = read_evaluations(folder)
+        (line,) = ax.plot([], [])
+        colour = line.get_color()
+        for points in reps.values():
+            ax.plot([p[0] for p in points], [p[1] for p in points], color=colour, alpha=0.25, linewidth=0.8)
+        count = min(len(p) for p in reps.values())
+        mean_steps = [sum(p[i][0] for p in reps.values()) / len(reps) for i in range(count)]
+        mean_return = [sum(p[i][1] for p in reps.values()) / len(reps) for i in range(count)]
+        ax.plot(mean_steps, mean_return, color=colour, linewidth=2, label=f"{label} (mean of {len(reps)})")
+    for (name, value), style in zip(references, ["--", ":", "-.", (0, (5, 1))] * len(references)):
+        ax.axhline(value, color="black", linestyle=style, linewidth=1, label=f"{name}: {value:g}")
+    ax.set(xlabel="environment steps of training", ylabel="mean greedy return per episode")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    return _save_figure(plt, fig, out, dpi=120)
+
+
 def read_trajectory(path: "str | pathlib.Path") -> "tuple[Dict[str, List[float]], List[str], List[str]]":
     """A TrajectoryRecorder CSV: its columns as floats (empty cells NaN), the state names and the
     action names (the header is ``t,<states>,<z_observations>,<actions>,reward``)."""
@@ -224,6 +274,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="draw recorded trials (trajectory CSVs) instead of learning curves")
     parser.add_argument("--values", action="store_true",
                         help="draw value-map CSVs as cost-to-go heat maps instead of learning curves")
+    parser.add_argument("--evaluations", action="store_true",
+                        help="draw the greedy evaluation returns (evaluations.csv) against training steps")
+    parser.add_argument("--reference", action="append", default=[], metavar="NAME=RETURN",
+                        help="with --evaluations: a reference return drawn dashed (repeatable)")
     parser.add_argument("--out", "-o", help="figure file (.png or .svg); default RESULTS/learning-curves.png")
     parser.add_argument("--label", action="append", help="legend label, once per folder")
     parser.add_argument("--optimum", type=float, help="draw the optimal cost as a reference line")
@@ -240,7 +294,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if (args.trajectories or args.values) and not args.out:
         out = str(pathlib.Path(args.results[0]).with_suffix(".png"))
     try:
-        if args.values:
+        if args.evaluations:
+            refs = []
+            for text in args.reference:
+                name, sep, value = text.rpartition("=")
+                try:
+                    refs.append((name, float(value)))
+                except ValueError:
+                    raise ValueError(f"--reference must be NAME=RETURN, got '{text}'") from None
+                if not sep or not name:
+                    raise ValueError(f"--reference must be NAME=RETURN, got '{text}'")
+            path = plot_evaluations(args.results, args.out or str(pathlib.Path(args.results[0]) / "evaluations.png"),
+                                    args.label, refs, args.title)
+        elif args.values:
             path = plot_value_maps(args.results, out, args.label, args.title)
         elif args.trajectories:
             path = plot_trajectories(args.results, out, args.label, args.title)

@@ -116,3 +116,26 @@ def test_a_killed_run_resumes_to_the_same_bytes(tmp_path):
     for name in ("trials.csv", "summary.csv"):
         assert (cut / name).read_bytes() == (whole / name).read_bytes()
     assert not list((cut / "replications").glob("*.tmp.*"))  # the killed writer's leftovers are swept
+
+
+@needs_cli
+def test_evaluation_plot_reads_evaluations_csv(tmp_path):
+    exp = tmp_path / "e.toml"
+    exp.write_text((ROOT / "experiments" / "double-integrator-cmac.toml").read_text()
+                   + "\n[evaluation]\nevery = 2\nepisodes = 3\n")
+    out = tmp_path / "e"
+    subprocess.run([CLI, "run", str(exp), "--out", str(out), "--replications", "2", "--trials", "6", "--quiet"],
+                   check=True)
+    reps = lara.plot.read_evaluations(out)
+    assert sorted(reps) == [0, 1] and [len(p) for p in reps.values()] == [3, 3]
+    assert all(a[0] < b[0] for p in reps.values() for a, b in zip(p, p[1:]))  # training steps grow
+    png = tmp_path / "eval.png"
+    subprocess.run([sys.executable, "-m", "lara.plot", "--evaluations", str(out), "--reference", "LQR=-1.4394",
+                    "--out", str(png)], check=True)
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = subprocess.run([sys.executable, "-m", "lara.plot", "--evaluations", str(out), "--reference", "oops"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "--reference must be NAME=RETURN" in bad.stderr
+    none = subprocess.run([sys.executable, "-m", "lara.plot", "--evaluations", str(tmp_path)],
+                          capture_output=True, text=True)
+    assert none.returncode == 2 and "no evaluations.csv" in none.stderr
