@@ -272,5 +272,7 @@ def test_the_learner_api_trains_predicts_saves_and_continues_identically(tmp_pat
 
 @pytest.mark.parametrize("path", sorted((ROOT / "experiments" / "gymnasium").glob("*.toml")), ids=lambda p: p.name)
 def test_the_gymnasium_experiment_files_run(path, tmp_path):
+    if "lunar" in path.name:
+        pytest.importorskip("Box2D", reason='LunarLander needs pip install "gymnasium[box2d]"')
     r = lara.run_experiment(path, trials=2, replications=1, out=tmp_path / "out")
     assert r.complete and len(r.trials) == 2
