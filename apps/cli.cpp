@@ -54,7 +54,6 @@ struct RunArgs {
   std::vector<std::string> command_line;  // as given, for the hand-over to Python
 };
 
-
 // An integer option: the whole text an integer (no sign but '-', no spaces, no fraction) in
 // [lo, hi], else one short message naming the value.
 CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
