@@ -11,8 +11,8 @@ and adapts it, so the experiment runner, the command line and the registry's age
 How the two protocols meet:
 
 * lara's state and sensation are the environment's observation (float64); the state space is
-  the observation space's bounds, overridden entry by entry by ``observation_low`` /
-  ``observation_high`` (needed where the space is unbounded: approximators tile a bounded box);
+  the observation space's bounds, or ``observation_low`` / ``observation_high`` when given (a
+  whole vector each; needed where the space is unbounded: approximators tile a bounded box);
 * a trial starts with ``env.reset(seed=s)``, ``s`` drawn from the trial's start generator, so
   the same lara seed gives the same trials;
 * the reward, termination and truncation of a step are the environment's; lara's time limit
