@@ -140,10 +140,18 @@ class GymnasiumProblem:
         self.action_space = _core.BoxSpace(a_low, a_high)
         self.time_limit = int(time_limit)
         self.decision_interval = float(getattr(env.unwrapped, "dt", 1.0) or 1.0)
-        self._shared = _Shared(env, a.dtype, low.size)
-        self.scenario = _core._python_scenario(_Environment(self, self._shared), _Task(self, self._shared),
-                                               f"gymnasium:{self.name}",
-                                               f"gymnasium:{self.name} starts only where its reset(seed=...) puts it")
+        shared = _Shared(env, a.dtype, low.size)
+        self._halves = (_Environment(self, shared), _Task(self, shared))
+        self._scenario = None
+
+    @property
+    def scenario(self) -> "_core.Scenario":
+        """The Scenario over the two halves (made when first asked)."""
+        if self._scenario is None:
+            self._scenario = _core._python_scenario(
+                *self._halves, f"gymnasium:{self.name}",
+                f"gymnasium:{self.name} starts only where its reset(seed=...) puts it")
+        return self._scenario
 
     @property
     def environment(self) -> "_core.Environment":
@@ -216,7 +224,8 @@ def from_gymnasium(env, *, observation_low: Optional[Sequence[float]] = None,
 
 def _build(env_id: str, kwargs_json: str, low, high, time_limit: int, seed: int) -> Tuple[Any, Any]:
     """The problem family gymnasium:<id> (python/src/bind_gymnasium.cpp): gymnasium.make(id,
-    **kwargs), adapted; returns the environment and task protocol objects."""
+    **kwargs), adapted; returns the environment and task protocol objects. `seed` (the
+    instance's) is unused: every trial seeds the environment's reset."""
     gymnasium = require("gymnasium", "gymnasium:<id> problems")
     kwargs: Mapping[str, Any] = json.loads(kwargs_json)
     try:
@@ -224,5 +233,4 @@ def _build(env_id: str, kwargs_json: str, low, high, time_limit: int, seed: int)
     except gymnasium.error.Error as e:
         raise ValueError(f"problem 'gymnasium:{env_id}': {e}") from None
     problem = GymnasiumProblem(env, observation_low=low, observation_high=high, time_limit=time_limit)
-    # the Python halves (not the scenario's wrappers): the C++ side wraps them in its own scenario
-    return problem.environment.object, problem.task.object
+    return problem._halves  # the C++ side wraps them in its own scenario

@@ -140,8 +140,8 @@ class Learner:
         z = np.asarray(observation, dtype=np.float64).reshape(-1)
         if not hasattr(self.agent, "greedy_action"):
             raise TypeError(f"predict needs an agent with a greedy action (sarsa); {self.agent_name} has none")
-        u, _ = self.agent.greedy_action(z)
-        return np.clip(np.asarray(u), self.problem.action_space.low, self.problem.action_space.high), None
+        u, _ = self.agent.greedy_action(z)  # a candidate of the search: inside the action box
+        return np.asarray(u), None
 
     def evaluate(self, episodes: int = 10, *, seed: Optional[int] = None) -> np.ndarray:
         """The returns of `episodes` greedy episodes without learning (learning is switched back

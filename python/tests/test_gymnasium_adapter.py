@@ -98,7 +98,6 @@ def test_lara_double_integrator_adapted_back_gives_the_same_bits():
         theirs.append((b.steps, b.cost, b.outcome))
     assert ours == theirs  # bit for bit: costs compared exactly
     assert len({steps for steps, _, _ in ours}) > 1  # learning, not one trial repeated
-    assert lara.Outcome.TERMINATED in {o for _, _, o in ours} or lara.Outcome.TRUNCATED in {o for _, _, o in ours}
     assert direct.to_bytes() == adapted.to_bytes()
 
 

@@ -116,18 +116,11 @@ void write_evaluations(const std::string& path, const std::vector<EvaluationReco
 }
 
 void write_evaluation_aggregate(const std::string& dir, int replications) {
-  write_file_atomic(dir + "/evaluations.csv", [&](std::ostream& out) {
-    out << kEvaluationHeader << '\n';
-    for (int r = 0; r < replications; ++r) {
-      const std::string path = evaluation_path(dir, r);
-      std::ifstream in(path);
-      LARA_CHECK_IO(in.good(), path, ": cannot open");
-      std::string line;
-      std::getline(in, line);
-      LARA_CHECK_IO(line == kEvaluationHeader, path, ": unexpected header");
-      while (std::getline(in, line)) out << line << '\n';
-    }
-  });
+  std::vector<EvaluationRecord> all;
+  for (int r = 0; r < replications; ++r) {
+    for (const auto& e : read_evaluations(evaluation_path(dir, r))) all.push_back(e);
+  }
+  write_evaluations(dir + "/evaluations.csv", all);  // %.17g reads back exactly: the same text
 }
 
 std::vector<EvaluationRecord> read_evaluations(const std::string& path) {
@@ -138,9 +131,7 @@ std::vector<EvaluationRecord> read_evaluations(const std::string& path) {
   LARA_CHECK_IO(line == kEvaluationHeader, path, ": unexpected header");
   std::vector<EvaluationRecord> out;
   for (int row = 2; std::getline(in, line); ++row) {
-    std::vector<std::string> c;
-    std::stringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) c.push_back(cell);
+    const auto c = split_csv(line);
     LARA_CHECK_IO(c.size() == 8 && (c[5] == "terminated" || c[5] == "truncated"), path, ":", row, ": malformed row");
     EvaluationRecord e;
     try {

@@ -46,7 +46,7 @@ std::string evaluation_path(const std::string& dir, int replication);
 /// Writes one replication's evaluation episodes.
 void write_evaluations(const std::string& path, const std::vector<EvaluationRecord>& rows);
 /// Writes evaluations.csv into `dir` from the replication files of replications 0..n-1, in
-/// order; std::runtime_error naming a file that is missing or has a wrong header.
+/// order; std::runtime_error naming a file that is missing or malformed.
 void write_evaluation_aggregate(const std::string& dir, int replications);
 
 /// Reads evaluations.csv (or a replication's evaluation file); std::runtime_error naming the
