@@ -65,6 +65,18 @@ ApproximatorSpec read_approximator(const Config& table, const std::string& defau
   return spec;
 }
 
+ApproximatorSpec read_approximator(const Config& table, const ApproximatorSpec& fallback) {
+  ApproximatorSpec spec;
+  spec.kind = table.string("kind", fallback.kind, approximators().names());
+  const ParamSchema& schema = approximators().get(spec.kind).params;
+  const bool same = spec.kind == fallback.kind;
+  spec.params = same && fallback.params.has_value() && schema.read_onto ? schema.read_onto(table, fallback.params) : schema.read(table);
+  if (same) spec.skewing = fallback.skewing;
+  read_params(table.table("skewing"), spec.skewing);
+  spec.where = table;
+  return spec;
+}
+
 std::unique_ptr<Approximator> make_approximator(const ApproximatorSpec& spec, const BoxSpace& bounds,
                                                std::uint64_t owner_seed) {
   const ApproximatorEntry& entry = approximators().get(spec.kind);

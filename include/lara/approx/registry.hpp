@@ -105,6 +105,10 @@ struct ApproximatorSpec {
 /// Reads an [approximator] table: `kind` (default `default_kind`), the kind's keys and the
 /// `skewing` sub-table.
 ApproximatorSpec read_approximator(const Config& table, const std::string& default_kind = "cmac");
+/// The same with `fallback` as the default: its kind when the table names none, and, when the
+/// kind is fallback's, its parameters and skewing as the values the table's keys replace (an
+/// agent's tuned default approximator).
+ApproximatorSpec read_approximator(const Config& table, const ApproximatorSpec& fallback);
 /// Builds the approximator of `spec` over `bounds`; a combination it rejects (e.g. a
 /// resolution of the wrong length) names the table's file and line when it was read from one.
 /// `owner_seed`: see ApproximatorEntry::build (an agent passes one derived from its own seed).
@@ -124,7 +128,7 @@ struct FieldCodec<ApproximatorSpec> {
   static std::string problem(const ApproximatorSpec&, const ParamLimits&) { return ""; }
   static ApproximatorSpec read(const Config& table, const std::string& key, const ApproximatorSpec& fallback,
                                const ParamLimits&) {
-    return read_approximator(table.table(key), fallback.kind);
+    return read_approximator(table.table(key), fallback);
   }
   static bool equal(const ApproximatorSpec& a, const ApproximatorSpec& b) {
     return format_approximator(a) == format_approximator(b);

@@ -54,6 +54,9 @@ struct ParamSchema {
   std::function<std::vector<ParamDoc>(std::size_t preset)> describe;
   /// Reads a table into validated parameters (ConfigError with file:line otherwise).
   std::function<std::any(const Config&)> read;
+  /// The same, starting from `base` (parameters of this schema) instead of the defaults: the
+  /// keys the table gives replace base's.
+  std::function<std::any(const Config&, const std::any& base)> read_onto;
   /// A canonical text of parameters read by `read` (cache keys, reports).
   std::function<std::string(const std::any&)> format;
 
@@ -64,6 +67,11 @@ struct ParamSchema {
     s.describe = [](std::size_t) { return describe_params(P{}); };
     s.read = [](const Config& table) {
       P p{};
+      read_params(table, p);
+      return std::any(p);
+    };
+    s.read_onto = [](const Config& table, const std::any& base) {
+      P p = std::any_cast<const P&>(base);
       read_params(table, p);
       return std::any(p);
     };
