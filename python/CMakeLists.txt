@@ -16,7 +16,7 @@ pybind11_add_module(_core MODULE
   src/bind_approx.cpp
   src/bind_memory.cpp
   src/bind_learn.cpp
-  src/bind_gym.cpp src/bind_gymnasium.cpp src/bind_belief.cpp src/errors.cpp)
+  src/bind_gym.cpp src/bind_gymnasium.cpp src/bind_belief.cpp src/bind_mars.cpp src/errors.cpp)
 lara_target_defaults(_core)
 target_link_libraries(_core PRIVATE lara::lara)
 # The command line inside the interpreter (lara._core._cli): `python -m lara run` of a

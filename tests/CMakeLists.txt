@@ -47,9 +47,9 @@ if(TARGET lara_cli)
   lara_cli_test(list 0 "  double-integrator: [^\n]*\n    agents: lookahead, lqr, sarsa, value-iteration, zero\n.*      mass              = 1 kg +> 0\n.*  pendulum: [^\n]*\n.*    presets: swingup, gymnasium-v1, doya\n" list)
   lara_cli_test(show_problem 0 "^problem pendulum: [^\n]*\n.*preset doya: gravity = 9.8, max_torque = 5, [^\n]*\n.*  max_torque +number +3 +> 0 +N m +[|]tau[|] <= max_torque\n"
                 show pendulum)
-  lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, pendulum[^\n]*\n$"
+  lara_cli_test(unknown_problem 2 "^lara: error: unknown problem 'moon-lander'; known problems: double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, mars-rover, pendulum[^\n]*\n$"
                 run moon-lander)
-  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, [^\n]*\n$"
+  lara_cli_test(unknown_agent 2 "^lara: error: unknown agent 'oracle'; known agents: active-rover, automaton, belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, [^\n]*\n$"
                 run double-integrator --agent oracle)
   lara_cli_test(inapplicable_agent 2 "^lara: error: agent 'lqr' needs a linear problem[^\n]*\n$" run pendulum --agent lqr)
   lara_cli_test(substeps_out_of_range 2 "^lara: error: substeps must be in \\[1, 1000\\], got 2000000000\n$"

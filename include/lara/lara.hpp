@@ -44,6 +44,7 @@
 #include "lara/sim/unknown_gain.hpp"
 #include "lara/sim/unknown_mass.hpp"
 #include "lara/sim/integrator.hpp"
+#include "lara/sim/mars_rover.hpp"
 #include "lara/sim/pendulum.hpp"
 #include "lara/sim/ray_caster.hpp"
 #include "lara/sim/rover_tasks.hpp"
@@ -62,6 +63,12 @@
 #include "lara/belief/belief_lqr.hpp"
 #include "lara/belief/dual_agent.hpp"
 #include "lara/belief/gain_dual.hpp"
+
+#include "lara/mars/active_agent.hpp"
+#include "lara/mars/automata.hpp"
+#include "lara/mars/exact_reference.hpp"
+#include "lara/mars/lookahead.hpp"
+#include "lara/mars/site_beliefs.hpp"
 
 #include "lara/learn/dynamic_programming.hpp"
 #include "lara/learn/grid.hpp"

@@ -19,6 +19,7 @@ void bind_gym(pybind11::module_& m);
 void bind_gymnasium(pybind11::module_& m);
 void bind_belief(pybind11::module_& m);
 void bind_nav(pybind11::module_& m);
+void bind_mars(pybind11::module_& m);
 /// One-line errors (python/src/errors.cpp); called last, when every function is bound.
 void install_error_handling(pybind11::module_& m);
 

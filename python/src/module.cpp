@@ -21,5 +21,6 @@ PYBIND11_MODULE(_core, m) {
   lara::python::bind_gym(m);
   lara::python::bind_gymnasium(m);  // the problem family gymnasium:<id>
   lara::python::bind_belief(m);
+  lara::python::bind_mars(m);
   lara::python::install_error_handling(m);
 }

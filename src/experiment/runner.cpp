@@ -84,7 +84,7 @@ std::vector<TrialRecord> run_replication_counted(const ExperimentSpec& spec, int
     row.criterion = r.criterion_value;
     row.memory = agent->memory_size();
     row.wall_time_s = std::chrono::duration<double>(stop - start).count();
-    if (metrics) row.metrics = problem.metrics(recorder, r);
+    if (metrics) row.metrics = scenario.trial_metrics ? scenario.trial_metrics(recorder, r) : problem.metrics(recorder, r);
     rows.push_back(row);
     if (trials_counter) ++*trials_counter;
     training_steps += r.steps;

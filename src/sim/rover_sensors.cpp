@@ -37,8 +37,15 @@ class ClosestHit final : public b2RayCastCallback {
 
 double detection_probability(const TargetDetectorParams& params, double distance) noexcept {
   if (!(distance >= 0) || distance >= params.horizon) return 0.0;
+  if (params.curve == DetectionCurve::RockSample) return 0.5 * (1.0 + std::exp2(-distance / params.d_half));
   const double q = distance / params.horizon;
   return params.p0 * (1.0 - q * q);
+}
+
+double false_report_probability(const TargetDetectorParams& params, double distance) noexcept {
+  if (!(distance >= 0) || distance >= params.horizon) return 0.0;
+  if (params.curve == DetectionCurve::RockSample) return 0.5 * (1.0 - std::exp2(-distance / params.d_half));
+  return params.false_positive;
 }
 
 std::vector<double> ray_offsets(const RaySensorParams& params) {
@@ -163,12 +170,9 @@ void RoverWorld::Impl::observe(VectorRef z) {
   const Eigen::Vector2d p(x(RoverStateIndex::x), x(RoverStateIndex::y));
   for (Eigen::Index k = 0; k < obs.site_count; ++k) {
     const double d = (p - layout.sites[static_cast<std::size_t>(k)].center).norm();
-    double prob = 0.0;
-    if (d < params.detector.horizon) {
-      prob = rock == RockState::OnSite && k == rock_site
-                 ? lara::detection_probability(params.detector, d)
-                 : params.detector.false_positive;
-    }
+    const double prob = rock == RockState::OnSite && k == rock_site
+                            ? lara::detection_probability(params.detector, d)
+                            : lara::false_report_probability(params.detector, d);
     // One draw per site and observation, so the stream never depends on the geometry.
     z(obs.detections + k) = detector_rng.uniform() < prob ? 1.0 : 0.0;
   }

@@ -141,6 +141,16 @@ void ParamTraits<RoverNavigationProblem>::check(const RoverNavigationProblem& p)
   LARA_CHECK(total <= 1.0e6, "rover_navigation.world_sequence holds at most 1000000 worlds, got ", total);
 }
 
+void set_rover_observation_bounds(const RoverWorld& world, Scenario& s) {
+  const RoverObservationLayout& layout = world.observation_layout();
+  s.observation_low = world.observation_space().low();
+  s.observation_high = world.observation_space().high();
+  for (Eigen::Index i : {layout.position, layout.position + 1, layout.heading, layout.goal, layout.goal + 1}) {
+    s.observation_low(i) = -INFINITY;
+    s.observation_high(i) = INFINITY;
+  }
+}
+
 WorldLayout navigation_world(const RoverNavigationProblem& p, std::uint64_t seed) {
   switch (p.scenery) {
     case WorldScenery::BoxCanyon: return generate_trap_world(TrapKind::BoxCanyon, p.world, seed);
@@ -188,16 +198,9 @@ LARA_REGISTRATION(problem_rover_navigation) {
             *t = NavigationTask(*w, p.task);
           };
         }
-        const RoverObservationLayout& layout = world->observation_layout();
-        s.provide(layout);
+        s.provide(world->observation_layout());
         s.seeded = generated && p.world_seed < 0 && !sequence;
-        // Odometry drifts without bound: the estimated pose and goal vector have no bounds.
-        s.observation_low = world->observation_space().low();
-        s.observation_high = world->observation_space().high();
-        for (Eigen::Index i : {layout.position, layout.position + 1, layout.heading, layout.goal, layout.goal + 1}) {
-          s.observation_low(i) = -INFINITY;
-          s.observation_high(i) = INFINITY;
-        }
+        set_rover_observation_bounds(*world, s);
         s.environment = std::move(world);
         s.task = std::move(task);
       });

@@ -1,6 +1,6 @@
 set(LARA_AREA_SOURCES integrator.cpp double_integrator.cpp unknown_mass.cpp unknown_gain.cpp pendulum.cpp)
 list(APPEND LARA_AREA_SOURCES world.cpp world_json.cpp ray_caster.cpp rover_world.cpp rover_tasks.cpp world_svg.cpp)
-list(APPEND LARA_AREA_SOURCES rover_physics.cpp rover_sensors.cpp rover_mission.cpp)
+list(APPEND LARA_AREA_SOURCES rover_physics.cpp rover_sensors.cpp rover_mission.cpp mars_rover.cpp)
 find_package(box2d REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 target_link_libraries(lara PRIVATE box2d::box2d $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)

@@ -186,7 +186,7 @@ TEST_CASE("cli: a problem and an agent registered from test code run and are lis
 TEST_CASE("cli: errors are one line with the exit code of their kind", "[unit]") {
   const Run unknown = lara_cli({"run", "moon-lander"});
   CHECK(unknown.code == 2);
-  CHECK_THAT(unknown.err, Contains("unknown problem 'moon-lander'; known problems: double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, pendulum"));
+  CHECK_THAT(unknown.err, Contains("unknown problem 'moon-lander'; known problems: double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, mars-rover, pendulum"));
   const Run option = lara_cli({"list", "--frobnicate"});
   CHECK(option.code == 2);
   const Run missing = lara_cli({"show", "no/such/results"});

@@ -105,7 +105,7 @@ TEST_CASE("config: an out-of-range value is named with key, line and value", "[u
                     Equals("exp.toml:10: problem.integrator must be one of rk4, euler, "
                            "semi-implicit-euler; got 'leapfrog'"));
   CHECK_THROWS_WITH(load(replace(kGood, "name = \"zero\"", "name = \"oracle\"")),
-                    StartsWith("exp.toml:13: agent.name must be one of belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, ") && EndsWith("got 'oracle'"));
+                    StartsWith("exp.toml:13: agent.name must be one of active-rover, automaton, belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, ") && EndsWith("got 'oracle'"));
   CHECK_THROWS_WITH(load(replace(kGood, "\"double-integrator\"", "\"moon-lander\"")),
                     Contains("exp.toml:9: problem.name must be one of double-integrator"));
 }

@@ -49,8 +49,8 @@ TEST_CASE("registry: every problem runs a trial with every agent that applies", 
     for (const auto& name : names) {
       INFO(problem << " with " << name);
       Scenario trial = make_problem(problem);
-      // SARSA's default CMAC (10 tiles per input) cannot tile the rover's 29 joint inputs.
-      const bool wide = problem == "rover-navigation" && name == "sarsa";
+      // SARSA's default CMAC (10 tiles per input) cannot tile the rover's 29 (or more) joint inputs.
+      const bool wide = (problem == "rover-navigation" || problem == "mars-rover") && name == "sarsa";
       auto agent = make_agent(name, trial, toml(wide ? "approximator = { kind = \"instance-based\" }" : ""));
       CHECK(agent->name() == name);
       Rng rng(0);
@@ -111,9 +111,9 @@ TEST_CASE("registry: the described defaults read back as the same parameters", "
 
 TEST_CASE("registry: unknown names list the known ones", "[unit]") {
   CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("unknown problem 'moon-lander'; known problems: "));
-  CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, pendulum"));
+  CHECK_THROWS_WITH(make_problem("moon-lander"), Contains("double-integrator, double-integrator-unknown-mass, integrator-unknown-gain, mars-rover, pendulum"));
   const Scenario s = make_problem("double-integrator");
-  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("unknown agent 'oracle'; known agents: belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, "));
+  CHECK_THROWS_WITH(make_agent("oracle", s), Contains("unknown agent 'oracle'; known agents: active-rover, automaton, belief-value-iteration, cautious, certainty-equivalence, dual, hand-cases, learning-momentum, lookahead, lqr, "));
   CHECK_THROWS_WITH(make_agent("sarsa", s, toml("approximator = { kind = \"net\" }")),
                     Contains("approximator.kind must be one of case-based, cmac, instance-based, lookup-table; got 'net'"));
 }

@@ -100,6 +100,9 @@ struct Scenario {
   /// between trials (a sequence of worlds) switches it here. A scenario used without the runner
   /// stays the instance it was built as (trial 1's).
   std::function<void(int trial)> begin_trial;
+  /// When set, the per-trial metrics of this instance, replacing the entry's `metrics` (for
+  /// metrics that depend on the instance's parameters, such as the Mars rover's energy costs).
+  std::function<std::vector<double>(const TrajectoryRecorder&, const EpisodeResult&)> trial_metrics;
   /// Bounds no observation leaves (may be infinite; the observation space bounds where the
   /// sensation is meant to be, e.g. the double integrator's box, which the exit step leaves).
   Eigen::VectorXd observation_low, observation_high;

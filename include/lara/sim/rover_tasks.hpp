@@ -199,6 +199,12 @@ struct ParamTraits<RoverNavigationProblem> {
   static void check(const RoverNavigationProblem& p);
 };
 
+struct Scenario;
+
+/// Sets the observation bounds of a rover world's scenario: the world's observation space,
+/// except that the odometry estimate of the pose and the goal vector drift without bound.
+void set_rover_observation_bounds(const RoverWorld& world, Scenario& s);
+
 /// The layout of world seed `seed` of the problem's generator and scenery.
 WorldLayout navigation_world(const RoverNavigationProblem& p, std::uint64_t seed);
 

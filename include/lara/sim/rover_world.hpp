@@ -40,6 +40,9 @@
 ///   p(d) = p0 * (1 - (d / horizon)^2) for d < horizon and 0 beyond, d being the distance from
 ///   the rover centre to the site centre (defaults p0 = 0.9, horizon = 3 m); every other site
 ///   within the horizon gives a false report with probability `false_positive` (default 0).
+///   The `rocksample` curve instead reports correctly with RockSample's accuracy
+///   a(d) = (1 + 2^(-d / d_half)) / 2 within the horizon: p(d) = a(d) at the rock's site and a
+///   false report 1 - a(d) at every other site.
 /// * Odometry: the estimate starts at the true pose; each decision the true displacement dp is
 ///   measured as (1 + e_s) R(e_theta) dp with e_s ~ N(0, scale_stddev^2) (default 0.02) and a
 ///   heading error e_theta that performs a random walk with steps N(0, heading_drift_stddev^2)
@@ -125,11 +128,25 @@ struct RaySensorParams {
   RayBackend backend = RayBackend::Box2D;
 };
 
+/// The shape of the detector's reliability over distance (the class comment of RoverWorld).
+enum class DetectionCurve {
+  Quadratic,   ///< p(d) = p0 (1 - (d / horizon)^2), false reports at rate false_positive (default)
+  RockSample,  ///< correct with accuracy (1 + 2^(-d / d_half)) / 2, as RockSample's check action
+};
+
+template <>
+struct EnumNames<DetectionCurve> {
+  static constexpr std::array<std::pair<DetectionCurve, const char*>, 2> values{
+      {{DetectionCurve::Quadratic, "quadratic"}, {DetectionCurve::RockSample, "rocksample"}}};
+};
+
 /// The target (rock) detector.
 struct TargetDetectorParams {
   double horizon = 3.0;
   double p0 = 0.9;
   double false_positive = 0.0;
+  DetectionCurve curve = DetectionCurve::Quadratic;
+  double d_half = 1.0;
 };
 
 /// The odometry.
@@ -201,7 +218,9 @@ struct ParamTraits<TargetDetectorParams> {
     return std::make_tuple(
         field("horizon", &P::horizon).above(0).unit("m").doc("perception horizon: nothing is detected beyond it"),
         field("p0", &P::p0).min(0).max(1).doc("detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2))"),
-        field("false_positive", &P::false_positive).min(0).max(1).doc("false report per site within the horizon and decision"));
+        field("false_positive", &P::false_positive).min(0).max(1).doc("quadratic: false report per site within the horizon and decision"),
+        field("curve", &P::curve).doc("quadratic: p0 (1 - (d / horizon)^2); rocksample: correct with (1 + 2^(-d / d_half)) / 2"),
+        field("d_half", &P::d_half).above(0).unit("m").doc("rocksample: distance at which the accuracy's excess over 1/2 halves"));
   }
 };
 
@@ -359,8 +378,14 @@ class RoverWorld final : public Environment {
   std::unique_ptr<Impl> impl_;
 };
 
-/// p(d) = p0 * (1 - (d / horizon)^2) for 0 <= d < horizon, else 0 (the detection curve).
+/// The probability that the rock, lying on a site at `distance` metres from the rover centre, is
+/// reported there: p0 * (1 - (d / horizon)^2) (quadratic) or (1 + 2^(-d / d_half)) / 2
+/// (rocksample) for 0 <= d < horizon, else 0.
 double detection_probability(const TargetDetectorParams& params, double distance) noexcept;
+/// The probability that a site without the rock at `distance` metres is reported:
+/// false_positive (quadratic) or 1 - (1 + 2^(-d / d_half)) / 2 (rocksample) within the horizon,
+/// else 0.
+double false_report_probability(const TargetDetectorParams& params, double distance) noexcept;
 
 /// The angular offsets, radians, of a ray fan: ray i at angle offsets[i] relative to the heading, as
 /// documented for RaySensorParams (full circle: 2 pi i / n; else -fov/2 + fov i / (n - 1)).

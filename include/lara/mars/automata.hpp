@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: MIT
+// SPDX-FileCopyrightText: lara contributors
+/// \file
+/// The finite-state agents of the Mars-rover mission (thesis ch. 7): a fixed plan over the
+/// target sites, driven by motor schemas (move-to-goal towards the current target, obstacle
+/// avoidance, a little noise; nav/motor_schemas.hpp).
+///
+/// **The plan** ("nearest likely site first"): from the start, the next site is the one of
+/// largest prior / distance among those not yet in the plan, measured from the previous one.
+/// The agent seeks the first site of the plan that its beliefs (mars/site_beliefs.hpp) have
+/// not ruled out; once it carries the rock it returns to the base.
+///
+/// * `automaton` (non-learning): its beliefs change only by contact: a site is ruled out when
+///   the rover has reached it without picking up the rock.
+/// * `passive-automaton` (passive learning): the same plan, but its beliefs also follow every
+///   detection and non-detection on the way. It skips a site whose belief has fallen below
+///   `skip_below` and heads straight for a site whose belief exceeds `confirm_above`; it never
+///   changes its route to learn more.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "lara/core/agent.hpp"
+#include "lara/core/params.hpp"
+#include "lara/mars/site_beliefs.hpp"
+#include "lara/nav/motor_schemas.hpp"
+#include "lara/sim/mars_rover.hpp"
+
+namespace lara {
+
+struct Scenario;
+
+/// Why a Mars-rover agent cannot act in `s` ("" when it can): it needs the mission fact and
+/// the rover's observation layout (the `mars-rover` problem).
+std::string mars_agent_requirement(const Scenario& s);
+
+/// The schema gains the Mars-rover agents drive with (noise 0.1, the rest MotorSchemaParams').
+MotorSchemaParams mars_schema_defaults();
+
+/// Parameters of the non-learning automaton. Fields, units and limits: the table below.
+struct AutomatonParams {
+  double speed = 1.0;
+  double contact_radius = 0.4;
+  MotorSchemaParams schemas = mars_schema_defaults();
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+template <>
+struct ParamTraits<AutomatonParams> {
+  static constexpr const char* name = "automaton";
+  static auto fields() {
+    using P = AutomatonParams;
+    return std::make_tuple(
+        field("speed", &P::speed).above(0).unit("m/s").doc("driving speed (the rover's max_speed bounds it)"),
+        field("contact_radius", &P::contact_radius).above(0).unit("m")
+            .doc("a site within this of the position estimate, the rock not carried, is empty"),
+        field("schemas", &P::schemas).doc("motor schemas towards the target and around obstacles"));
+  }
+};
+
+/// Parameters of the passive-learning automaton.
+struct PassiveAutomatonParams {
+  AutomatonParams automaton;
+  double skip_below = 0.02;
+  double confirm_above = 0.95;
+  /// Throws std::invalid_argument naming the first bad field.
+  void validate() const;
+};
+
+template <>
+struct ParamTraits<PassiveAutomatonParams> {
+  static constexpr const char* name = "passive_automaton";
+  static auto fields() {
+    using P = PassiveAutomatonParams;
+    return std::make_tuple(field("automaton", &P::automaton).flatten(),
+                           field("skip_below", &P::skip_below).min(0).below(1)
+                               .doc("a site whose belief falls below this is skipped"),
+                           field("confirm_above", &P::confirm_above).above(0).max(1)
+                               .doc("a site whose belief exceeds this is sought at once"));
+  }
+  /// skip_below < confirm_above.
+  static void check(const PassiveAutomatonParams& p);
+};
+
+/// The visiting order of the file comment: site indices, nearest likely first from `from`.
+std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from);
+
+/// Both automata (the file comment); `passive` chooses the passive-learning one.
+class SiteAutomatonAgent final : public Agent {
+ public:
+  /// Plans from the mission's base; the noise schema draws from stream "noise" of `seed`.
+  SiteAutomatonAgent(const MarsRoverMission& mission, const RoverObservationLayout& layout,
+                     const PassiveAutomatonParams& params, bool passive, std::uint64_t seed = 0);
+
+  /// Restarts the beliefs and the plan, then acts on z.
+  void start(const ConstVectorRef& z, VectorRef u) override;
+  /// Updates the beliefs from z, picks the target and drives towards it.
+  void step(double reward, const ConstVectorRef& z, VectorRef u) override;
+  /// Nothing to learn across trials.
+  void end(double reward, const ConstVectorRef& z, Outcome outcome) override;
+  /// "automaton" or "passive-automaton".
+  std::string name() const override { return passive_ ? "passive-automaton" : "automaton"; }
+
+  /// The beliefs after the last observation.
+  const SiteBeliefs& beliefs() const noexcept { return beliefs_; }
+  /// The plan (site indices in visiting order).
+  const std::vector<int>& plan() const noexcept { return plan_; }
+  /// The site sought after the last observation, or -1 while returning to the base.
+  int target() const noexcept { return target_; }
+
+ private:
+  void act(const ConstVectorRef& z, VectorRef u);
+  int choose_target() const;
+
+  MarsRoverMission mission_;
+  RoverObservationLayout layout_;
+  PassiveAutomatonParams params_;
+  bool passive_;
+  SiteBeliefs beliefs_;
+  MotorSchemaController controller_;
+  std::vector<int> plan_;
+  int target_ = -1;
+  Eigen::VectorXd sensed_;  // z with the goal vector pointing at the target
+};
+
+}  // namespace lara
