@@ -85,8 +85,6 @@ def cell(values: list[float], digits: int = 2) -> str:
 
 
 def tables(args, seeds, window, scratch) -> None:
-    import lara
-
     print(f"trials {window[0]}-{window[1]} of 400, seeds {args.seeds}: mean over seeds ± 95% CI [min, max over seeds]\n")
     for scenario in SCENARIOS:
         for prior in PRIORS:
@@ -95,6 +93,8 @@ def tables(args, seeds, window, scratch) -> None:
                    for a in agents}
             reference = None
             if scenario == "triangle":
+                import lara
+
                 problem = lara.make_problem("mars-rover", scenario=scenario, prior=prior)
                 reference = lara.MarsExactReference(problem).expected_energy()
             print(f"### {scenario}, {prior}\n")
@@ -162,10 +162,11 @@ def figures(args, scratch) -> None:
         fig, ax = plt.subplots(figsize=(5.5, 5.5))
         for o in layout.obstacles:
             ax.add_patch(plt.Circle(o.center, o.radius, color="0.6"))
+        total = sum(s.prior for s in layout.sites)
         for k, s in enumerate(layout.sites):
             ax.add_patch(plt.Circle(s.center, s.radius, color="orange"))
             ax.add_patch(plt.Circle(s.center, problem.environment.params.detector.horizon, fill=False, ls=":", color="orange"))
-            ax.annotate(f"site {k} (prior {s.prior:.2f})", s.center + np.array([0.6, 0.3]), fontsize=7)
+            ax.annotate(f"site {k} (prior {s.prior / total:.2f})", s.center + np.array([0.6, 0.3]), fontsize=7)
         ax.add_patch(plt.Circle(layout.base.center, layout.base.radius, color="green", alpha=0.3))
         for a, t in paths.items():
             ax.plot(t["x"], t["y"], lw=1.2, label=f"{a} ({t['x'].size - 1} decisions)")

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'GainDualParams', 'GainDualSolution', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gain_law_control', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_gain', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'DetectionCurve', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'GainDualParams', 'GainDualSolution', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'MarsExactReference', 'MarsReferenceParams', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'complete_knowledge_energy', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gain_law_control', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_gain', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'replay_site_beliefs', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -1214,6 +1214,55 @@ class CriterionKind:
         ...
     @typing.overload
     def __ne__(self, other: CriterionKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class DetectionCurve:
+    """
+    The shape of the rock detector's reliability over distance.
+    
+    Members:
+    
+      QUADRATIC : p0 (1 - (d / horizon)^2), false reports at false_positive
+    
+      ROCKSAMPLE : correct with (1 + 2^(-d / d_half)) / 2
+    """
+    QUADRATIC: typing.ClassVar[DetectionCurve]  # value = <DetectionCurve.QUADRATIC: 0>
+    ROCKSAMPLE: typing.ClassVar[DetectionCurve]  # value = <DetectionCurve.ROCKSAMPLE: 1>
+    __members__: typing.ClassVar[dict[str, DetectionCurve]]  # value = {'QUADRATIC': <DetectionCurve.QUADRATIC: 0>, 'ROCKSAMPLE': <DetectionCurve.ROCKSAMPLE: 1>}
+    @typing.overload
+    def __eq__(self, other: DetectionCurve) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: DetectionCurve) -> bool:
         ...
     @typing.overload
     def __ne__(self, other: typing.Any) -> bool:
@@ -2914,6 +2963,117 @@ class LqrProblem:
         """
     @horizon.setter
     def horizon(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class MarsExactReference:
+    """
+    The least expected energy of a two-site Mars-rover mission by dynamic programming over (grid position, belief in site 0).
+    """
+    def __init__(self, scenario: Scenario, params: MarsReferenceParams = ...) -> None:
+        """
+        Solves the scenario's mission from its start (two sites, a detector without false reports; the GIL is released).
+        """
+    def __repr__(self) -> str:
+        ...
+    def expected_energy(self) -> float:
+        """
+        The least expected energy from the start with the prior belief.
+        """
+    def known_energy(self, site: typing.SupportsInt | typing.SupportsIndex, x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Energy from the node nearest (x, y) once the rock is known at `site` (-1: carried home).
+        """
+    def value(self, x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex, b0: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        The least expected energy from (x, y) with belief b0 in site 0 (bilinear between nodes).
+        """
+    @property
+    def nodes(self) -> int:
+        """
+        Free grid nodes.
+        """
+    @property
+    def sweeps(self) -> int:
+        """
+        Value-iteration sweeps taken.
+        """
+class MarsReferenceParams:
+    """
+    Discretisation of the Mars rover's exact reference (mars/exact_reference.hpp).
+    
+    Fields (keyword arguments of the constructor):
+        cell: grid spacing of the positions (default 0.5; > 0; m)
+        belief_points: grid points of b = P(rock at site 0) over [0, 1] (default 101; [3, 100001])
+        speed_levels: moves go at max speed times 1/n, 2/n, ..., 1 (default 2; [1, 16])
+        tolerance: value iteration stops when no value changes by more (default 1e-09; > 0)
+        max_sweeps: bound on value-iteration sweeps (default 100000; [1, 100000000])
+    """
+    __hash__: typing.ClassVar[None] = None
+    @staticmethod
+    def describe() -> list:
+        """
+        The description of every field (nested ones dotted): key, type, default, range, unit, doc.
+        """
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, **kwargs) -> None:
+        """
+        The defaults, with any of the fields given by keyword: MarsReferenceParams(field=value, ...); a value out of its range raises ValueError naming the field.
+        """
+    def __reduce__(self):
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def _fields(self) -> dict:
+        """
+        The fields as a dict.
+        """
+    def validate(self) -> None:
+        """
+        Raise ValueError naming the first field out of its range (or breaking a rule between fields).
+        """
+    @property
+    def belief_points(self) -> int:
+        """
+        grid points of b = P(rock at site 0) over [0, 1] (default 101; [3, 100001])
+        """
+    @belief_points.setter
+    def belief_points(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def cell(self) -> float:
+        """
+        grid spacing of the positions (default 0.5; > 0; m)
+        """
+    @cell.setter
+    def cell(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_sweeps(self) -> int:
+        """
+        bound on value-iteration sweeps (default 100000; [1, 100000000])
+        """
+    @max_sweeps.setter
+    def max_sweeps(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed_levels(self) -> int:
+        """
+        moves go at max speed times 1/n, 2/n, ..., 1 (default 2; [1, 16])
+        """
+    @speed_levels.setter
+    def speed_levels(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        value iteration stops when no value changes by more (default 1e-09; > 0)
+        """
+    @tolerance.setter
+    def tolerance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class ModelOutcome:
     """
@@ -5661,7 +5821,9 @@ class TargetDetectorParams:
     Fields (keyword arguments of the constructor):
         horizon: perception horizon: nothing is detected beyond it (default 3; > 0; m)
         p0: detection probability at distance 0 (p(d) = p0 (1 - (d / horizon)^2)) (default 0.9; [0, 1])
-        false_positive: false report per site within the horizon and decision (default 0; [0, 1])
+        false_positive: quadratic: false report per site within the horizon and decision (default 0; [0, 1])
+        curve: quadratic: p0 (1 - (d / horizon)^2); rocksample: correct with (1 + 2^(-d / d_half)) / 2 (default "quadratic"; quadratic | rocksample)
+        d_half: rocksample: distance at which the accuracy's excess over 1/2 halves (default 1; > 0; m)
     """
     __hash__: typing.ClassVar[None] = None
     @staticmethod
@@ -5692,9 +5854,25 @@ class TargetDetectorParams:
         Raise ValueError naming the first field out of its range (or breaking a rule between fields).
         """
     @property
+    def curve(self) -> DetectionCurve:
+        """
+        quadratic: p0 (1 - (d / horizon)^2); rocksample: correct with (1 + 2^(-d / d_half)) / 2 (default "quadratic"; quadratic | rocksample)
+        """
+    @curve.setter
+    def curve(self, arg1: DetectionCurve) -> None:
+        ...
+    @property
+    def d_half(self) -> float:
+        """
+        rocksample: distance at which the accuracy's excess over 1/2 halves (default 1; > 0; m)
+        """
+    @d_half.setter
+    def d_half(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def false_positive(self) -> float:
         """
-        false report per site within the horizon and decision (default 0; [0, 1])
+        quadratic: false report per site within the horizon and decision (default 0; [0, 1])
         """
     @false_positive.setter
     def false_positive(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -6588,6 +6766,10 @@ def agent_names(scenario: Scenario) -> list[str]:
     """
     The agents that can act in a scenario.
     """
+def complete_knowledge_energy(scenario: Scenario, x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex, beliefs: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+    """
+    sum_k b_k (energy straight to touch site k, then home): the value of complete knowledge.
+    """
 def current_scene(world: RoverWorld) -> WorldScene:
     """
     The world's current rover, rays, collisions and rock as a WorldScene (no trajectory).
@@ -6682,6 +6864,10 @@ def registry() -> dict:
     """
     Every registered problem, agent, approximator and perception function, with their parameters (key, type, default, range, unit, doc), as plain dicts and lists.
     """
+def replay_site_beliefs(scenario: Scenario, positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], carrying: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], flags: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], contact_radius: typing.SupportsFloat | typing.SupportsIndex = 0.4, detections: bool = True) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    The beliefs over the sites after each recorded observation (one row per decision: the position estimate, whether the rock is carried, one flag per site), as the Mars-rover agents update them.
+    """
 def run_episode(env: typing.Any, task: typing.Any, agent: typing.Any, seed: typing.SupportsInt | typing.SupportsIndex = 0, stream: typing.SupportsInt | typing.SupportsIndex = 0, max_steps: typing.SupportsInt | typing.SupportsIndex = 0) -> EpisodeResult:
     """
     Run one trial of lara's C++ episode loop (SPEC section 1) with generator Rng(seed, stream) and return its EpisodeResult. Each of env, task and agent may be a lara object (a simulator, a task, a C++ agent) or a Python object following the PythonEnvironment / PythonTask / Agent protocol (agent: start(z) -> u, step(reward, z) -> u, end(reward, z, outcome)). The experiment runner's trial t of replication r uses seed s_r and stream t. max_steps = 0 uses the task's time limit. The GIL is released while only C++ code runs.
@@ -6723,4 +6909,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1631
+_one_line_functions: int = 1677

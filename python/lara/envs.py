@@ -78,7 +78,9 @@ def _draw_pendulum(env: "LaraEnv") -> np.ndarray:
     return img
 
 
-def _draw_rover_world(env: "LaraEnv") -> np.ndarray:
+def _draw_rover_world(env: "LaraEnv", mission: bool = False) -> np.ndarray:
+    """The terrain from above: obstacles grey, the rover red; the goal green, or for a mission
+    (``mission``) the sites orange (while they may hold the rock) and the base green."""
     world = env.environment
     layout = world.layout
     size = 200
@@ -94,7 +96,12 @@ def _draw_rover_world(env: "LaraEnv") -> np.ndarray:
 
     for o in layout.obstacles:
         disc(o.center, o.radius, (90, 90, 90))
-    disc(layout.goal, 0.5, (0, 160, 0))
+    if mission:
+        disc(layout.base.center, layout.base.radius, (120, 200, 120))
+        for site in layout.sites:
+            disc(site.center, site.radius, (230, 150, 30))
+    else:
+        disc(layout.goal, 0.5, (0, 160, 0))
     disc(world.state[:2], world.params.rover.radius, (200, 40, 40))
     return img
 
@@ -105,6 +112,7 @@ _DRAWINGS: Dict[str, Callable[["LaraEnv"], np.ndarray]] = {
     "double-integrator": _draw_double_integrator,
     "double-integrator-unknown-mass": _draw_double_integrator,
     "integrator-unknown-gain": _draw_integrator,
+    "mars-rover": lambda env: _draw_rover_world(env, mission=True),
     "pendulum": _draw_pendulum,
     "rover-navigation": _draw_rover_world,
 }

@@ -5,6 +5,7 @@ navigation and mission tasks, the motor-schema baseline and SVG rendering (see d
 
 from lara._core import (
     AnalyticRayCaster,
+    DetectionCurve,
     Disc,
     DriveKind,
     MotorSchemaParams,
@@ -36,7 +37,7 @@ from lara._core import (
 )
 
 __all__ = [
-    "AnalyticRayCaster", "Disc", "DriveKind", "MotorSchemaParams", "NavigationTask", "NavigationTaskParams",
+    "AnalyticRayCaster", "DetectionCurve", "Disc", "DriveKind", "MotorSchemaParams", "NavigationTask", "NavigationTaskParams",
     "OdometryParams", "PhysicsParams", "RayBackend", "RaySensorParams", "RoverMissionTask",
     "RoverMissionTaskParams", "RoverParams", "RoverWorld", "RoverWorldParams", "SvgOptions",
     "TargetDetectorParams", "TargetSite",

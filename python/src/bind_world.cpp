@@ -93,6 +93,9 @@ void bind_world(py::module_& m) {
   py::enum_<RayBackend>(m, "RayBackend", "What casts the range sensor's rays.")
       .value("BOX2D", RayBackend::Box2D, "Box2D's ray cast")
       .value("ANALYTIC", RayBackend::Analytic, "AnalyticRayCaster, identical results");
+  py::enum_<DetectionCurve>(m, "DetectionCurve", "The shape of the rock detector's reliability over distance.")
+      .value("QUADRATIC", DetectionCurve::Quadratic, "p0 (1 - (d / horizon)^2), false reports at false_positive")
+      .value("ROCKSAMPLE", DetectionCurve::RockSample, "correct with (1 + 2^(-d / d_half)) / 2");
   py::enum_<RockState>(m, "RockState", "Where the rock of the rover mission is.")
       .value("ON_SITE", RockState::OnSite)
       .value("CARRIED", RockState::Carried)

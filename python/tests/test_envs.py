@@ -17,13 +17,14 @@ LARA_IDS = sorted(i for i in gymnasium.registry if i.startswith("lara/"))
 def test_every_problem_and_preset_is_registered_with_its_time_limit():
     assert LARA_IDS == ["lara/DoubleIntegrator-v0", "lara/DoubleIntegratorUnknownMass-v0",
                         "lara/DoubleIntegratorUnknownMassUnknownParameter-v0", "lara/IntegratorUnknownGain-v0",
-                        "lara/IntegratorUnknownGainUncertain-v0", "lara/Pendulum-v0",
+                        "lara/IntegratorUnknownGainUncertain-v0", "lara/MarsRover-v0", "lara/Pendulum-v0",
                         "lara/PendulumDoya-v0", "lara/PendulumGymnasiumV1-v0", "lara/RoverNavigation-v0"]
     assert gymnasium.spec("lara/DoubleIntegratorUnknownMass-v0").max_episode_steps == 60
     assert gymnasium.spec("lara/IntegratorUnknownGain-v0").max_episode_steps == 30
     assert gymnasium.spec("lara/Pendulum-v0").max_episode_steps == 400
     assert gymnasium.spec("lara/PendulumGymnasiumV1-v0").max_episode_steps == 200
     assert gymnasium.spec("lara/PendulumDoya-v0").max_episode_steps == 2000
+    assert gymnasium.spec("lara/MarsRover-v0").max_episode_steps == 3000
     # 1.5 times the exact LQR optimum, the thesis's target for learners.
     assert gymnasium.spec("lara/DoubleIntegrator-v0").reward_threshold == pytest.approx(-1.5 * 1.439432, rel=1e-6)
     assert gymnasium.spec("lara/RoverNavigation-v0").reward_threshold is None

@@ -64,16 +64,20 @@ TEST_CASE("learning: every chapter-4 configuration improves in a reduced run", "
 }
 
 TEST_CASE("learning: every experiment file in experiments/ loads and validates", "[unit]") {
+  // experiments/gymnasium/ needs the Python module (python/tests check it); sweeps/ holds
+  // sweep files.
   namespace fs = std::filesystem;
   int files = 0;
-  for (const fs::directory_entry& e : fs::directory_iterator(std::string(LARA_TEST_DATA_DIR) + "/../../experiments")) {
-    if (e.path().extension() != ".toml") continue;
-    INFO(e.path().string());
-    ExperimentOverrides o;
-    o.trials = 1;
-    o.replications = 1;
-    CHECK_NOTHROW(load_experiment_file(e.path().string(), o));
-    ++files;
+  for (const char* folder : {"/../../experiments", "/../../experiments/mars-rover"}) {
+    for (const fs::directory_entry& e : fs::directory_iterator(std::string(LARA_TEST_DATA_DIR) + folder)) {
+      if (e.path().extension() != ".toml") continue;
+      INFO(e.path().string());
+      ExperimentOverrides o;
+      o.trials = 1;
+      o.replications = 1;
+      CHECK_NOTHROW(load_experiment_file(e.path().string(), o));
+      ++files;
+    }
   }
-  CHECK(files >= 16);
+  CHECK(files >= 20);
 }
