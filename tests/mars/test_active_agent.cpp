@@ -115,8 +115,8 @@ TEST_CASE("active rover: its default approximator is the tuned one, and keys rep
   const auto other = read_agent("active-rover", Config::parse_string("[approximator]\nkind = \"instance-based\"\n", "inline"));
   CHECK(std::any_cast<const ActiveRoverParams&>(other->params).approximator.kind == "instance-based");
   // The belief inputs are skewed unless the table skews them itself.
-  const MarsRoverMission& m = *mars().find<MarsRoverMission>();
-  const ApproximatorSpec spec = ActiveRoverAgent::value_spec(m, p);
+  const Scenario s = mars();
+  const ApproximatorSpec spec = ActiveRoverAgent::value_spec(*s.find<MarsRoverMission>(), p);
   CHECK(spec.skewing.kind == SkewKind::power);
   CHECK(spec.skewing.strength == std::vector<double>{1.0, 1.0, 2.0});
 }
