@@ -139,15 +139,7 @@ void ActiveRoverAgent::act(const ConstVectorRef& z, VectorRef u) {
     }
     held_.advance();
   }
-  sensed_ = z;
-  sensed_.segment<2>(layout_.goal) = target - p;
-  controller_.act(sensed_, u);
-  if (layout_.drive == DriveKind::Holonomic) {
-    const double norm = u.norm();
-    if (norm > speed) u *= speed / norm;
-  } else {
-    u(0) = std::min(u(0), speed);
-  }
+  drive_to(controller_, layout_, z, target, speed, sensed_, u);
 }
 
 void ActiveRoverAgent::start(const ConstVectorRef& z, VectorRef u) {

@@ -30,6 +30,19 @@ void ParamTraits<PassiveAutomatonParams>::check(const PassiveAutomatonParams& p)
              ") must be below confirm_above (", detail::format_number(p.confirm_above), ")");
 }
 
+void drive_to(MotorSchemaController& controller, const RoverObservationLayout& layout, const ConstVectorRef& z,
+              const Eigen::Vector2d& target, double speed, Eigen::VectorXd& sensed, VectorRef u) {
+  sensed = z;
+  sensed.segment<2>(layout.goal) = target - Eigen::Vector2d(z(layout.position), z(layout.position + 1));
+  controller.act(sensed, u);
+  if (layout.drive == DriveKind::Holonomic) {
+    const double norm = u.norm();
+    if (norm > speed) u *= speed / norm;
+  } else {
+    u(0) = std::min(u(0), speed);
+  }
+}
+
 std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from) {
   std::vector<int> plan;
   std::vector<bool> taken(mission.sites.size(), false);
@@ -95,18 +108,8 @@ void SiteAutomatonAgent::act(const ConstVectorRef& z, VectorRef u) {
              layout_.size);
   beliefs_.update(z);
   target_ = choose_target();
-  const Eigen::Vector2d p(z(layout_.position), z(layout_.position + 1));
   const Eigen::Vector2d goal = target_ < 0 ? mission_.base : mission_.sites[static_cast<std::size_t>(target_)];
-  sensed_ = z;
-  sensed_.segment<2>(layout_.goal) = goal - p;
-  controller_.act(sensed_, u);
-  const double speed = std::min(params_.automaton.speed, mission_.max_speed);
-  if (layout_.drive == DriveKind::Holonomic) {
-    const double norm = u.norm();
-    if (norm > speed) u *= speed / norm;
-  } else {
-    u(0) = std::min(u(0), speed);
-  }
+  drive_to(controller_, layout_, z, goal, std::min(params_.automaton.speed, mission_.max_speed), sensed_, u);
 }
 
 void SiteAutomatonAgent::start(const ConstVectorRef& z, VectorRef u) {

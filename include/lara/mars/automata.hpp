@@ -87,6 +87,12 @@ struct ParamTraits<PassiveAutomatonParams> {
   static void check(const PassiveAutomatonParams& p);
 };
 
+/// Steers by the motor schemas towards `target` (the goal vector of z replaced by target minus
+/// the position estimate, in the scratch `sensed`) and caps the speed at `speed`: the holonomic
+/// command's norm, the differential drive's forward speed. Every Mars-rover agent drives so.
+void drive_to(MotorSchemaController& controller, const RoverObservationLayout& layout, const ConstVectorRef& z,
+              const Eigen::Vector2d& target, double speed, Eigen::VectorXd& sensed, VectorRef u);
+
 /// The visiting order of the file comment: site indices, nearest likely first from `from`.
 std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from);
 
