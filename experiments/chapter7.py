@@ -6,8 +6,8 @@
     python3 experiments/chapter7.py [--seeds 100-109] [--window 201-400] [--out DIR]
                                     [--figures docs/figures]
 
-Runs experiments/mars-rover/{automaton,passive-automaton,active-rover,mars-dp}.toml (mars-dp in
-the two-site scenarios only) for every scenario (collinear, triangle, cluttered) and prior
+Runs experiments/mars-rover/{automaton,passive-automaton,passive-likely,active-rover,mars-dp}.toml
+(mars-dp in the two-site scenarios only) for every scenario (collinear, triangle, cluttered) and prior
 (equal, lower-left-90), once per base seed (`lara run FILE --seed S`, one replication of 400
 trials). The response of a seed is the mean over the trials of the window (default 201-400,
 after 200 trials of learning) of energy, delivered, collisions and time. A table row gives the
@@ -17,6 +17,7 @@ sites trial by trial for every agent). The triangle rows add the exact reference
 energy (lara.MarsExactReference, default grid) and each agent's ratio to it.
 
 With --figures, also writes (from seed --figure-seed, default 100):
+* chapter7-automata.png: the two finite-state agents as state diagrams (two sites, plan p1, p2);
 * chapter7-detection.png: the detector's probability of reporting the rock over distance
   (the quadratic default and the RockSample option);
 * chapter7-trajectories-<scenario>-<prior>.png: one trial with the rock at the far site, every
@@ -44,7 +45,7 @@ from seeds import dump_toml, parse_range  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 FILES = HERE / "mars-rover"
-AGENTS = ["automaton", "passive-automaton", "active-rover", "mars-dp"]
+AGENTS = ["automaton", "passive-automaton", "passive-likely", "active-rover", "mars-dp"]
 SCENARIOS = ["collinear", "triangle", "cluttered"]
 PRIORS = ["equal", "lower-left-90"]
 METRICS = ["energy", "delivered", "collisions", "time"]
@@ -111,11 +112,49 @@ def tables(args, seeds, window, scratch) -> None:
                 print(f"| exact reference (expected) | {reference:.2f} | | | | 1 |")
             print()
             for better, worse in [("passive-automaton", "automaton"), ("active-rover", "passive-automaton"),
-                                  ("active-rover", "automaton")] + ([("mars-dp", "passive-automaton")] if two_sites(scenario) else []):
+                                  ("active-rover", "automaton"), ("active-rover", "passive-likely")] + ([("mars-dp", "passive-automaton")] if two_sites(scenario) else []):
                 diff = [per[better][s]["energy"] - per[worse][s]["energy"] for s in seeds]
                 success = [per[better][s]["delivered"] - per[worse][s]["delivered"] for s in seeds]
                 print(f"* energy, {better} - {worse}: {cell(diff, 3)}; delivered: {cell(success, 3)}")
             print()
+
+
+def automata_figure(plt, path: pathlib.Path) -> None:
+    """The automata of mars/automata.hpp drawn as state diagrams for a two-site plan (p1, p2):
+    the non-learning one moves on by contact only; the passive one also by its beliefs b."""
+    states = {"seek p1": (0.2, 0.75), "seek p2": (0.8, 0.75), "return to base": (0.5, 0.35), "delivered": (0.5, 0.08)}
+    contact = [("seek p1", "seek p2", "p1 reached,\nno rock", 0.0), ("seek p1", "return to base", "rock\npicked up", 0.0),
+               ("seek p2", "return to base", "rock\npicked up", 0.0), ("return to base", "delivered", "base reached", 0.0)]
+    beliefs = [("seek p1", "seek p2", "b(p1) <= 0.02\nor b(p2) > 0.95", 0.35),
+               ("seek p2", "seek p1", "b(p1) > 0.02 again\nor b(p1) > 0.95", 0.35)]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    for ax, (title, edges) in zip(axes, [("automaton (non-learning): moves on by contact", contact),
+                                         ("passive-automaton: also by its beliefs b", contact + beliefs)]):
+        ax.set_axis_off()
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1)
+        ax.set_title(title, fontsize=9)
+        for name, (x, y) in states.items():
+            ax.text(x, y, name, ha="center", va="center", fontsize=9,
+                    bbox=dict(boxstyle="round,pad=0.5", fc="lightyellow" if name != "delivered" else "honeydew", ec="0.3"))
+        ax.annotate("start", xy=(0.2, 0.81), xytext=(0.2, 0.97), ha="center", fontsize=8,
+                    arrowprops=dict(arrowstyle="->", color="0.3"))
+        for a, b, label, bend in edges:
+            (xa, ya), (xb, yb) = states[a], states[b]
+            color = "tab:blue" if bend else "0.2"
+            ax.annotate("", xy=(xb, yb), xytext=(xa, ya),
+                        arrowprops=dict(arrowstyle="->", color=color, shrinkA=22, shrinkB=22,
+                                        connectionstyle=f"arc3,rad={bend}"))
+            mx, my = (xa + xb) / 2, (ya + yb) / 2
+            if bend:
+                my += -0.16 if xb > xa else 0.17  # arc3 with rad > 0 bends to the right of the way
+            ax.text(mx, my, label, ha="center", va="center", fontsize=7, color=color,
+                    bbox=dict(fc="white", ec="none", alpha=0.8))
+    fig.suptitle("the finite-state agents; plan p1, p2: nearest first (or likely-nearest); "
+                 "a site reached without the rock is ruled out", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def figures(args, scratch) -> None:
@@ -131,6 +170,7 @@ def figures(args, scratch) -> None:
     out = args.figures
     out.mkdir(parents=True, exist_ok=True)
     seed = args.figure_seed
+    automata_figure(plt, out / "chapter7-automata.png")
 
     d = np.linspace(0, 4, 200)
     fig, ax = plt.subplots(figsize=(5, 3.2))
@@ -150,10 +190,11 @@ def figures(args, scratch) -> None:
         problem = lara.make_problem("mars-rover", scenario=scenario, prior=prior)
         layout = problem.environment.layout
         agents = [a for a in AGENTS if a != "mars-dp" or two_sites(scenario)]
-        # The trial to show: the first in the window whose rock lies at the far site (not 0).
+        # The trial to show: the first in the window whose rock lies at the site farthest from the base.
+        far = max(range(len(layout.sites)), key=lambda k: np.hypot(*(layout.sites[k].center - layout.base.center)))
         folder = run("automaton", scenario, prior, seed, scratch, args.lara)
         rows = [r for r in csv.DictReader(open(folder / "trials.csv")) if int(r["trial"]) > 200]
-        trial = next(int(r["trial"]) for r in rows if r["rock_site"] != "0")
+        trial = next(int(r["trial"]) for r in rows if int(float(r["rock_site"])) == far)
         paths = {}
         for a in agents:
             f = run(a, scenario, prior, seed, scratch / "recorded" / str(trial), args.lara, record=(trial,))
@@ -173,7 +214,7 @@ def figures(args, scratch) -> None:
         ax.set_xlim(layout.lower[0], layout.upper[0])
         ax.set_ylim(layout.lower[1], layout.upper[1])
         ax.set_aspect("equal")
-        ax.set_title(f"{scenario}, {prior}: trial {trial} at seed {seed} (rock at the far site)", fontsize=8)
+        ax.set_title(f"{scenario}, {prior}: trial {trial} at seed {seed} (rock at the far site, {far})", fontsize=8)
         ax.legend(fontsize=7, loc="upper left")
         fig.tight_layout()
         fig.savefig(out / f"chapter7-trajectories-{scenario}-{prior}.png", dpi=120)

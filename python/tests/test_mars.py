@@ -25,10 +25,10 @@ def test_every_mars_agent_delivers_the_rock():
 
 
 def test_belief_replay_matches_bayes_by_hand():
-    # Triangle: site 0 at (4, 9), site 1 at (14, 16); from 1.5 m east of site 0, site 1 out of
+    # Triangle: site 0 at (6, 4), site 1 at (16, 11); from 1.5 m east of site 0, site 1 out of
     # view: p(1.5) = 0.9 (1 - 0.25) = 0.675, so a silent look leaves 0.5 * 0.325 against 0.5.
     scenario = lara.make_problem("mars-rover")
-    positions = np.array([[5.5, 9.0], [6.0, 9.0]])
+    positions = np.array([[7.5, 4.0], [8.0, 4.0]])
     b = lara.replay_site_beliefs(scenario, positions, np.zeros(2), np.zeros((2, 2)))
     assert b[0, 0] == pytest.approx(0.5 * 0.325 / (0.5 * 0.325 + 0.5), rel=1e-12)
     # Then 2 m away: p(2) = 0.5.
@@ -48,11 +48,12 @@ def test_exact_reference_lies_between_knowing_and_not_looking():
     scenario = lara.make_problem("mars-rover")
     params = lara.MarsReferenceParams(cell=1.0, belief_points=21)
     ref = lara.MarsExactReference(scenario, params)
-    c0, c1 = ref.known_energy(0, 10, 2), ref.known_energy(1, 10, 2)
+    # From the base at (10, 18).
+    c0, c1 = ref.known_energy(0, 10, 18), ref.known_energy(1, 10, 18)
     v = ref.expected_energy()
     assert 0.5 * (c0 + c1) < v < 0.5 * c0 + 0.5 * (c0 + c1)
-    assert ref.value(10, 2, 1.0) == pytest.approx(c0)
-    assert ref.value(10, 2, 0.0) == pytest.approx(c1)
+    assert ref.value(10, 18, 1.0) == pytest.approx(c0)
+    assert ref.value(10, 18, 0.0) == pytest.approx(c1)
     with pytest.raises(ValueError, match="needs exactly two sites"):
         lara.MarsExactReference(lara.make_problem("mars-rover", scenario="cluttered"), params)
 

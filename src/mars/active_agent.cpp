@@ -14,7 +14,7 @@ namespace lara {
 
 ApproximatorSpec active_rover_approximator_default() {
   CaseBasedParams p;
-  p.cases = 5000;
+  p.cases = 10000;
   p.k = 8;
   p.sigma = 0.03;
   return ApproximatorSpec{"case-based", p, {}, std::nullopt};

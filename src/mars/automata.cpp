@@ -43,7 +43,7 @@ void drive_to(MotorSchemaController& controller, const RoverObservationLayout& l
   }
 }
 
-std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from) {
+std::vector<int> site_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from, SitePlan rule) {
   std::vector<int> plan;
   std::vector<bool> taken(mission.sites.size(), false);
   Eigen::Vector2d here = from;
@@ -53,7 +53,8 @@ std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eige
     for (std::size_t k = 0; k < mission.sites.size(); ++k) {
       if (taken[k]) continue;
       // A site at the current point has an unbounded score; 1e-9 m keeps the ratio finite.
-      const double score = mission.priors[k] / std::max((mission.sites[k] - here).norm(), 1e-9);
+      const double weight = rule == SitePlan::LikelyNearest ? mission.priors[k] : 1.0;
+      const double score = weight / std::max((mission.sites[k] - here).norm(), 1e-9);
       if (score > best_score) {
         best_score = score;
         best = static_cast<int>(k);
@@ -115,7 +116,7 @@ void SiteAutomatonAgent::act(const ConstVectorRef& z, VectorRef u) {
 void SiteAutomatonAgent::start(const ConstVectorRef& z, VectorRef u) {
   beliefs_.reset();
   controller_.restart();
-  plan_ = nearest_likely_plan(mission_, Eigen::Vector2d(z(layout_.position), z(layout_.position + 1)));
+  plan_ = site_plan(mission_, Eigen::Vector2d(z(layout_.position), z(layout_.position + 1)), params_.automaton.plan);
   act(z, u);
 }
 
@@ -128,7 +129,7 @@ void SiteAutomatonAgent::end(double /*reward*/, const ConstVectorRef& /*z*/, Out
 LARA_REGISTRATION(agents_mars_automata) {
   register_agent(AgentEntry::of<AutomatonParams>(
       "automaton",
-      "Mars rover: visits the sites nearest likely first, learning only by reaching them (non-learning finite-state "
+      "Mars rover: visits the sites nearest first (or weighed by the prior), learning only by reaching them (non-learning finite-state "
       "agent)",
       mars_agent_requirement,
       [](const AutomatonParams& p, const Scenario& s, std::uint64_t seed) {

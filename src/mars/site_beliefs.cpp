@@ -67,11 +67,14 @@ void SiteBeliefs::update(const Eigen::Vector2d& position, bool carrying, const E
              position.y(), ")");
   for (Eigen::Index k = 0; k < n; ++k) distances_(k) = (position - sites_[static_cast<std::size_t>(k)]).norm();
   if (carrying) {
-    Eigen::Index nearest = 0;
-    distances_.minCoeff(&nearest);
-    beliefs_.setZero();
-    beliefs_(nearest) = 1.0;
-    carrying_ = true;
+    // Pinned once, where the rock was picked up; on the way home other sites come nearer.
+    if (!carrying_) {
+      Eigen::Index nearest = 0;
+      distances_.minCoeff(&nearest);
+      beliefs_.setZero();
+      beliefs_(nearest) = 1.0;
+      carrying_ = true;
+    }
     return;
   }
   carrying_ = false;

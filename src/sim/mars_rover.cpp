@@ -16,8 +16,6 @@ WorldLayout mars_rover_world(MarsScenario scenario, MarsPrior prior) {
   w.lower = {0.0, 0.0};
   w.upper = {20.0, 20.0};
   w.base = Disc{{10.0, 2.0}, 1.0};
-  w.start = w.base.center;
-  w.goal = w.base.center;
   auto site = [&w](double x, double y) { w.sites.push_back(TargetSite{{x, y}, 0.5, 1.0}); };
   switch (scenario) {
     case MarsScenario::Collinear:
@@ -25,8 +23,11 @@ WorldLayout mars_rover_world(MarsScenario scenario, MarsPrior prior) {
       site(10.0, 15.0);
       break;
     case MarsScenario::Triangle:
-      site(4.0, 9.0);
-      site(14.0, 16.0);
+      // The base at the top; site 0, lower left, is the farther one, so that the 90 % prior
+      // pulls away from the nearest-first plan (docs/results-chapter7.md, "The triangle").
+      w.base.center = {10.0, 18.0};
+      site(6.0, 4.0);
+      site(16.0, 11.0);
       break;
     case MarsScenario::Cluttered:
       site(4.0, 10.0);
@@ -39,6 +40,8 @@ WorldLayout mars_rover_world(MarsScenario scenario, MarsPrior prior) {
         w.obstacles.push_back(Disc{{x, y}, r});
       break;
   }
+  w.start = w.base.center;
+  w.goal = w.base.center;
   if (prior == MarsPrior::LowerLeft90) {
     const double rest = 0.1 / static_cast<double>(w.sites.size() - 1);
     for (std::size_t k = 0; k < w.sites.size(); ++k) w.sites[k].prior = k == 0 ? 0.9 : rest;

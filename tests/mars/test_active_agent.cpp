@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "lara/approx/case_based.hpp"
 #include "lara/core/config.hpp"
@@ -109,7 +111,7 @@ TEST_CASE("active rover: its default approximator is the tuned one, and keys rep
   const auto config = read_agent("active-rover", table);
   const auto& p = std::any_cast<const ActiveRoverParams&>(config->params);
   const auto& cb = std::any_cast<const CaseBasedParams&>(p.approximator.params);
-  CHECK(cb.cases == 5000);
+  CHECK(cb.cases == 10000);
   CHECK(cb.sigma == 0.05);
   // Another kind starts from its own defaults.
   const auto other = read_agent("active-rover", Config::parse_string("[approximator]\nkind = \"instance-based\"\n", "inline"));
@@ -140,20 +142,26 @@ TEST_CASE("active rover: deterministic, and frozen when learning is off", "[inte
 }
 
 TEST_CASE("active rover: after learning it spends less energy than the passive automaton in the triangle", "[integration]") {
-  // Equal priors, seed 1: 200 trials of learning, then trials 201-400 measured against the
-  // passive automaton's on the same rock sites. Measured: 29.64 against 30.02; the assertion
-  // asks for a paired difference of at least -0.15.
-  const Scenario s = mars();
-  auto active = make_agent("active-rover", s, Config(), 1);
-  auto passive = make_agent("passive-automaton", s, Config(), 1);
-  const Run learning = run(s, *active, 1, 1, 200);
-  CHECK(learning.delivered == 200);
-  const Run a = run(s, *active, 1, 201, 400), p = run(s, *passive, 1, 201, 400);
-  WARN("active " << a.energy << " passive " << p.energy);
-  CHECK(a.delivered == 200);
-  CHECK(a.energy < p.energy - 0.15);
-  // Within 1.15 of the exact reference's expected energy (28.55 at its default grid).
-  CHECK(a.energy < 1.15 * 28.55);
+  // Seed 1: 200 trials of learning, then trials 201-400 measured against the passive
+  // automaton's on the same rock sites. Measured: equal priors 28.69 against 28.88 (the
+  // detour to confirm); 90 % on the far site 33.46 against 36.43 (the prior overrides the
+  // nearest-first plan). The assertions ask for -0.1 and -2, and for 1.15 times the exact
+  // reference's expected energy at its default grid (28.55 and 33.49).
+  const std::pair<const char*, std::pair<double, double>> cases[] = {{"equal", {0.1, 28.55}},
+                                                                     {"lower-left-90", {2.0, 33.49}}};
+  for (const auto& [prior, margin_reference] : cases) {
+    const auto [margin, reference] = margin_reference;
+    const Scenario s = mars(std::string("prior = \"") + prior + "\"\n");
+    auto active = make_agent("active-rover", s, Config(), 1);
+    auto passive = make_agent("passive-automaton", s, Config(), 1);
+    const Run learning = run(s, *active, 1, 1, 200);
+    CHECK(learning.delivered == 200);
+    const Run a = run(s, *active, 1, 201, 400), p = run(s, *passive, 1, 201, 400);
+    WARN(prior << ": active " << a.energy << " passive " << p.energy);
+    CHECK(a.delivered == 200);
+    CHECK(a.energy < p.energy - margin);
+    CHECK(a.energy < 1.15 * reference);
+  }
 }
 
 TEST_CASE("active rover: delivers in the cluttered scenario without collisions", "[integration]") {

@@ -99,15 +99,17 @@ TEST_CASE("mars rover: the problem's metrics follow the instance's energy costs"
   CHECK(t.result.total_reward == Approx(100.0 - t.metrics[1]).epsilon(1e-9));
 }
 
-TEST_CASE("mars rover: the plan visits the nearest likely site first", "[unit]") {
+TEST_CASE("mars rover: the plans visit the nearest site, or the nearest likely one, first", "[unit]") {
   MarsRoverMission m;
   m.sites = {Eigen::Vector2d(0, 10), Eigen::Vector2d(0, 2), Eigen::Vector2d(0, 5)};
   m.priors = {0.5, 0.1, 0.4};
-  // From the origin: scores 0.05, 0.05 (tie: the first), 0.08 -> site 2; from (0, 5): site 0
+  // Nearest: 2 m, then 3 m on, then 5 m on, whatever the priors.
+  CHECK(site_plan(m, Eigen::Vector2d(0, 0), SitePlan::Nearest) == std::vector<int>{1, 2, 0});
+  // Likely-nearest from the origin: scores 0.05, 0.05, 0.08 -> site 2; from (0, 5): site 0
   // (0.5 / 5 = 0.1) before site 1 (0.1 / 3).
-  CHECK(nearest_likely_plan(m, Eigen::Vector2d(0, 0)) == std::vector<int>{2, 0, 1});
+  CHECK(site_plan(m, Eigen::Vector2d(0, 0), SitePlan::LikelyNearest) == std::vector<int>{2, 0, 1});
   m.priors = {1.0 / 3, 1.0 / 3, 1.0 / 3};
-  CHECK(nearest_likely_plan(m, Eigen::Vector2d(0, 0)) == std::vector<int>{1, 2, 0});
+  CHECK(site_plan(m, Eigen::Vector2d(0, 0), SitePlan::LikelyNearest) == std::vector<int>{1, 2, 0});
 }
 
 TEST_CASE("mars rover: both automata deliver the rock in every scenario, deterministically", "[integration]") {
@@ -129,7 +131,7 @@ TEST_CASE("mars rover: both automata deliver the rock in every scenario, determi
 
 TEST_CASE("mars rover: in the triangle the passive automaton spends less energy than the automaton", "[integration]") {
   // Equal priors, 40 trials at seed 1 (the same rock sites for both: the initial-state stream
-  // draws them). Measured: 30.74 against 29.65 over 200 trials at seed 100; the assertion asks
+  // draws them). Measured: 30.37 against 29.30 over 200 trials at seeds 100-109; the assertion asks
   // for half of that difference.
   const Scenario s = mars();
   auto fixed = make_agent("automaton", s, Config(), 1);

@@ -95,6 +95,10 @@ TEST_CASE("beliefs: reaching a site without the rock rules it out; carrying pins
   b.update(Eigen::Vector2d(9.8, 0), true, flags(0, 0));
   CHECK(b.carrying());
   CHECK(b.beliefs()(1) == 1.0);
+  // On the way home the other site comes nearer: the rock stays where it was picked up.
+  b.update(Eigen::Vector2d(0.2, 0), true, flags(0, 0));
+  CHECK(b.beliefs()(1) == 1.0);
+  CHECK(b.beliefs()(0) == 0.0);
   b.reset();
   CHECK(b.beliefs()(0) == Approx(0.6));
   CHECK_FALSE(b.carrying());

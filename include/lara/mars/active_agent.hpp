@@ -46,9 +46,9 @@
 
 namespace lara {
 
-/// The active agent's default approximator: case-based with 5000 cases, 8 neighbours and
+/// The active agent's default approximator: case-based with 10000 cases, 8 neighbours and
 /// kernel width 0.03 of the (skewed) unit box, 0.6 m across the 20 m terrain (tuned on the
-/// triangle at seeds 1-3, docs/results-chapter7.md).
+/// triangle and the cluttered scenario at seeds 1-3, docs/results-chapter7.md).
 ApproximatorSpec active_rover_approximator_default();
 
 /// Where the active agent's complete-knowledge value takes its ways from.

@@ -5,8 +5,9 @@
 /// target sites, driven by motor schemas (move-to-goal towards the current target, obstacle
 /// avoidance, a little noise; nav/motor_schemas.hpp).
 ///
-/// **The plan** ("nearest likely site first"): from the start, the next site is the one of
-/// largest prior / distance among those not yet in the plan, measured from the previous one.
+/// **The plan** (`plan`): from the start, the next site is the nearest of those not yet in the
+/// plan, measured from the previous one (`nearest`, the default: the thesis's fixed agent), or
+/// the one of largest prior / distance (`likely-nearest`: it weighs the satellite prior too).
 /// The agent seeks the first site of the plan that its beliefs (mars/site_beliefs.hpp) have
 /// not ruled out; once it carries the rock it returns to the base.
 ///
@@ -18,8 +19,10 @@
 ///   changes its route to learn more.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,8 +44,18 @@ std::string mars_agent_requirement(const Scenario& s);
 /// The schema gains the Mars-rover agents drive with (noise 0.1, the rest MotorSchemaParams').
 MotorSchemaParams mars_schema_defaults();
 
+/// How the automata order the sites (the file comment).
+enum class SitePlan { Nearest, LikelyNearest };
+
+template <>
+struct EnumNames<SitePlan> {
+  static constexpr std::array<std::pair<SitePlan, const char*>, 2> values{
+      {{SitePlan::Nearest, "nearest"}, {SitePlan::LikelyNearest, "likely-nearest"}}};
+};
+
 /// Parameters of the non-learning automaton. Fields, units and limits: the table below.
 struct AutomatonParams {
+  SitePlan plan = SitePlan::Nearest;
   double speed = 1.0;
   double contact_radius = 0.4;
   MotorSchemaParams schemas = mars_schema_defaults();
@@ -56,6 +69,8 @@ struct ParamTraits<AutomatonParams> {
   static auto fields() {
     using P = AutomatonParams;
     return std::make_tuple(
+        field("plan", &P::plan).doc("the visiting order: nearest (next = the nearest site) or likely-nearest "
+                                    "(next = the largest prior / distance)"),
         field("speed", &P::speed).above(0).unit("m/s").doc("driving speed (the rover's max_speed bounds it)"),
         field("contact_radius", &P::contact_radius).above(0).unit("m")
             .doc("a site within this of the position estimate, the rock not carried, is empty"),
@@ -93,8 +108,8 @@ struct ParamTraits<PassiveAutomatonParams> {
 void drive_to(MotorSchemaController& controller, const RoverObservationLayout& layout, const ConstVectorRef& z,
               const Eigen::Vector2d& target, double speed, Eigen::VectorXd& sensed, VectorRef u);
 
-/// The visiting order of the file comment: site indices, nearest likely first from `from`.
-std::vector<int> nearest_likely_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from);
+/// The visiting order of the file comment from `from`: site indices.
+std::vector<int> site_plan(const MarsRoverMission& mission, const Eigen::Vector2d& from, SitePlan rule);
 
 /// Both automata (the file comment); `passive` chooses the passive-learning one.
 class SiteAutomatonAgent final : public Agent {

@@ -13,8 +13,9 @@
 /// * **Contact.** A site whose centre is within `contact_radius` of the position estimate
 ///   while the rover does not carry the rock is empty: the rover touched it, and touching the
 ///   rock's site picks the rock up. Its belief becomes 0.
-/// * **Carrying.** Once the rover carries the rock, the belief is 1 at the site nearest the
-///   position estimate (where it was picked up).
+/// * **Carrying.** At the first observation that the rover carries the rock, the belief
+///   becomes 1 at the site nearest the position estimate (where it was picked up), and stays
+///   there while it carries the rock.
 ///
 /// An observation that the model calls impossible (every posterior weight 0: a detection at a
 /// site already ruled out with a detector that makes no false reports, or every site ruled out

@@ -14,10 +14,11 @@
 /// minus its energy, minus collision_penalty per collision, plus delivery_reward when the rock
 /// reaches the base; the trial ends there (success) or at the time limit.
 ///
-/// **Scenarios** (20 m x 20 m, base and start at (10, 2), sites of radius 0.5 m; site 0 is the
-/// lower-left one):
+/// **Scenarios** (20 m x 20 m, base and start at (10, 2) unless said, sites of radius 0.5 m;
+/// site 0 is the lower-left one):
 /// * collinear: sites at (10, 8) and (10, 15), on the line from the base (the trivial case);
-/// * triangle: sites at (4, 9) and (14, 16): the nearer one lies off the way to the farther;
+/// * triangle: base at (10, 18), sites at (6, 4) and (16, 11): the nearer one (site 1) lies
+///   off the way to the farther, and the 90 % prior sits on the farther;
 /// * cluttered: sites at (4, 10), (15, 11) and (9, 17) among 14 obstacles.
 /// Priors: `equal`, or `lower-left-90` (0.9 on site 0, the rest shared evenly).
 #pragma once
