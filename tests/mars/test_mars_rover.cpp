@@ -11,6 +11,7 @@
 #include "lara/learn/registry.hpp"
 #include "lara/mars/automata.hpp"
 #include "lara/sim/mars_rover.hpp"
+#include "lara/sim/world.hpp"
 
 using namespace lara;
 using Catch::Matchers::Contains;
@@ -51,6 +52,21 @@ TEST_CASE("mars rover: the built-in scenarios and priors", "[unit]") {
     // Site 0 is the lower-left one.
     for (const TargetSite& s : equal.sites) CHECK(s.center.sum() >= equal.sites[0].center.sum());
     CHECK(equal.obstacles.size() == (sc == MarsScenario::Cluttered ? 14U : 0U));
+  }
+  // The triangle's lower-left site, the one the 90 % prior favours, is the farther from the base.
+  const WorldLayout triangle = mars_rover_world(MarsScenario::Triangle, MarsPrior::Equal);
+  CHECK((triangle.sites[0].center - triangle.base.center).norm() >
+        (triangle.sites[1].center - triangle.base.center).norm() + 5.0);
+}
+
+TEST_CASE("mars rover: the world files in experiments/mars-rover/worlds are the built-in layouts", "[unit]") {
+  const std::string folder = std::string(LARA_TEST_DATA_DIR) + "/../../experiments/mars-rover/worlds/";
+  for (MarsScenario sc : {MarsScenario::Collinear, MarsScenario::Triangle, MarsScenario::Cluttered}) {
+    for (MarsPrior prior : {MarsPrior::Equal, MarsPrior::LowerLeft90}) {
+      const std::string path = folder + enum_name(sc) + "-" + enum_name(prior) + ".json";
+      INFO(path);
+      CHECK(read_world_file(path) == mars_rover_world(sc, prior));
+    }
   }
 }
 
