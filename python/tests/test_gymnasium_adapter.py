@@ -275,3 +275,23 @@ def test_the_gymnasium_experiment_files_run(path, tmp_path):
         pytest.importorskip("Box2D", reason='LunarLander needs pip install "gymnasium[box2d]"')
     r = lara.run_experiment(path, trials=2, replications=1, out=tmp_path / "out")
     assert r.complete and len(r.trials) == 2
+
+
+def test_the_lookahead_agent_swings_the_pendulum_up_within_12000_steps(tmp_path):
+    # The benchmark's file, shortened: 60 trials (12,000 steps) at tuning seed 1, then 20
+    # greedy episodes with learning off. Measured: -158.5 (its first trial returns about -1400
+    # at the benchmark's seed; the zoo's SAC -157 after 20,000 steps). The assertion leaves
+    # room to -250.
+    import tomllib
+
+    sys.path.insert(0, str(ROOT / "experiments"))
+    from seeds import dump_toml
+
+    table = tomllib.loads((ROOT / "experiments" / "gymnasium" / "pendulum-v1-lookahead.toml").read_text())
+    table["experiment"].update(trials=60, replications=1, seed=1)
+    table["evaluation"] = {"every": 60, "episodes": 20}
+    path = tmp_path / "pendulum.toml"
+    path.write_text(dump_toml(table))
+    r = lara.run_experiment(path, out=tmp_path / "out")
+    assert len(r.evaluations) == 20 and set(r.evaluations.training_steps) == {12000}
+    assert r.evaluations.total_reward.mean() > -250

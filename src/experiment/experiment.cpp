@@ -22,7 +22,7 @@ void check_buildable(const ExperimentSpec& spec, const Config& output, const Con
   }
   auto agent = make_agent(*spec.agent, scenario, 0);
   if (spec.evaluation.every > 0 && !agent->set_learning(false)) {
-    evaluation.fail("every", "needs an agent that can stop learning for its evaluation episodes (sarsa); '" +
+    evaluation.fail("every", "needs an agent that can stop learning for its evaluation episodes (sarsa, lookahead); '" +
                                  spec.agent_name() + "' cannot");
   }
 }

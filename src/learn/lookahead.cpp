@@ -118,11 +118,13 @@ void LookaheadAgent::act(const ConstVectorRef& z, VectorRef u) {
   observations_.validate(z, "observation");
   const double here = v_->predict(z);
   const double best = search_.select(
-      [&](const Eigen::Ref<const Eigen::VectorXd>& cand) { return score(z, cand, here); }, rng_, u);
-  // Real-time DP: back V(z) up toward the value of the chosen lookahead.
-  v_->visit(z);
-  const double f = v_->evaluate(z, active_);
-  v_->update(active_, params_.alpha * v_->step_size_scale() * (best - f));
+      [&](const Eigen::Ref<const Eigen::VectorXd>& cand) { return score(z, cand, here); }, rng_, u, learning_);
+  if (learning_) {
+    // Real-time DP: back V(z) up toward the value of the chosen lookahead.
+    v_->visit(z);
+    const double f = v_->evaluate(z, active_);
+    v_->update(active_, params_.alpha * v_->step_size_scale() * (best - f));
+  }
   z_prev_ = z;
   u_prev_ = u;
 }
@@ -134,14 +136,14 @@ void LookaheadAgent::start(const ConstVectorRef& z, VectorRef u) {
 
 void LookaheadAgent::step(double reward, const ConstVectorRef& z, VectorRef u) {
   LARA_CHECK(in_trial_, "lookahead: step() before start() of a trial (or after its end())");
-  model_->observe(z_prev_, u_prev_, reward, z, false);
+  if (learning_) model_->observe(z_prev_, u_prev_, reward, z, false);
   act(z, u);
 }
 
 void LookaheadAgent::end(double reward, const ConstVectorRef& z, Outcome outcome) {
   LARA_CHECK(in_trial_, "lookahead: end() before start() of a trial (or after its end())");
   in_trial_ = false;
-  model_->observe(z_prev_, u_prev_, reward, z, outcome == Outcome::Terminated);
+  if (learning_) model_->observe(z_prev_, u_prev_, reward, z, outcome == Outcome::Terminated);
 }
 
 // ---- persistence --------------------------------------------------------------------------------

@@ -369,5 +369,5 @@ TEST_CASE("runner: greedy evaluation episodes at intervals leave Q alone", "[uni
   const std::string lqr = "[experiment]\ntrials = 2\n[problem]\nname = \"double-integrator\"\n[agent]\nname = \"lqr\"\n"
                           "[evaluation]\nevery = 1\n";
   CHECK_THROWS_WITH(load_experiment(Config::parse_string(lqr, "l.toml")),
-                    Contains("l.toml:8: evaluation.every needs an agent that can stop learning"));
+                    Contains("l.toml:8: evaluation.every needs an agent that can stop learning for its evaluation episodes (sarsa, lookahead)"));
 }

@@ -97,6 +97,34 @@ TEST_CASE("lookahead: with a learned model and horizon 10 it learns to bring the
   CHECK(in_box >= 9);        // measured 10
 }
 
+TEST_CASE("lookahead: with learning off it acts greedily and leaves V and the model alone", "[unit]") {
+  Scenario s = make_problem("double-integrator");
+  const BoxSpace& states = s.environment->observation_space();
+  LookaheadParams p = greedy_params();
+  p.horizon = 5;
+  p.search.exploration = ExplorationKind::EpsilonGreedy;
+  p.search.epsilon = 0.5;
+  LookaheadAgent agent(state_cmac(states),
+                       std::make_unique<LearnedTransitionModel>(states, s.environment->action_space()), states,
+                       s.environment->action_space(), p, 3);
+  int in_box = 0;
+  learn(agent, s, 5, 0, in_box);
+  const std::string learnt = agent.to_bytes();
+  REQUIRE(agent.set_learning(false));
+  CHECK_FALSE(agent.learning());
+  // Greedy and frozen: the same start gives the same episode twice, and nothing is learnt.
+  Rng a(8, 1), b(8, 1);
+  const EpisodeResult first = run_episode(*s.environment, *s.task, agent, a);
+  const EpisodeResult second = run_episode(*s.environment, *s.task, agent, b);
+  CHECK(first.cost() == second.cost());
+  CHECK(first.steps == second.steps);
+  CHECK(agent.to_bytes() == learnt);
+  REQUIRE(agent.set_learning(true));
+  Rng c(8, 1);
+  run_episode(*s.environment, *s.task, agent, c);
+  CHECK(agent.to_bytes() != learnt);
+}
+
 TEST_CASE("lookahead: the learned model predicts the double integrator from experience", "[unit]") {
   Scenario s = make_problem("double-integrator");
   const BoxSpace& states = s.environment->state_space();

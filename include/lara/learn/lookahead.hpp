@@ -222,6 +222,14 @@ class LookaheadAgent final : public Agent {
   std::size_t memory_size() const override { return v_->size() + model_->size(); }
   /// V(z).
   std::optional<double> state_value(const ConstVectorRef& z) const override { return v_->predict(z); }
+  /// Turns learning (V's backups and a learned model's new transitions) and the search's
+  /// exploration on (default) or off: off, the agent acts greedily on what it knows, which
+  /// stays unchanged bit for bit. Not part of the saved state (a loaded agent learns).
+  bool set_learning(bool on) noexcept override {
+    learning_ = on;
+    return true;
+  }
+  bool learning() const noexcept { return learning_; }
   const Approximator& value_function() const noexcept { return *v_; }
   const TransitionModel& model() const noexcept { return *model_; }
   const LookaheadParams& params() const noexcept { return params_; }
@@ -271,6 +279,7 @@ class LookaheadAgent final : public Agent {
   ActiveSet active_;
   Eigen::VectorXd z_prev_, u_prev_, x_next_, x_ahead_;
   bool in_trial_ = false;
+  bool learning_ = true;
 };
 
 }  // namespace lara
