@@ -224,7 +224,7 @@ class LookaheadAgent final : public Agent {
   std::optional<double> state_value(const ConstVectorRef& z) const override { return v_->predict(z); }
   /// Turns learning (V's backups and a learned model's new transitions) and the search's
   /// exploration on (default) or off: off, the agent acts greedily on what it knows, which
-  /// stays unchanged bit for bit. Not part of the saved state (a loaded agent learns).
+  /// stays unchanged bit for bit. Not part of the saved state: loading keeps this agent's own.
   bool set_learning(bool on) noexcept override {
     learning_ = on;
     return true;
