@@ -129,7 +129,7 @@ from lara._core import (
 from lara.experiment import ExperimentResult, TrialResult, load_results, run_experiment, run_trial
 from lara import registry
 from lara.registry import describe, make_agent, make_problem
-from lara.gymnasium_adapter import GymnasiumProblem, from_gymnasium
+from lara.gymnasium_adapter import GymnasiumProblem, evaluate_vector, from_gymnasium
 from lara.learner import Learner  # also adds SarsaAgent.for_env
 from lara import _core as _core_module
 
@@ -272,6 +272,7 @@ __all__ = [
     "TrialResult",
     "make_problem",
     "from_gymnasium",
+    "evaluate_vector",
     "GymnasiumProblem",
     "Learner",
     "make_agent",

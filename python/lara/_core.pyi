@@ -4886,9 +4886,9 @@ class SarsaAgent(Agent):
         """
         Restore to_bytes() of an agent of the same shape (boxes, parameters bit for bit, q of the same kind and shape): it then continues exactly as the saved agent would. RuntimeError naming the problem (agent unchanged) for truncated, corrupt, foreign or other-shape bytes.
         """
-    def greedy_action(self, z: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float]:
+    def greedy_action(self, z: typing.Any) -> tuple:
         """
-        (u, Q(z, u)) of the greedy action at z (no exploration).
+        (u, Q(z, u)) of the greedy action at z (no exploration); for an (n, d) batch of observations, an (n, m) array of actions and the n values.
         """
     def load(self, path: str) -> None:
         """

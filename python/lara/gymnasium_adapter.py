@@ -29,14 +29,14 @@ the learners do (``lara.agent_names(scenario)`` lists them).
 from __future__ import annotations
 
 import json
-from typing import Any, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from lara import _core
 from lara._optional import require
 
-__all__ = ["GymnasiumProblem", "from_gymnasium", "gymnasium_version"]
+__all__ = ["GymnasiumProblem", "from_gymnasium", "gymnasium_version", "evaluate_vector"]
 
 # The registry's limit on time_limit; used when neither the file nor the environment sets one.
 _NO_LIMIT = 100_000_000
@@ -115,6 +115,10 @@ class GymnasiumProblem:
         gymnasium = require("gymnasium", "lara.from_gymnasium")
         spaces = gymnasium.spaces
         self.name = getattr(getattr(env, "spec", None), "id", None) or type(env).__name__
+        if isinstance(env, gymnasium.vector.VectorEnv):
+            raise TypeError(f"{self.name}: a vector environment; lara adapts one environment (a trial is one "
+                            "episode, and a learner's eligibility traces follow it): adapt gymnasium.make(id), and "
+                            "evaluate on the vector environment with lara.evaluate_vector or Learner.evaluate(env=...)")
         for attr in ("observation_space", "action_space"):
             space = getattr(env, attr, None)
             if not isinstance(space, spaces.Box) or len(space.shape) != 1:
@@ -220,6 +224,53 @@ def from_gymnasium(env, *, observation_low: Optional[Sequence[float]] = None,
     ``observation_high`` (ValueError naming the entry otherwise)."""
     return GymnasiumProblem(env, observation_low=observation_low, observation_high=observation_high,
                             time_limit=time_limit)
+
+
+def evaluate_vector(policy: Callable[[np.ndarray], np.ndarray], envs, episodes: int, *, seed: int,
+                    time_limit: Optional[int] = None) -> np.ndarray:
+    """The returns of `episodes` episodes of a Gymnasium vector environment, its sub-environments
+    stepped together: `policy` maps the (num_envs, d) observations (float64) to (num_envs, m)
+    actions at every step.
+
+    Sub-environment i runs (episodes + i) // num_envs of them, so short episodes are not
+    over-represented; the returns come in that order (sub-environment 0's first). ``reset(seed=seed)``
+    starts sub-environment i at seed + i, and each later episode starts where that sub-environment's
+    own generator puts it, whichever autoreset mode the vector environment has: lara resets an
+    ended sub-environment itself (``reset_mask``) unless the environment did so in the same step.
+    An episode also ends after `time_limit` steps when given (the sub-environments' own limits
+    apply in any case)."""
+    gymnasium = require("gymnasium", "lara.evaluate_vector")
+    if not isinstance(envs, gymnasium.vector.VectorEnv):
+        raise TypeError(f"evaluate_vector needs a gymnasium.vector.VectorEnv, got {type(envs).__name__}")
+    if int(episodes) < 0:
+        raise ValueError(f"episodes must be >= 0, got {episodes}")
+    if time_limit is not None and int(time_limit) < 1:
+        raise ValueError(f"time_limit must be >= 1, got {time_limit}")
+    n = int(envs.num_envs)
+    mode = envs.metadata.get("autoreset_mode", gymnasium.vector.AutoresetMode.NEXT_STEP)
+    same_step = mode == gymnasium.vector.AutoresetMode.SAME_STEP
+    targets = np.array([(int(episodes) + i) // n for i in range(n)])
+    returns = [[] for _ in range(n)]
+    total, length = np.zeros(n), np.zeros(n, dtype=np.int64)
+    action_dtype = envs.single_action_space.dtype
+    obs, _ = envs.reset(seed=int(seed))
+    while any(len(r) < k for r, k in zip(returns, targets)):
+        u = np.asarray(policy(np.asarray(obs, dtype=np.float64).reshape(n, -1)), dtype=np.float64)
+        u = np.clip(u, envs.single_action_space.low, envs.single_action_space.high).astype(action_dtype)
+        obs, reward, terminated, truncated, _ = envs.step(u)
+        total += np.asarray(reward, dtype=np.float64)
+        length += 1
+        ended = np.logical_or(terminated, truncated)
+        cut = ~ended & (length >= time_limit) if time_limit is not None else np.zeros(n, dtype=bool)
+        for i in np.flatnonzero(ended | cut):
+            if len(returns[i]) < targets[i]:
+                returns[i].append(float(total[i]))
+            total[i], length[i] = 0.0, 0
+        again = cut | (ended & (not same_step))
+        if again.any():
+            fresh, _ = envs.reset(options={"reset_mask": again})
+            obs = np.where(again[:, None], np.asarray(fresh).reshape(n, -1), np.asarray(obs).reshape(n, -1))
+    return np.asarray([x for r in returns for x in r])
 
 
 def _build(env_id: str, kwargs_json: str, low, high, time_limit: int, seed: int) -> Tuple[Any, Any]:

@@ -29,7 +29,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from lara import _core
-from lara.gymnasium_adapter import GymnasiumProblem
+from lara.gymnasium_adapter import GymnasiumProblem, evaluate_vector
 from lara.registry import make_agent
 
 __all__ = ["Learner", "APPROXIMATORS"]
@@ -134,30 +134,48 @@ class Learner:
 
     def predict(self, observation, deterministic: bool = True) -> Tuple[np.ndarray, None]:
         """The greedy action at `observation` (float64, the action space's shape) and None, as
-        Stable-Baselines3 returns it. lara's agents explore only while learning, so
-        `deterministic` is accepted for compatibility. Breaking ties draws from the agent's
-        generator, so predict between learn() calls changes later training."""
-        z = np.asarray(observation, dtype=np.float64).reshape(-1)
+        Stable-Baselines3 returns it; for an (n, d) batch (a vector environment's observations),
+        the (n, m) actions. lara's agents explore only while learning, so `deterministic` is
+        accepted for compatibility. Breaking ties draws from the agent's generator, so predict
+        between learn() calls changes later training."""
         if not hasattr(self.agent, "greedy_action"):
             raise TypeError(f"predict needs an agent with a greedy action (sarsa); {self.agent_name} has none")
-        u, _ = self.agent.greedy_action(z)  # a candidate of the search: inside the action box
+        z = np.asarray(observation, dtype=np.float64)
+        u, _ = self.agent.greedy_action(z if z.ndim == 2 else z.reshape(-1))  # candidates: inside the box
         return np.asarray(u), None
 
-    def evaluate(self, episodes: int = 10, *, seed: Optional[int] = None) -> np.ndarray:
+    def evaluate(self, episodes: int = 10, *, seed: Optional[int] = None, env=None) -> np.ndarray:
         """The returns of `episodes` greedy episodes without learning (learning is switched back
         on after). Their starts come from `seed` (default: the learner's seed + 1), apart from
-        the training episodes' streams."""
+        the training episodes' streams. `env`, a Gymnasium vector environment of this
+        environment, steps its sub-environments together, the agent choosing their actions in
+        one call (lara.evaluate_vector; agents with a greedy action only)."""
+        if env is not None:
+            self._check_vector(env)
         if not hasattr(self.agent, "learning"):
             raise TypeError(f"evaluate needs an agent that can stop learning (sarsa); {self.agent_name} cannot")
         base = self.seed + 1 if seed is None else int(seed)
         was = self.agent.learning
         self.agent.learning = False
         try:
+            if env is not None:
+                return evaluate_vector(lambda z: self.predict(z)[0], env, episodes, seed=base,
+                                       time_limit=self.problem.time_limit)
             out = [-_core.run_episode(self.problem.environment, self.problem.task, self.agent, seed=base,
                                       stream=k + 1).cost for k in range(int(episodes))]
         finally:
             self.agent.learning = was
         return np.asarray(out)
+
+    def _check_vector(self, envs) -> None:
+        if not hasattr(self.agent, "greedy_action"):
+            raise TypeError(f"evaluating on a vector environment needs an agent with a greedy action (sarsa); "
+                            f"{self.agent_name} chooses one environment's action at a time")
+        for attr in ("observation_space", "action_space"):
+            mine, theirs = getattr(self.problem.env, attr), getattr(envs, "single_" + attr, None)
+            if theirs is None or tuple(theirs.shape) != tuple(mine.shape):
+                raise ValueError(f"env: its sub-environments' {attr} must have shape {tuple(mine.shape)} "
+                                 f"(this learner's), got {theirs!r}")
 
     def save(self, path: Union[str, os.PathLike]) -> None:
         """Writes the agent, its settings and the counts of steps and episodes to `path`

@@ -159,15 +159,33 @@ void bind_learn(py::module_& m) {
         ReadAccess access(b.access_lock(), kAgent);
         return b.get().value(zv, uv);
       }, py::arg("z"), py::arg("u"), "Q(z, u) of the current estimate.")
-      .def("greedy_action", [](SarsaBox& b, py::handle z) {
-        Eigen::VectorXd u(b.actions.dim());
-        const Eigen::VectorXd zv = vec(z, b.observations.dim(), "z");
-        const double v = [&] {
+      .def("greedy_action", [](SarsaBox& b, py::handle z) -> py::tuple {
+        const Points p = as_points(z, b.observations.dim(), "z");
+        const py::ssize_t m = b.actions.dim();
+        if (!p.batch) {
+          Eigen::VectorXd u(m);
+          const Eigen::Map<const Eigen::VectorXd> zv(p.data(), p.dim);
           WriteAccess access(b.access_lock(), kAgent);  // scratch and the tie-breaking generator
-          return b.get().greedy_action(zv, u);
-        }();
-        return py::make_tuple(u, v);
-      }, py::arg("z"), "(u, Q(z, u)) of the greedy action at z (no exploration).")
+          const double v = b.get().greedy_action(zv, u);
+          return py::make_tuple(u, v);
+        }
+        // A batch (a vector environment's observations): row by row in order, so the ties
+        // draw from the generator exactly as the same calls one row at a time would.
+        F64Array us({p.rows, m});
+        F64Array vs(p.rows);
+        {
+          WriteAccess access(b.access_lock(), kAgent);  // taken with the GIL held
+          py::gil_scoped_release release;
+          for (py::ssize_t i = 0; i < p.rows; ++i) {
+            const Eigen::Map<const Eigen::VectorXd> zi(p.data() + i * p.dim, p.dim);
+            Eigen::Map<Eigen::VectorXd> ui(us.mutable_data(i, 0), m);
+            vs.mutable_data()[i] = b.get().greedy_action(zi, ui);
+          }
+        }
+        return py::make_tuple(us, vs);
+      }, py::arg("z"),
+           "(u, Q(z, u)) of the greedy action at z (no exploration); for an (n, d) batch of "
+           "observations, an (n, m) array of actions and the n values.")
       .def_property_readonly("trace_count", [](const SarsaBox& b) {
         ReadAccess access(b.access_lock(), kAgent);
         return b.get().traces().size();

@@ -295,3 +295,98 @@ def test_the_lookahead_agent_swings_the_pendulum_up_within_12000_steps(tmp_path)
     r = lara.run_experiment(path, out=tmp_path / "out")
     assert len(r.evaluations) == 20 and set(r.evaluations.training_steps) == {12000}
     assert r.evaluations.total_reward.mean() > -250
+
+
+def _trained_point_learner(seed=4):
+    return lara.SarsaAgent.for_env(gymnasium.make("lara-test/Point-v0"), seed=seed).learn(total_steps=400)
+
+
+def test_greedy_action_of_a_batch_is_its_rows_one_at_a_time():
+    import pickle
+
+    model = _trained_point_learner()
+    twin = pickle.loads(pickle.dumps(model.agent))
+    z = np.random.default_rng(0).uniform(-2.0, 2.0, size=(25, 2))
+    u, v = model.agent.greedy_action(z)
+    one = [twin.greedy_action(row) for row in z]  # the same tie-breaking draws, in the same order
+    assert u.shape == (25, 1) and v.shape == (25,)
+    assert np.array_equal(u, np.stack([a for a, _ in one])) and np.array_equal(v, [b for _, b in one])
+    assert np.array_equal(model.predict(z[:3])[0], pickle.loads(pickle.dumps(twin)).greedy_action(z[:3])[0])
+    with pytest.raises(ValueError, match=r"z must have shape \(2,\) or \(n, 2\), got \(4, 3\)"):
+        model.agent.greedy_action(np.zeros((4, 3)))
+    with pytest.raises(ValueError, match=r"z\[1, 0\] must be finite, got nan"):
+        model.agent.greedy_action(np.array([[0.0, 0.0], [np.nan, 0.0]]))
+
+
+def _pushing(z):
+    """A policy without ties or state: push towards 0, damped."""
+    return np.clip(-(z[:, :1] + z[:, 1:2]), -1.0, 1.0)
+
+
+def _one_env_at_a_time(episodes, n, seed, limit):
+    """The oracle of evaluate_vector: sub-environment i's episodes run alone, in order, on a
+    single environment seeded seed + i once and reset without a seed after."""
+    out = []
+    for i in range(n):
+        env = gymnasium.wrappers.TimeLimit(Point(), limit)
+        obs, _ = env.reset(seed=seed + i)
+        for _ in range((episodes + i) // n):
+            total, done = 0.0, False
+            while not done:
+                obs, r, term, trunc, _ = env.step(_pushing(np.asarray(obs)[None, :])[0])
+                total += r
+                done = term or trunc
+            out.append(total)
+            obs, _ = env.reset()
+    return out
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep", "Disabled"])
+def test_a_vector_environment_runs_the_episodes_of_its_sub_environments_one_at_a_time(mode):
+    envs = gymnasium.vector.SyncVectorEnv([lambda: gymnasium.wrappers.TimeLimit(Point(), 40)] * 3,
+                                          autoreset_mode=mode)
+    got = lara.evaluate_vector(_pushing, envs, 8, seed=21)
+    assert got.tolist() == _one_env_at_a_time(8, 3, 21, 40)  # episodes per sub-environment: 3, 3, 2
+    # lara's own time limit ends episodes that the sub-environments' limits have not
+    cut = lara.evaluate_vector(_pushing, envs, 7, seed=5, time_limit=9)
+    assert cut.tolist() == _one_env_at_a_time(7, 3, 5, 9)
+    assert lara.evaluate_vector(_pushing, envs, 0, seed=5).size == 0
+
+
+def test_the_learner_on_one_sub_environment_plays_its_episodes_in_order():
+    import pickle
+
+    model = _trained_point_learner()
+    twin = pickle.loads(pickle.dumps(model.agent))  # the same tie-breaking draws, in the same order
+    got = model.evaluate(5, seed=8, env=gymnasium.make_vec("lara-test/Point-v0", num_envs=1))
+    env = gymnasium.make("lara-test/Point-v0")
+    obs, _ = env.reset(seed=8)
+    want = []
+    for _ in range(5):
+        total, done = 0.0, False
+        while not done:
+            obs, r, term, trunc, _ = env.step(twin.greedy_action(np.asarray(obs))[0])
+            total, done = total + r, term or trunc
+        want.append(total)
+        obs, _ = env.reset()
+    assert got.tolist() == want and model.agent.learning
+
+
+def test_the_learner_evaluates_on_a_vector_environment():
+    envs = gymnasium.make_vec("lara-test/Point-v0", num_envs=4)
+    # measured at seed 4 over 20 episodes: untrained -24.3, after 5000 steps -9.9
+    # (learn counts the steps in all)
+    fresh = lara.SarsaAgent.for_env(gymnasium.make("lara-test/Point-v0"), seed=4)
+    assert fresh.evaluate(20, env=envs).mean() < -20
+    model = _trained_point_learner().learn(total_steps=5000)
+    returns = model.evaluate(20, env=envs)
+    assert returns.shape == (20,) and model.agent.learning and returns.mean() > -12
+    with pytest.raises(ValueError, match=r"sub-environments' observation_space must have shape \(2,\)"):
+        model.evaluate(2, env=gymnasium.make_vec("Pendulum-v1", num_envs=2))
+    with pytest.raises(TypeError, match="a vector environment; lara adapts one environment"):
+        lara.from_gymnasium(envs)
+    with pytest.raises(TypeError, match="evaluate_vector needs a gymnasium.vector.VectorEnv"):
+        lara.evaluate_vector(_pushing, gymnasium.make("lara-test/Point-v0"), 2, seed=0)
+    lookahead = lara.Learner(gymnasium.make("lara-test/Point-v0"), "lookahead", seed=1)
+    with pytest.raises(TypeError, match="chooses one environment's action at a time"):
+        lookahead.evaluate(2, env=envs)
