@@ -3,7 +3,7 @@
 # SPDX-FileCopyrightText: lara contributors
 """Benchmarks of the Python bindings, each against a baseline measured in the same run.
 
-    .venv/bin/python bench/bench_python.py [step] [knn] [run] [gym] [vector] [loop] [learner] [--cli build/release/apps/lara]
+    .venv/bin/python bench/bench_python.py [step] [knn] [run] [gym] [vector] [loop] [learner] [evaluate] [--cli build/release/apps/lara]
 
 * step: per-call cost of DoubleIntegrator.step_into(u, out) (the raw _core simulator writing
   into the caller's buffer) and of .step(u), against a pybind11 call that does nothing and one
@@ -21,11 +21,16 @@
 * learner: lara.SarsaAgent.for_env(env).learn on Pendulum-v1 and MountainCarContinuous-v0
   against the environment alone stepped by a Python loop, seconds per 10,000 steps (no goal:
   the figure docs/benchmarks-gymnasium.md quotes).
+* evaluate: Learner.evaluate(100) (greedy episodes, one environment, lara's C++ loop) against
+  Learner.evaluate(100, env=gymnasium.make_vec(id, num_envs=10)) (lara.evaluate_vector: one
+  batched greedy_action call per step), on Pendulum-v1 (SyncVectorEnv) and on
+  lara/PendulumGymnasiumV1-v0 (lara.envs.VectorEnv), seconds per episode (no goal: the figures
+  docs/benchmarks-gymnasium.md quotes).
 * loop: a Python-driven trial loop (env.step_into + task.reward + task.is_terminal +
   agent.step_into, SARSA over a CMAC on the double integrator) against the same trials in
   lara's C++ loop (run_episode), per decision; goal: within 3x.
 
-The gym, vector and loop figures are interleaved (contenders alternate within each repeat) and
+The gym, vector, loop, learner and evaluate figures are interleaved (contenders alternate within each repeat) and
 reported as min and median over the repeats, with the ratio of the medians.
 
 Times are the best of several repeats (the machine is shared; the minimum is the least
@@ -355,13 +360,40 @@ def bench_learner(steps=10_000, repeats=5):
         print(f"  learning / environment alone (median): {results[names[1]][1] / results[names[0]][1]:.2f}x")
 
 
+def bench_evaluate(episodes=100, num_envs=10, repeats=5):
+    """Greedy evaluation of a trained learner on one environment against a vector environment
+    of `num_envs`, seconds per episode."""
+    import gymnasium
+    import lara.envs  # noqa: F401
+
+    for env_id in ("Pendulum-v1", "lara/PendulumGymnasiumV1-v0"):
+        model = lara.SarsaAgent.for_env(gymnasium.make(env_id), seed=1).learn(total_steps=2_000)
+        envs = gymnasium.make_vec(env_id, num_envs=num_envs)
+
+        def timed(env=None):
+            def run():
+                t0 = time.perf_counter()
+                model.evaluate(episodes, seed=7, env=env)
+                return (time.perf_counter() - t0) / episodes
+            return run
+
+        results = interleaved({"one environment (run_episode)": timed(),
+                               f"{type(envs).__name__} of {num_envs}": timed(envs)}, repeats=repeats)
+        print(f"{env_id}: Learner.evaluate, seconds per greedy episode, {repeats} interleaved repeats")
+        print(f"  {'':44s} {'min':>9s} {'median':>9s}")
+        for name, (lo, med) in results.items():
+            print(f"  {name:44s} {lo * 1e3:7.2f}ms {med * 1e3:7.2f}ms")
+        names = list(results)
+        print(f"  one environment / vector (median): {results[names[0]][1] / results[names[1]][1]:.2f}x")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("which", nargs="*",
-                        help="benchmarks to run: step, knn, run, gym, vector, loop, learner (default: all)")
+                        help="benchmarks to run: step, knn, run, gym, vector, loop, learner, evaluate (default: all)")
     parser.add_argument("--cli", default=os.environ.get("LARA_CLI", str(ROOT / "build" / "release" / "apps" / "lara")))
     args = parser.parse_args()
-    every = ["step", "knn", "run", "gym", "vector", "loop", "learner"]
+    every = ["step", "knn", "run", "gym", "vector", "loop", "learner", "evaluate"]
     args.which = args.which or every
     unknown = set(args.which) - set(every)
     if unknown:
@@ -374,7 +406,8 @@ def main():
         bench_knn()
     if "run" in args.which:
         bench_run(args.cli)
-    for name, fn in (("gym", bench_gym), ("vector", bench_vector), ("loop", bench_loop), ("learner", bench_learner)):
+    for name, fn in (("gym", bench_gym), ("vector", bench_vector), ("loop", bench_loop), ("learner", bench_learner),
+                     ("evaluate", bench_evaluate)):
         if name in args.which:
             fn()
 
