@@ -30,8 +30,8 @@
   agent.step_into, SARSA over a CMAC on the double integrator) against the same trials in
   lara's C++ loop (run_episode), per decision; goal: within 3x.
 
-The gym, vector, loop, learner and evaluate figures are interleaved (contenders alternate within each repeat) and
-reported as min and median over the repeats, with the ratio of the medians.
+The gym, vector, loop, learner and evaluate figures are interleaved (contenders alternate within
+each repeat) and reported as min and median over the repeats, with the ratio of the medians.
 
 Times are the best of several repeats (the machine is shared; the minimum is the least
 disturbed figure).
