@@ -230,6 +230,17 @@ def report(title, results, baseline, goal_text, goal):
     print(f"  goal, {goal_text}: {'met' if goal else 'MISSED'}")
 
 
+def print_seconds(title, results, ratio_text, over, under, scale=1.0):
+    """A table of interleaved() results (times `scale`) and the ratio of the medians of
+    contenders `over` / `under` (their positions in `results`)."""
+    print(title)
+    print(f"  {'':44s} {'min':>9s} {'median':>9s}")
+    for name, (lo, med) in results.items():
+        print(f"  {name:44s} {lo * scale:9.3f} {med * scale:9.3f}")
+    medians = [med for _, med in results.values()]
+    print(f"  {ratio_text} (median): {medians[over] / medians[under]:.2f}x")
+
+
 def bench_gym(steps=20_000):
     import gymnasium
     import lara.envs  # noqa: F401  (registers the environments)
@@ -352,12 +363,8 @@ def bench_learner(steps=10_000, repeats=5):
         results = interleaved({f"{env_id} alone (Python loop)": bare(env_id),
                                f"lara SarsaAgent.for_env(...).learn": learner(env_id, approximator="cmac-skewed")},
                               repeats=repeats)
-        print(f"{env_id}: seconds per 10,000 environment steps, {repeats} interleaved repeats")
-        print(f"  {'':44s} {'min':>9s} {'median':>9s}")
-        for name, (lo, med) in results.items():
-            print(f"  {name:44s} {lo:8.3f}s {med:8.3f}s")
-        names = list(results)
-        print(f"  learning / environment alone (median): {results[names[1]][1] / results[names[0]][1]:.2f}x")
+        print_seconds(f"{env_id}: seconds per 10,000 environment steps, {repeats} interleaved repeats",
+                      results, "learning / environment alone", over=1, under=0)
 
 
 def bench_evaluate(episodes=100, num_envs=10, repeats=5):
@@ -379,12 +386,8 @@ def bench_evaluate(episodes=100, num_envs=10, repeats=5):
 
         results = interleaved({"one environment (run_episode)": timed(),
                                f"{type(envs).__name__} of {num_envs}": timed(envs)}, repeats=repeats)
-        print(f"{env_id}: Learner.evaluate, seconds per greedy episode, {repeats} interleaved repeats")
-        print(f"  {'':44s} {'min':>9s} {'median':>9s}")
-        for name, (lo, med) in results.items():
-            print(f"  {name:44s} {lo * 1e3:7.2f}ms {med * 1e3:7.2f}ms")
-        names = list(results)
-        print(f"  one environment / vector (median): {results[names[0]][1] / results[names[1]][1]:.2f}x")
+        print_seconds(f"{env_id}: Learner.evaluate, ms per greedy episode, {repeats} interleaved repeats",
+                      results, "one environment / vector", over=0, under=1, scale=1e3)
 
 
 def main():
