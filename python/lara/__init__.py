@@ -11,6 +11,8 @@ run_episode, which runs C++ or Python-defined environments, tasks and agents in 
 make_problem / make_agent build any registered problem or agent by name (lara.registry).
 Navigation (thesis ch. 5): CasePerception, the NavigationSignalTracker, SinsAgent, SinsParams and
 sins_candidates, hand_cases and momentum_step; the rover world itself is in lara.world.
+Dual control (thesis ch. 6): the exact beliefs (posterior_light, posterior_inverse_mass,
+mass_moments), HypothesesValueIteration and DualAgent, the class make_agent("dual") returns.
 """
 
 from lara._core import (
@@ -31,6 +33,7 @@ from lara._core import (
     DoubleIntegratorTaskParams,
     DpConvergence,
     DpSolution,
+    DualAgent,
     Environment,
     EpisodeResult,
     ExplorationKind,
@@ -171,6 +174,7 @@ __all__ = [
     "DoubleIntegratorTaskParams",
     "DpConvergence",
     "DpSolution",
+    "DualAgent",
     "Environment",
     "EpisodeResult",
     "ExplorationKind",

@@ -13,7 +13,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'DetectionCurve', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'GainDualParams', 'GainDualSolution', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'MarsExactReference', 'MarsReferenceParams', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'complete_knowledge_energy', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gain_law_control', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_gain', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'replay_site_beliefs', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
+__all__: list[str] = ['ActionSearchParams', 'Agent', 'AnalyticRayCaster', 'Approximator', 'BeliefDpParams', 'BoxSpace', 'CandidateKind', 'CaseBased', 'CaseBasedParams', 'CaseEvent', 'CaseMatch', 'CaseMemory', 'CasePerception', 'CasePerceptionParams', 'CasePlacement', 'Cmac', 'CollisionEvent', 'CriterionKind', 'DetectionCurve', 'Disc', 'DoubleIntegrator', 'DoubleIntegratorParams', 'DoubleIntegratorTask', 'DoubleIntegratorTaskParams', 'DpConvergence', 'DpSolution', 'DriveKind', 'DualAgent', 'Environment', 'EpisodeResult', 'ExplorationKind', 'FiniteHorizonLqr', 'FiniteHorizonParams', 'GainDualParams', 'GainDualSolution', 'HandCase', 'HandCaseParams', 'HypothesesValueIteration', 'InstanceBased', 'InstanceBasedParams', 'Integrator', 'KnownModel', 'KnownTransitionModel', 'LearnedModelParams', 'LearnedTransitionModel', 'LearningMomentumParams', 'LookaheadAgent', 'LookaheadParams', 'LookupTable', 'LookupTableParams', 'LqrAgent', 'LqrProblem', 'MarsExactReference', 'MarsReferenceParams', 'ModelOutcome', 'MomentumSituation', 'MotorSchemaParams', 'NavigationSignalParams', 'NavigationSignalTracker', 'NavigationSignals', 'NavigationTask', 'NavigationTaskParams', 'OdometryParams', 'Outcome', 'Pendulum', 'PendulumParams', 'PendulumReward', 'PendulumTask', 'PhysicsParams', 'PolicyIterationParams', 'PythonEnvironment', 'PythonTask', 'RayBackend', 'RaySegment', 'RaySensorParams', 'RegularGrid', 'Rng', 'RockState', 'RoverMissionTask', 'RoverMissionTaskParams', 'RoverObservationLayout', 'RoverParams', 'RoverWorld', 'RoverWorldParams', 'SarsaAgent', 'SarsaParams', 'Scenario', 'SinsAgent', 'SinsInputs', 'SinsParams', 'SinsReward', 'SinsSelection', 'SkewKind', 'SkewMap', 'SkewParams', 'Skewing', 'SvgOptions', 'TargetDetectorParams', 'TargetSite', 'Task', 'TileCoderParams', 'TileOffsets', 'TileStorage', 'TraceKind', 'TransitionModel', 'TransitionTable', 'ValueGreedyAgent', 'ValueGreedyParams', 'ValueIterationParams', 'WorldGeneratorParams', 'WorldLayout', 'WorldScene', 'agent_names', 'complete_knowledge_energy', 'current_scene', 'derive_seed', 'double_integrator_lqr', 'evaluate_greedy_policy', 'finite_horizon_value_iteration', 'gain_law_control', 'gauss_hermite', 'generate_world', 'hand_cases', 'mass_moments', 'momentum_step', 'pendulum_upright', 'pendulum_wrap_angle', 'policy_iteration', 'posterior_gain', 'posterior_inverse_mass', 'posterior_light', 'problem_names', 'product', 'read_world_file', 'reference_cost', 'registry', 'replay_site_beliefs', 'run_episode', 'run_navigation_trial', 'sins_candidates', 'stream_id', 'value_iteration', 'world_from_json', 'world_svg', 'world_to_json', 'write_world_file', 'write_world_svg']
 class ActionSearchParams:
     """
     One-step search over continuous actions (SPEC section 5).
@@ -1695,6 +1695,39 @@ class DriveKind:
         ...
     @property
     def value(self) -> int:
+        ...
+class DualAgent(Agent):
+    """
+    The dual learning agent (agent `dual`; thesis ch. 6), made by lara.make_agent("dual", scenario). It saves and loads between trials; it does not pickle (its problem is not part of its state).
+    """
+    def from_bytes(self, data: bytes) -> None:
+        """
+        Restore a to_bytes() state into this agent, which must plan with the same problem (its true_mass aside) and parameters; a loaded agent continues exactly as the saved one would. ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.
+        """
+    def load(self, path: str) -> None:
+        """
+        from_bytes() of a file; RuntimeError (agent unchanged) when it is missing, corrupt, of another kind or shape.
+        """
+    def save(self, path: str) -> None:
+        """
+        Write to_bytes() atomically to a file.
+        """
+    def to_bytes(self) -> bytes:
+        """
+        The agent's state between trials as bytes (kind dual-agent): the problem and parameter fields it plans with (for checking), the learning flag and V.
+        """
+    @property
+    def in_trial(self) -> bool:
+        """
+        True between start() and end().
+        """
+    @property
+    def learning(self) -> bool:
+        """
+        Backups on (default) or off (the same lookahead on a frozen V).
+        """
+    @learning.setter
+    def learning(self, arg1: bool) -> None:
         ...
 class Environment:
     """
@@ -6909,4 +6942,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1677
+_one_line_functions: int = 1685

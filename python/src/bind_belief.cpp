@@ -3,6 +3,7 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include "agent_io.hpp"
 #include "bindings.hpp"
 #include "params.hpp"
 #include "repr.hpp"
@@ -10,11 +11,16 @@
 #include "lara/core/scenario.hpp"
 #include "lara/belief/belief.hpp"
 #include "lara/belief/belief_dp.hpp"
+#include "lara/belief/dual_agent.hpp"
 #include "lara/belief/gain_dual.hpp"
 
 namespace py = pybind11;
 
 namespace lara::python {
+
+namespace {
+struct DualBox : TypedAgentBox<DualAgent> {};
+}  // namespace
 
 void bind_belief(py::module_& m) {
   m.def("posterior_light", &posterior_light, py::arg("prior_light"), py::arg("h"), py::arg("dv"),
@@ -107,6 +113,35 @@ void bind_belief(py::module_& m) {
       py::arg("params") = GainDualParams{},
       "The normalised control mu of law \"certainty-equivalence\", \"cautious\" or \"dual\" (which needs "
       "`solution`) at (eta, beta).");
+
+  py::class_<DualBox, AgentBox> dual(
+      m, "DualAgent",
+      "The dual learning agent (agent `dual`; thesis ch. 6), made by lara.make_agent(\"dual\", scenario). It saves "
+      "and loads between trials; it does not pickle (its problem is not part of its state).");
+  def_agent_io<DualBox>(dual,
+                        "The agent's state between trials as bytes (kind dual-agent): the problem and parameter "
+                        "fields it plans with (for checking), the learning flag and V.",
+                        "Restore a to_bytes() state into this agent, which must plan with the same problem (its "
+                        "true_mass aside) and parameters; a loaded agent continues exactly as the saved one would. "
+                        "ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.",
+                        /*picklable=*/false);
+  dual.def_property("learning", [](const DualBox& b) {
+        ReadAccess access(b.access_lock(), kAgent);
+        return b.get().learning();
+      },
+      [](DualBox& b, bool on) {
+        WriteAccess access(b.access_lock(), kAgent);
+        b.get().set_learning(on);
+      },
+      "Backups on (default) or off (the same lookahead on a frozen V).");
+  dual.def_property_readonly("in_trial", [](const DualBox& b) {
+    ReadAccess access(b.access_lock(), kAgent);
+    return b.get().in_trial();
+  }, "True between start() and end().");
+}
+
+py::object wrap_dual(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions) {
+  return boxed<DualBox>(std::move(agent), std::move(observations), std::move(actions));
 }
 
 }  // namespace lara::python

@@ -24,6 +24,7 @@
 #include "lara/learn/grid.hpp"
 #include "lara/learn/lookahead.hpp"
 #include "lara/learn/lqr.hpp"
+#include "lara/belief/dual_agent.hpp"
 #include "lara/learn/one_step_search.hpp"
 #include "lara/learn/sarsa.hpp"
 #include "lara/learn/traces.hpp"
@@ -111,6 +112,7 @@ py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSp
   if (dynamic_cast<LookaheadAgent*>(agent.get())) return boxed<LookaheadBox>(std::move(agent), observations, actions);
   if (dynamic_cast<LqrAgent*>(agent.get())) return boxed<LqrBox>(std::move(agent), observations, actions);
   if (dynamic_cast<SinsAgent*>(agent.get())) return wrap_sins(std::move(agent), observations, actions);
+  if (dynamic_cast<DualAgent*>(agent.get())) return wrap_dual(std::move(agent), observations, actions);
   return boxed<AgentBox>(std::move(agent), observations, actions);
 }
 

@@ -54,6 +54,8 @@ struct TypedAgentBox : AgentBox {
 py::object wrap_agent(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
 /// wrap_agent for a SinsAgent: a lara.SinsAgent. Defined in bind_nav.cpp.
 py::object wrap_sins(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
+/// wrap_agent for a DualAgent: a lara.DualAgent. Defined in bind_belief.cpp.
+py::object wrap_dual(std::unique_ptr<Agent> agent, BoxSpace observations, BoxSpace actions);
 
 /// The GIL for a callback into Python. A thread Python did not start (a runner's worker) has
 /// no Python thread state, and pybind11's gil_scoped_acquire would create and destroy one at

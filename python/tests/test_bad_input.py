@@ -204,6 +204,7 @@ MAKERS = {
              "CaseBased"),
     "memory": ("lara.CaseMemory(2)", "CaseMemory"),
     "sarsa": ("lara.make_agent('sarsa', lara.make_problem('double-integrator'))", "SarsaAgent"),
+    "dual": ("lara.make_agent('dual', lara.make_problem('double-integrator-unknown-mass'))", "DualAgent"),
 }
 FILL = {
     "memory": "obj.insert_many(np.arange(20), np.random.default_rng(1).random((20, 2)))",

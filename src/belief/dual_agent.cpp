@@ -191,11 +191,13 @@ void DualAgent::act(VectorRef u) {
     scores_(a) = score(forces_(a));
     if (scores_(a) > scores_(best)) best = a;
   }
-  // Real-time DP: V(s, t) toward the best score.
-  input_ << s_, static_cast<double>(std::min(t_, problem_.task.time_limit)) / problem_.task.time_limit;
-  v_->visit(input_);
-  const double f = v_->evaluate(input_, active_) + prior_at(s_, t_);
-  v_->update(active_, params_.alpha * v_->step_size_scale() * (scores_(best) - f));
+  if (learning_) {
+    // Real-time DP: V(s, t) toward the best score.
+    input_ << s_, static_cast<double>(std::min(t_, problem_.task.time_limit)) / problem_.task.time_limit;
+    v_->visit(input_);
+    const double f = v_->evaluate(input_, active_) + prior_at(s_, t_);
+    v_->update(active_, params_.alpha * v_->step_size_scale() * (scores_(best) - f));
+  }
   u(0) = forces_(best);
   u_prev_ = u(0);
   ++t_;
@@ -203,6 +205,7 @@ void DualAgent::act(VectorRef u) {
 
 void DualAgent::start(const ConstVectorRef& z, VectorRef u) {
   t_ = 0;
+  in_trial_ = true;
   belief_->start(z, s_);
   act(u);
 }
@@ -213,7 +216,76 @@ void DualAgent::step(double, const ConstVectorRef& z, VectorRef u) {
 }
 
 void DualAgent::end(double, const ConstVectorRef& z, Outcome) {
+  in_trial_ = false;
   belief_->update(Eigen::VectorXd::Constant(1, u_prev_), z, s_);
+}
+
+// ---- persistence --------------------------------------------------------------------------------
+
+namespace {
+
+// The (key, value) rows of every field the agent plans with: the problem's but its true_mass
+// (the environment's), and the agent's parameters. Values are the shortest round-trip texts,
+// so equal rows mean equal bits.
+std::vector<ParamDoc> planning_rows(const UnknownMassProblem& problem, const DualParams& params) {
+  std::vector<ParamDoc> rows;
+  for (ParamDoc& row : describe_params(problem, "problem")) {
+    if (row.key != "problem.true_mass") rows.push_back(std::move(row));
+  }
+  for (ParamDoc& row : describe_params(params, "dual")) rows.push_back(std::move(row));
+  return rows;
+}
+
+}  // namespace
+
+BinaryWriter DualAgent::write_state() const {
+  LARA_CHECK(!in_trial_, "dual: save the agent between trials (after end()), not during one");
+  BinaryWriter out;
+  const std::vector<ParamDoc> rows = planning_rows(problem_, params_);
+  out.u32(static_cast<std::uint32_t>(rows.size()));
+  for (const ParamDoc& row : rows) {
+    out.str(row.key);
+    out.str(row.default_value);
+  }
+  out.u8(learning_ ? 1 : 0);
+  out.str(v_->to_bytes());
+  return out;
+}
+
+void DualAgent::read_state(BinaryReader in) {
+  const std::vector<ParamDoc> rows = planning_rows(problem_, params_);
+  in.expect_equal("planning field count", in.u32("planning field count"), static_cast<std::uint32_t>(rows.size()),
+                  "dual agent");
+  for (const ParamDoc& row : rows) {
+    const std::string key = in.str("planning field name");
+    in.expect_equal("planning field", key, row.key, "dual agent");
+    in.expect_equal(row.key, in.str(row.key.c_str()), row.default_value, "dual agent");
+  }
+  const std::uint8_t flag = in.u8("learning flag");
+  if (flag > 1) in.fail(detail::concat("learning flag: ", static_cast<int>(flag), " is neither 0 nor 1"));
+  const std::string v_bytes = in.str("value function");
+  in.expect_end();
+  // V last: from_bytes leaves it unchanged when it throws, so nothing changes unless all parsed.
+  try {
+    v_->from_bytes(v_bytes);
+  } catch (const std::runtime_error& e) {
+    in.fail(std::string("value function: ") + e.what());
+  }
+  learning_ = flag == 1;
+}
+
+std::string DualAgent::to_bytes() const { return pack_binary(kKind, kFormatVersion, write_state()); }
+
+void DualAgent::from_bytes(const std::string& bytes) {
+  LARA_CHECK(!in_trial_, "dual: load into the agent between trials, not during one");
+  read_state(unpack_binary(bytes, kKind, kFormatVersion));
+}
+
+void DualAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
+
+void DualAgent::load(const std::string& path) {
+  LARA_CHECK(!in_trial_, "dual: load into the agent between trials, not during one");
+  read_state(load_binary(path, kKind, kFormatVersion));
 }
 
 std::optional<double> DualAgent::state_value(const ConstVectorRef& z) const {

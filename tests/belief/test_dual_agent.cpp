@@ -212,3 +212,91 @@ TEST_CASE("dual: with the known-mass prior it beats the plain agent from the fir
   // Measured at this seed: 7.77 (plain) and 1.31 (known-mass prior) over trials 1-30.
   CHECK(mean(cb, 0, 30) < 0.6 * mean(ca, 0, 30));
 }
+
+TEST_CASE("dual: an agent saved between trials continues bit for bit after loading", "[unit]") {
+  for (const char* preset : {"multiple-hypotheses", "unknown-parameter"}) {
+    INFO(preset);
+    Scenario s = problem(std::string("preset = \"") + preset + "\"\n");
+    auto a = make_agent("dual", s, Config(), 1);
+    costs(s, *a, 5, 3);
+    auto& saved = dynamic_cast<DualAgent&>(*a);
+    const std::string bytes = saved.to_bytes();
+    auto b = make_agent("dual", s, Config(), 2);  // another seed: V's state comes from the bytes
+    auto& loaded = dynamic_cast<DualAgent&>(*b);
+    loaded.from_bytes(bytes);
+    CHECK(loaded.to_bytes() == bytes);
+    CHECK(costs(s, *a, 5, 4) == costs(s, *b, 5, 4));
+    CHECK(saved.to_bytes() == loaded.to_bytes());
+
+    SECTION("every truncation and damaged checksums are refused, the agent unchanged") {
+      const std::string before = loaded.to_bytes();
+      for (std::size_t n = 0; n < bytes.size(); n += 97) {
+        CHECK_THROWS_AS(loaded.from_bytes(bytes.substr(0, n)), std::runtime_error);
+      }
+      for (std::size_t i = 20; i < bytes.size(); i += 211) {
+        std::string damaged = bytes;
+        damaged[i] = static_cast<char>(damaged[i] ^ 0x5a);
+        CHECK_THROWS_AS(loaded.from_bytes(damaged), std::runtime_error);
+      }
+      CHECK(loaded.to_bytes() == before);
+    }
+  }
+}
+
+TEST_CASE("dual: loading checks the planning fields but not the true mass", "[unit]") {
+  Scenario drawn = problem("");
+  auto a = make_agent("dual", drawn, Config(), 1);
+  costs(drawn, *a, 2, 3);
+  const std::string bytes = dynamic_cast<DualAgent&>(*a).to_bytes();
+  // The environment's mass is not the agent's knowledge: a fixed true mass loads.
+  Scenario fixed = problem("true_mass = 2\n");
+  auto b = make_agent("dual", fixed, Config(), 1);
+  CHECK_NOTHROW(dynamic_cast<DualAgent&>(*b).from_bytes(bytes));
+  // Another noise level, another prior or other parameters are refused, naming the field.
+  Scenario noisier = problem("velocity_noise = 0.2\n");
+  auto c = make_agent("dual", noisier, Config(), 1);
+  CHECK_THROWS_WITH(dynamic_cast<DualAgent&>(*c).from_bytes(bytes), Contains("problem.velocity_noise"));
+  auto d = make_agent("dual", drawn, Config::parse_string("horizon = 3\n", "inline"), 1);
+  CHECK_THROWS_WITH(dynamic_cast<DualAgent&>(*d).from_bytes(bytes), Contains("dual.horizon"));
+  // Not during a trial.
+  auto& agent = dynamic_cast<DualAgent&>(*a);
+  Eigen::VectorXd z(2), u(1);
+  z << 0.5, 0.0;
+  agent.start(z, u);
+  CHECK(agent.in_trial());
+  CHECK_THROWS_WITH(agent.to_bytes(), Contains("between trials"));
+  CHECK_THROWS_WITH(agent.from_bytes(bytes), Contains("between trials"));
+  agent.end(0.0, z, Outcome::Truncated);
+  CHECK_NOTHROW(agent.to_bytes());
+}
+
+TEST_CASE("dual: with learning off V stays as it is, bit for bit, and the actions are the learner's", "[unit]") {
+  Scenario s = problem("");
+  auto a = make_agent("dual", s, Config(), 1);
+  auto b = make_agent("dual", s, Config(), 1);
+  costs(s, *a, 5, 3);
+  costs(s, *b, 5, 3);
+  auto& frozen = dynamic_cast<DualAgent&>(*a);
+  REQUIRE(frozen.set_learning(false));
+  CHECK_FALSE(frozen.learning());
+  const std::string before = frozen.to_bytes();
+  // One greedy trial: V unchanged, so every decision of a second one is the same.
+  const std::vector<double> first = costs(s, *a, 3, 4);
+  CHECK(costs(s, *a, 3, 4) == first);
+  auto& learner = dynamic_cast<DualAgent&>(*b);
+  // The first decision of the learner sees the same V as the frozen agent's, so the same force.
+  Eigen::VectorXd z(2), ua(1), ub(1);
+  z << 0.5, 0.0;
+  frozen.start(z, ua);
+  learner.start(z, ub);
+  CHECK(ua(0) == ub(0));
+  frozen.end(0.0, z, Outcome::Truncated);
+  learner.end(0.0, z, Outcome::Truncated);
+  // V unchanged by the greedy trials and the decision above: the same bytes as before them.
+  CHECK(frozen.to_bytes() == before);
+  // The learning flag is saved and restored.
+  frozen.set_learning(true);
+  CHECK(frozen.to_bytes() != before);
+  frozen.from_bytes(before);
+  CHECK_FALSE(frozen.learning());
+}

@@ -23,6 +23,7 @@
 #include "lara/memory/case_memory.hpp"
 #include "lara/nav/case_perception.hpp"
 #include "lara/nav/sins.hpp"
+#include "lara/belief/dual_agent.hpp"
 
 namespace lara::fuzz {
 
@@ -445,6 +446,48 @@ BinaryTarget sins() {
           }};
 }
 
+// The unknown-mass problem with a short horizon, for the dual agent.
+Scenario& unknown_mass() {
+  static Scenario s = make_problem("double-integrator-unknown-mass", Config::parse_string("time_limit = 12\n", ""));
+  return s;
+}
+
+// A small library and few forces: a trial is cheap, and loaded states run one.
+constexpr const char* kDual = R"(
+forces = 3
+quadrature = 3
+[approximator]
+kind = "case-based"
+cases = 20
+)";
+
+BinaryTarget dual() {
+  const auto make = []() {
+    std::unique_ptr<Agent> a = agent("dual", kDual, unknown_mass());
+    auto* typed = dynamic_cast<DualAgent*>(a.get());
+    if (!typed) inconsistent("the registry's 'dual' is not the class expected");
+    a.release();
+    return std::unique_ptr<DualAgent>(typed);
+  };
+  const auto load = [](DualAgent& a, const std::string& bytes) { a.from_bytes(bytes); };
+  const auto run = [](DualAgent& a, int first_trial, int trials) {
+    Scenario& s = unknown_mass();
+    for (int t = first_trial; t < first_trial + trials; ++t) {
+      Rng rng(17, static_cast<std::uint64_t>(t));
+      run_episode(*s.environment, *s.task, a, rng);
+    }
+  };
+  return {"dual",
+          [make, load, run](const std::string& bytes) { run(*load_checked<DualAgent>(make, load, bytes), 1, 1); },
+          [make, run]() {
+            std::unique_ptr<DualAgent> a = make();
+            std::vector<std::string> out{a->to_bytes()};
+            run(*a, 1, 2);
+            out.push_back(a->to_bytes());
+            return out;
+          }};
+}
+
 std::vector<BinaryTarget> make_targets() {
   const BoxSpace b3 = box(3);
   LookupTableParams table;
@@ -485,6 +528,7 @@ std::vector<BinaryTarget> make_targets() {
   t.push_back(lqr());
   t.push_back(case_perception());  // appended: the selectors above keep their loaders
   t.push_back(sins());
+  t.push_back(dual());
   return t;
 }
 

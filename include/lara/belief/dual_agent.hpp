@@ -43,12 +43,14 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
 #include "lara/approx/approximator.hpp"
 #include "lara/approx/registry.hpp"
 #include "lara/core/agent.hpp"
+#include "lara/core/binary_io.hpp"
 #include "lara/core/params.hpp"
 #include "lara/belief/belief.hpp"
 #include "lara/belief/belief_dp.hpp"
@@ -174,12 +176,48 @@ class DualAgent final : public Agent {
   const Eigen::VectorXd& forces() const noexcept { return forces_; }
   const Approximator& value_function() const noexcept { return *v_; }
 
+  /// Turns learning on (default) or off. Off, the agent acts as it would on the same V but
+  /// backs nothing up: V and its approximator's state stay as they are, bit for bit (for
+  /// evaluation episodes and frozen ablations).
+  bool set_learning(bool on) noexcept override {
+    learning_ = on;
+    return true;
+  }
+  bool learning() const noexcept { return learning_; }
+  /// True between start() and end().
+  bool in_trial() const noexcept { return in_trial_; }
+
+  // ---- persistence ------------------------------------------------------------------------------
+
+  /// The kind of the agent's save files and byte strings.
+  static constexpr std::string_view kKind = "dual-agent";
+  /// The save format version this build writes (and the newest it reads).
+  static constexpr std::uint32_t kFormatVersion = 1;
+  /// The agent between trials as a lara binary container (binary_io.hpp) of kind kKind: every
+  /// problem field the agent plans with and every DualParams field (for checking), the
+  /// learning flag and V's own to_bytes(). The belief and the decision count start afresh with
+  /// each trial and the known-mass optima follow from the problem, so a loaded agent's next
+  /// trials equal the saved one's bit for bit. The problem's true_mass is not checked: it is
+  /// the environment's, not the agent's knowledge (an agent trained on drawn masses may be
+  /// evaluated on a fixed one). Throws std::invalid_argument during a trial.
+  std::string to_bytes() const;
+  /// Restores a to_bytes() state into this agent, which must plan with the same problem and
+  /// parameters and hold a V of the same kind and shape. Bad bytes raise std::runtime_error
+  /// naming the field and leave the agent unchanged; std::invalid_argument during a trial.
+  void from_bytes(const std::string& bytes);
+  /// to_bytes(), written atomically to `path`.
+  void save(const std::string& path) const;
+  /// from_bytes() of the file at `path`; errors name the path.
+  void load(const std::string& path);
+
  private:
   void act(VectorRef u);
   double score(double u);
   double value_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
   // The prior part of V at (s, t): 0, or the belief's mix of the known-mass optima.
   double prior_at(const Eigen::Ref<const Eigen::VectorXd>& s, int t) const;
+  BinaryWriter write_state() const;
+  void read_state(BinaryReader in);
 
   UnknownMassProblem problem_;
   std::unique_ptr<Approximator> v_;
@@ -193,6 +231,8 @@ class DualAgent final : public Agent {
   ActiveSet active_;
   double u_prev_ = 0.0;
   int t_ = 0;
+  bool learning_ = true;
+  bool in_trial_ = false;
 };
 
 }  // namespace lara
