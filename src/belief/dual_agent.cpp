@@ -81,6 +81,7 @@ DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approxim
     : problem_(problem), v_(std::move(v)), params_((validate_params(params), params)),
       belief_(make_mass_belief(problem)), rule_(gauss_legendre(params.quadrature)) {
   LARA_CHECK(v_, "dual: the value function is missing");
+  learning_ = params_.learn;
   if (params_.prior_value == DualPriorValue::KnownMass) {
     LARA_CHECK(known && known->horizon() >= problem_.task.time_limit,
                "dual: prior_value = \"known-mass\" needs the known-mass optima over the time limit");

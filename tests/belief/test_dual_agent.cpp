@@ -300,3 +300,20 @@ TEST_CASE("dual: with learning off V stays as it is, bit for bit, and the action
   frozen.from_bytes(before);
   CHECK_FALSE(frozen.learning());
 }
+
+TEST_CASE("dual: learn = false never backs up, from the first trial on", "[unit]") {
+  Scenario s = problem("");
+  auto a = make_agent("dual", s, Config::parse_string("learn = false\n", "inline"), 1);
+  auto& agent = dynamic_cast<DualAgent&>(*a);
+  CHECK_FALSE(agent.learning());
+  const std::string before = agent.to_bytes(), v_before = agent.value_function().to_bytes();
+  const std::vector<double> first = costs(s, *a, 3, 4);
+  CHECK(agent.to_bytes() == before);
+  CHECK(costs(s, *a, 3, 4) == first);
+  // The learner from the same start (the same V bytes) moves V with its first backups.
+  auto b = make_agent("dual", s, Config(), 1);
+  auto& learner = dynamic_cast<DualAgent&>(*b);
+  CHECK(learner.value_function().to_bytes() == v_before);
+  costs(s, *b, 3, 4);
+  CHECK(learner.value_function().to_bytes() != v_before);
+}

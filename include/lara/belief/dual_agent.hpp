@@ -78,6 +78,9 @@ struct DualParams {
   DualPriorValue prior_value = DualPriorValue::None;
   int prior_nodes = 41;
   int prior_masses = 10;
+  /// false: no backups from the first trial on (V stays at its start: the prior value and an
+  /// untrained approximator), the frozen ablation; set_learning can still turn them on.
+  bool learn = true;
 };
 
 template <>
@@ -94,7 +97,8 @@ struct ParamTraits<DualParams> {
             .doc("none, or known-mass: V starts from the belief's expectation of the known-mass optima and learns the difference"),
         field("prior_nodes", &P::prior_nodes).min(2).max(1001).doc("known-mass: grid nodes along p and along v of the known-mass programs"),
         field("prior_masses", &P::prior_masses).min(2).max(64)
-            .doc("known-mass, Gaussian prior: values of 1/m solved over the prior's range (even)"));
+            .doc("known-mass, Gaussian prior: values of 1/m solved over the prior's range (even)"),
+        field("learn", &P::learn).doc("false: V never learns (stays at its start; the frozen ablation)"));
   }
 };
 
