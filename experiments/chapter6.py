@@ -4,7 +4,8 @@
 """The chapter-6 table: unknown-mass experiment files at several seeds, split by the true mass.
 
     python3 experiments/chapter6.py experiments/unknown-mass-*.toml --seeds 100-109 \
-        [--window 41-50] [--baseline experiments/unknown-mass-most-likely.toml] [--out DIR]
+        [--window 41-50] [--baseline experiments/unknown-mass-most-likely.toml] [--out DIR] \
+        [--replications R]
 
 Each file runs once per base seed (`lara run FILE --seed S`). The response of a seed is the
 mean cost over the trials of the window (default 41-50) and its replications, in all trials and
@@ -14,6 +15,7 @@ seeds with a 95% Student-t interval (the seed is the unit: each seed is an indep
 20 replications), the smallest and largest seed, and the share of window trials that left the
 box. With --baseline, each row also gives the paired difference to the baseline file over the
 same seeds (same seeds: the same masses and gusts trial by trial) with its interval.
+--replications replaces the files' count (20) in every run, for narrower intervals per seed.
 Stdlib only; the runs go to --out (default a temporary folder).
 """
 import argparse
@@ -65,12 +67,14 @@ def split_mass(folder: pathlib.Path) -> float:
     return 0.5 * (problem["light_mass"] + problem["heavy_mass"])
 
 
-def run_file(path: pathlib.Path, seeds: list[int], window, scratch: pathlib.Path, lara: str) -> dict:
+def run_file(path: pathlib.Path, seeds: list[int], window, scratch: pathlib.Path, lara: str,
+             replications: int | None = None) -> dict:
     out = {}
     for seed in seeds:
-        folder = scratch / path.stem / f"seed-{seed}"
+        folder = scratch / path.stem / (f"seed-{seed}" + (f"-r{replications}" if replications else ""))
         if not (folder / "trials.csv").exists():
-            done = subprocess.run([lara, "run", str(path), "--seed", str(seed), "-o", str(folder), "-q"])
+            extra = ["--replications", str(replications)] if replications else []
+            done = subprocess.run([lara, "run", str(path), "--seed", str(seed), "-o", str(folder), "-q", *extra])
             if done.returncode != 0:
                 sys.exit(f"lara run {path} failed at seed {seed} (exit {done.returncode})")
         out[seed] = seed_response(folder, window, split_mass(folder))
@@ -85,13 +89,14 @@ def main() -> None:
     parser.add_argument("--baseline", type=pathlib.Path)
     parser.add_argument("--out", type=pathlib.Path)
     parser.add_argument("--lara", default=os.environ.get("LARA_CLI", "build/release/apps/lara"))
+    parser.add_argument("--replications", type=int)
     args = parser.parse_args()
     seeds = parse_range(args.seeds)
     w = parse_range(args.window)
     window = (w[0], w[-1])
     scratch = args.out or pathlib.Path(tempfile.mkdtemp(prefix="lara-chapter6-"))
-    results = {p: run_file(p, seeds, window, scratch, args.lara) for p in args.experiments}
-    base = run_file(args.baseline, seeds, window, scratch, args.lara) if args.baseline else None
+    results = {p: run_file(p, seeds, window, scratch, args.lara, args.replications) for p in args.experiments}
+    base = run_file(args.baseline, seeds, window, scratch, args.lara, args.replications) if args.baseline else None
 
     print(f"trials {window[0]}-{window[1]}, seeds {args.seeds} (mean over seeds, 95% CI; [min, max] over seeds)")
     head = "| file | all | light | heavy | left the box |"

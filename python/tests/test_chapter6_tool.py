@@ -65,6 +65,19 @@ def test_table_is_the_runs(tmp_path):
     assert masses(tmp_path / "runs" / "cautious" / "seed-3") == masses(tmp_path / "runs" / "certainty-equivalence" / "seed-3")
 
 
+@pytest.mark.skipif(CLI is None, reason="set LARA_CLI to the lara program")
+def test_replications_override_the_files_count(tmp_path):
+    path = tmp_path / "cautious.toml"
+    path.write_text(SMALL.format(agent="cautious"))
+    done = subprocess.run([sys.executable, str(TOOL), str(path), "--seeds", "3", "--window", "2-4", "--replications",
+                           "2", "--out", str(tmp_path / "runs"), "--lara", CLI], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    folder = tmp_path / "runs" / "cautious" / "seed-3-r2"
+    assert {r["replication"] for r in csv.DictReader(open(folder / "trials.csv"))} == {"0", "1"}
+    row = next(line for line in done.stdout.splitlines() if line.startswith("| cautious |"))
+    assert float(row.strip("|").split("|")[1].split(" ± ")[0]) == pytest.approx(direct(folder)[0], abs=5e-4)
+
+
 def test_belief_functions_match_the_exact_updates():
     # Two hypotheses: the odds multiply by the likelihood ratio.
     h, dv, noise = 0.05, 0.06, 0.1
