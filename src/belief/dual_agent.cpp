@@ -226,14 +226,17 @@ void DualAgent::end(double, const ConstVectorRef& z, Outcome) {
 namespace {
 
 // The (key, value) rows of every field the agent plans with: the problem's but its true_mass
-// (the environment's), and the agent's parameters. Values are the shortest round-trip texts,
-// so equal rows mean equal bits.
+// (the environment's), and the agent's parameters but `learn` (only the starting value of the
+// learning flag, which is saved itself). Values are the shortest round-trip texts, so equal
+// rows mean equal bits.
 std::vector<ParamDoc> planning_rows(const UnknownMassProblem& problem, const DualParams& params) {
   std::vector<ParamDoc> rows;
   for (ParamDoc& row : describe_params(problem, "problem")) {
     if (row.key != "problem.true_mass") rows.push_back(std::move(row));
   }
-  for (ParamDoc& row : describe_params(params, "dual")) rows.push_back(std::move(row));
+  for (ParamDoc& row : describe_params(params, "dual")) {
+    if (row.key != "dual.learn") rows.push_back(std::move(row));
+  }
   return rows;
 }
 

@@ -252,6 +252,13 @@ TEST_CASE("dual: loading checks the planning fields but not the true mass", "[un
   Scenario fixed = problem("true_mass = 2\n");
   auto b = make_agent("dual", fixed, Config(), 1);
   CHECK_NOTHROW(dynamic_cast<DualAgent&>(*b).from_bytes(bytes));
+  // Nor is `learn`, the flag's start: the saved flag (learning) replaces it.
+  auto frozen = make_agent("dual", drawn, Config::parse_string("learn = false\n", "inline"), 1);
+  auto& f = dynamic_cast<DualAgent&>(*frozen);
+  REQUIRE_FALSE(f.learning());
+  f.from_bytes(bytes);
+  CHECK(f.learning());
+  CHECK(f.to_bytes() == bytes);
   // Another noise level, another prior or other parameters are refused, naming the field.
   Scenario noisier = problem("velocity_noise = 0.2\n");
   auto c = make_agent("dual", noisier, Config(), 1);

@@ -203,7 +203,8 @@ class DualAgent final : public Agent {
   /// each trial and the known-mass optima follow from the problem, so a loaded agent's next
   /// trials equal the saved one's bit for bit. The problem's true_mass is not checked: it is
   /// the environment's, not the agent's knowledge (an agent trained on drawn masses may be
-  /// evaluated on a fixed one). Throws std::invalid_argument during a trial.
+  /// evaluated on a fixed one), nor is `learn` (the flag itself is saved). Throws
+  /// std::invalid_argument during a trial.
   std::string to_bytes() const;
   /// Restores a to_bytes() state into this agent, which must plan with the same problem and
   /// parameters and hold a V of the same kind and shape. Bad bytes raise std::runtime_error
