@@ -1702,7 +1702,7 @@ class DualAgent(Agent):
     """
     def from_bytes(self, data: bytes) -> None:
         """
-        Restore a to_bytes() state into this agent, which must plan with the same problem (its true_mass aside) and parameters; a loaded agent continues exactly as the saved one would. ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.
+        Restore a to_bytes() state into this agent, which must plan with the same problem (its true_mass aside) and parameters (learn aside: the saved flag replaces it); a loaded agent continues exactly as the saved one would. ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.
         """
     def load(self, path: str) -> None:
         """

@@ -122,8 +122,9 @@ void bind_belief(py::module_& m) {
                         "The agent's state between trials as bytes (kind dual-agent): the problem and parameter "
                         "fields it plans with (for checking), the learning flag and V.",
                         "Restore a to_bytes() state into this agent, which must plan with the same problem (its "
-                        "true_mass aside) and parameters; a loaded agent continues exactly as the saved one would. "
-                        "ValueError during a trial; RuntimeError (agent unchanged) for bad bytes.",
+                        "true_mass aside) and parameters (learn aside: the saved flag replaces it); a loaded "
+                        "agent continues exactly as the saved one would. ValueError during a trial; RuntimeError "
+                        "(agent unchanged) for bad bytes.",
                         /*picklable=*/false);
   dual.def_property("learning", [](const DualBox& b) {
         ReadAccess access(b.access_lock(), kAgent);

@@ -213,10 +213,13 @@ void learn(Agent& a, int trials) {
   }
 }
 
-template <class A>
-BinaryTarget agent_target(const char* name, const char* registry_name, const char* toml) {
-  const auto make = [registry_name, toml]() {
-    std::unique_ptr<Agent> a = agent(registry_name, toml);
+// A registered agent of class A made on `scenario`: a loaded state is used by `use`, and the seeds
+// are a fresh agent's bytes and its bytes after `train`.
+template <class A, class Use, class Train>
+BinaryTarget agent_target(const char* name, const char* registry_name, const char* toml, const Scenario& scenario,
+                          Use use, Train train) {
+  const auto make = [registry_name, toml, &scenario]() {
+    std::unique_ptr<Agent> a = agent(registry_name, toml, scenario);
     A* typed = dynamic_cast<A*>(a.get());
     if (!typed) inconsistent(std::string("the registry's '") + registry_name + "' is not the class expected");
     a.release();
@@ -224,14 +227,21 @@ BinaryTarget agent_target(const char* name, const char* registry_name, const cha
   };
   const auto load = [](A& a, const std::string& bytes) { a.from_bytes(bytes); };
   return {name,
-          [make, load](const std::string& bytes) { decide(*load_checked<A>(make, load, bytes)); },
-          [make]() {
+          [make, load, use](const std::string& bytes) { use(*load_checked<A>(make, load, bytes)); },
+          [make, train]() {
             std::unique_ptr<A> a = make();
             std::vector<std::string> out{a->to_bytes()};
-            learn(*a, 3);
+            train(*a);
             out.push_back(a->to_bytes());
             return out;
           }};
+}
+
+// The same on the double integrator: a few decisions with a loaded state, seeds after 3 trials.
+template <class A>
+BinaryTarget agent_target(const char* name, const char* registry_name, const char* toml) {
+  return agent_target<A>(name, registry_name, toml, double_integrator(), [](Agent& a) { decide(a); },
+                         [](Agent& a) { learn(a, 3); });
 }
 
 constexpr const char* kSarsa = R"(
@@ -427,23 +437,8 @@ learning_trials = 2
 )";
 
 BinaryTarget sins() {
-  const auto make = []() {
-    std::unique_ptr<Agent> a = agent("sins", kSins, rover_navigation());
-    auto* typed = dynamic_cast<SinsAgent*>(a.get());
-    if (!typed) inconsistent("the registry's 'sins' is not the class expected");
-    a.release();
-    return std::unique_ptr<SinsAgent>(typed);
-  };
-  const auto load = [](SinsAgent& a, const std::string& bytes) { a.from_bytes(bytes); };
-  return {"sins",
-          [make, load](const std::string& bytes) { drive(*load_checked<SinsAgent>(make, load, bytes), 1, 1); },
-          [make]() {
-            std::unique_ptr<SinsAgent> a = make();
-            std::vector<std::string> out{a->to_bytes()};
-            drive(*a, 1, 2);
-            out.push_back(a->to_bytes());
-            return out;
-          }};
+  return agent_target<SinsAgent>("sins", "sins", kSins, rover_navigation(), [](Agent& a) { drive(a, 1, 1); },
+                                 [](Agent& a) { drive(a, 1, 2); });
 }
 
 // The unknown-mass problem with a short horizon, for the dual agent.
@@ -461,31 +456,18 @@ kind = "case-based"
 cases = 20
 )";
 
+// Trials of the unknown-mass problem from trial `first` on.
+void run_unknown_mass(Agent& a, int first, int trials) {
+  Scenario& s = unknown_mass();
+  for (int t = first; t < first + trials; ++t) {
+    Rng rng(17, static_cast<std::uint64_t>(t));
+    run_episode(*s.environment, *s.task, a, rng);
+  }
+}
+
 BinaryTarget dual() {
-  const auto make = []() {
-    std::unique_ptr<Agent> a = agent("dual", kDual, unknown_mass());
-    auto* typed = dynamic_cast<DualAgent*>(a.get());
-    if (!typed) inconsistent("the registry's 'dual' is not the class expected");
-    a.release();
-    return std::unique_ptr<DualAgent>(typed);
-  };
-  const auto load = [](DualAgent& a, const std::string& bytes) { a.from_bytes(bytes); };
-  const auto run = [](DualAgent& a, int first_trial, int trials) {
-    Scenario& s = unknown_mass();
-    for (int t = first_trial; t < first_trial + trials; ++t) {
-      Rng rng(17, static_cast<std::uint64_t>(t));
-      run_episode(*s.environment, *s.task, a, rng);
-    }
-  };
-  return {"dual",
-          [make, load, run](const std::string& bytes) { run(*load_checked<DualAgent>(make, load, bytes), 1, 1); },
-          [make, run]() {
-            std::unique_ptr<DualAgent> a = make();
-            std::vector<std::string> out{a->to_bytes()};
-            run(*a, 1, 2);
-            out.push_back(a->to_bytes());
-            return out;
-          }};
+  return agent_target<DualAgent>("dual", "dual", kDual, unknown_mass(), [](Agent& a) { run_unknown_mass(a, 1, 1); },
+                                 [](Agent& a) { run_unknown_mass(a, 1, 2); });
 }
 
 std::vector<BinaryTarget> make_targets() {
