@@ -5,11 +5,31 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 
 namespace lara {
+namespace {
+
+// Clears `out`, gives it room for `need` entries (its capacity is kept from call to call, so
+// steady-state calls never allocate), runs `fill` and checks what it left; returns fill's value.
+template <class Fill>
+auto fill_active_set(ActiveSet& out, std::size_t need, Fill&& fill) {
+  out.clear();
+  if (out.index.capacity() < need || out.weight.capacity() < need) out.reserve(need);
+  if constexpr (std::is_void_v<std::invoke_result_t<Fill&>>) {
+    fill();
+    LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
+  } else {
+    const auto value = fill();
+    LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
+    return value;
+  }
+}
+
+}  // namespace
 
 double Approximator::predict(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   UnitPoint u;
@@ -101,32 +121,25 @@ void Approximator::visit_mapped(const UnitPoint& u) {
 void Approximator::active_set_mapped(const UnitPoint& u, ActiveSet& out) const {
   LARA_CHECK(u.size() == input_dim(), kind(), " active_set_mapped: u must have ", input_dim(), " entries, got ",
              u.size());
-  out.clear();
-  const std::size_t need = max_active_size();
-  if (out.index.capacity() < need || out.weight.capacity() < need) out.reserve(need);
-  do_active_set(u, out);
-  LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
+  fill_active_set(out, max_active_size(), [&] { do_active_set(u, out); });
+}
+
+double Approximator::visit_evaluate_mapped(const UnitPoint& u, ActiveSet& out) {
+  LARA_CHECK(u.size() == input_dim(), kind(), " visit_evaluate_mapped: u must have ", input_dim(), " entries, got ",
+             u.size());
+  return fill_active_set(out, max_active_size(), [&] { return do_visit_evaluate(u, out); });
 }
 
 void Approximator::active_set(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const {
   UnitPoint u;
   map_.map_checked(q, u, kind(), "active_set");
-  out.clear();
-  const std::size_t need = max_active_size();
-  if (out.index.capacity() < need || out.weight.capacity() < need) out.reserve(need);
-  do_active_set(u, out);
-  LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
+  fill_active_set(out, max_active_size(), [&] { do_active_set(u, out); });
 }
 
 double Approximator::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q, ActiveSet& out) const {
   UnitPoint u;
   map_.map_checked(q, u, kind(), "evaluate");
-  out.clear();
-  const std::size_t need = max_active_size();
-  if (out.index.capacity() < need || out.weight.capacity() < need) out.reserve(need);
-  const double f = do_evaluate(u, out);
-  LARA_ASSERT(out.index.size() == out.weight.size() && out.size() <= need);
-  return f;
+  return fill_active_set(out, max_active_size(), [&] { return do_evaluate(u, out); });
 }
 
 void Approximator::visit(const Eigen::Ref<const Eigen::VectorXd>& q) {

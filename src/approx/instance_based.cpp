@@ -87,10 +87,14 @@ double InstanceBased::kernel(const double* u, ActiveSet* out) const {
   if (values_.empty()) return params_.initial_value;
   std::vector<Neighbor>& nb = detail::thread_neighbor_scratch();
   memory_->k_nearest(u, params_.k, nb);
+  return kernel_of(nb.data(), nb.size(), out);
+}
+
+double InstanceBased::kernel_of(const Neighbor* nb, std::size_t n, ActiveSet* out) const {
   double w[detail::kMaxKernelNeighbors];
-  detail::normalised_kernel_weights(nb.data(), nb.size(), inv_sigma2_, w);
+  detail::normalised_kernel_weights(nb, n, inv_sigma2_, w);
   double f = 0.0;
-  for (std::size_t i = 0; i < nb.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const auto slot = static_cast<std::uint32_t>(nb[i].id);
     f += w[i] * values_[slot];
     if (out) out->push_back(slot, w[i]);
@@ -125,7 +129,7 @@ void InstanceBased::touch(std::uint32_t slot) noexcept {
   if (tail_ == kNone) tail_ = slot;
 }
 
-void InstanceBased::store(const double* u, double value) {
+std::uint32_t InstanceBased::store(const double* u, double value) {
   const auto d = static_cast<std::size_t>(input_dim());
   if (values_.size() < params_.max_cases) {
     const auto slot = static_cast<std::uint32_t>(values_.size());
@@ -135,7 +139,7 @@ void InstanceBased::store(const double* u, double value) {
     prev_.push_back(kNone);
     next_.push_back(kNone);
     touch(slot);
-    return;
+    return slot;
   }
   // Evict the least recently used instance and reuse its slot; move() keeps the id, so the
   // memory's id index is not touched.
@@ -144,23 +148,32 @@ void InstanceBased::store(const double* u, double value) {
   std::copy(u, u + d, positions_.begin() + static_cast<std::ptrdiff_t>(slot * d));
   values_[slot] = value;
   touch(slot);
+  return slot;
 }
 
-void InstanceBased::do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) {
+bool InstanceBased::visit_knowing_neighbours(const double* u) {
   if (values_.empty()) {
-    store(u.data(), params_.initial_value);
-    return;
+    store(u, params_.initial_value);
+    return false;
   }
-  memory_->k_nearest(u.data(), params_.k, scratch_);
+  memory_->k_nearest(u, params_.k, scratch_);
   // Mark the neighbours as used, the farthest first, so the nearest ends up most recent.
   for (std::size_t i = scratch_.size(); i-- > 0;) touch(static_cast<std::uint32_t>(scratch_[i].id));
-  if (scratch_.front().squared_distance > rho2_) {
-    double w[detail::kMaxKernelNeighbors];
-    detail::normalised_kernel_weights(scratch_.data(), scratch_.size(), inv_sigma2_, w);
-    double f = 0.0;
-    for (std::size_t i = 0; i < scratch_.size(); ++i) f += w[i] * values_[scratch_[i].id];
-    store(u.data(), f);
-  }
+  if (scratch_.front().squared_distance <= rho2_) return true;
+  const std::uint32_t slot = store(u, kernel_of(scratch_.data(), scratch_.size(), nullptr));
+  // The new instance is at distance 0 and every other farther than rho; the instance it
+  // evicted is none of the marked neighbours unless max_cases <= k.
+  if (params_.max_cases <= params_.k) return false;
+  if (scratch_.size() == params_.k) scratch_.pop_back();
+  scratch_.insert(scratch_.begin(), Neighbor{slot, 0.0});
+  return true;
+}
+
+void InstanceBased::do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) { visit_knowing_neighbours(u.data()); }
+
+double InstanceBased::do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) {
+  if (visit_knowing_neighbours(u.data())) return kernel_of(scratch_.data(), scratch_.size(), &out);
+  return kernel(u.data(), &out);
 }
 
 void InstanceBased::do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) {

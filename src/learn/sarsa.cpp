@@ -47,18 +47,20 @@ struct SarsaAgent::GenericPath {
         },
         rng, u, explore);
   }
-  // The pair (z, u): validated and mapped once for the visit, its active set and its later
-  // value; mapped also when not learning (set_learning(true) may come next).
+  // The pair (z, u): validated and mapped once for the visit, its active set and its value;
+  // mapped also when not learning (set_learning(true) may come next). Its value is taken with
+  // the active set: Q does not change between here and the TD error that uses it (the next
+  // step's search only reads Q), so it is the value that error would otherwise recompute.
   void begin_pair(const ConstVectorRef& z, const ConstVectorRef& u, bool learning, EligibilityTraces& traces,
                   TraceKind kind) {
     q_sa << z, u;
     q.map_input(q_sa, u_sa);
+    has_value = learning;
     if (!learning) return;
-    q.visit_mapped(u_sa);
-    q.active_set_mapped(u_sa, active);
+    value = q.visit_evaluate_mapped(u_sa, active);
     traces.mark(active, kind);
   }
-  double pair_value() const { return q.predict_mapped(u_sa); }
+  double pair_value() const { return has_value ? value : q.predict_mapped(u_sa); }
   double* linear_parameters() noexcept { return q.linear_parameters(); }
 
   Approximator& q;
@@ -67,6 +69,8 @@ struct SarsaAgent::GenericPath {
   Eigen::VectorXd q_sa;                 // the current pair (s, u)
   UnitPoint u_sa;                       // q_sa mapped by q
   ActiveSet active;
+  double value = 0.0;                   // Q(u_sa), when has_value
+  bool has_value = false;
 };
 
 // A dense CMAC over a fixed grid of candidates, refinement off. The scoring keeps the head's

@@ -264,6 +264,30 @@ inline void run(const Spec& spec) {
     }
     CHECK(differing == 0);
     {
+      // visit_evaluate_mapped is visit then evaluate, on inputs near stored cases (a memory's
+      // visit then only marks them) and far from them (it stores or moves cases).
+      std::unique_ptr<Approximator> b = a->clone();
+      int fused_differing = 0;
+      for (int i = 0; i < 200; ++i) {
+        const Eigen::VectorXd q = i % 4 == 3 ? outside(*a, rng) : inside(*a, rng);
+        UnitPoint u;
+        a->map_input(q, u);
+        a->visit(q);
+        const double f = a->evaluate(q, expected);
+        const double g = b->visit_evaluate_mapped(u, set);
+        if (!same_bits(f, g) || set.index != expected.index || set.weight != expected.weight) ++fused_differing;
+        if (i % 2 == 1) {  // a revisit
+          a->visit(q);
+          if (!same_bits(b->visit_evaluate_mapped(u, set), a->predict(q))) ++fused_differing;
+        }
+      }
+      CHECK(fused_differing == 0);
+      CHECK(a->to_bytes() == b->to_bytes());
+      UnitPoint short_u(1);
+      if (a->input_dim() > 1) CHECK_THROWS_WITH(b->visit_evaluate_mapped(short_u, set),
+                                                Catch::Matchers::Contains("visit_evaluate_mapped"));
+    }
+    {
       std::unique_ptr<Approximator> b = a->clone();
       const Eigen::VectorXd q = inside(*a, rng);
       UnitPoint u;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -294,4 +295,35 @@ TEST_CASE("instance-based: predict, active_set and update allocate nothing once 
   pass();
   CHECK(test::allocation_count() - before == 0);
   CHECK(std::isfinite(sink));
+}
+
+TEST_CASE("instance-based: the fused visit and evaluation equal the two calls while growing and evicting", "[unit]") {
+  // max_cases above k (the visit knows the neighbours after a store) and at most k (it queries
+  // again: the instance it evicts may be one of them); rho large enough that some visits only
+  // mark their neighbours.
+  const std::size_t shapes[][2] = {{3, 40}, {8, 200}, {8, 5}, {4, 4}};
+  for (const auto& shape : shapes) {
+    INFO("k = " << shape[0] << ", max_cases = " << shape[1]);
+    InstanceBased a(square(), params(shape[0], 0.1, 0.08, shape[1]));
+    InstanceBased b = a;
+    Rng rng(31);
+    ActiveSet expected, got;
+    int stores = 0, marks = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const Eigen::VectorXd q = square().sample(rng);
+      UnitPoint u;
+      b.map_input(q, u);
+      const std::vector<std::pair<double, std::uint32_t>> nearest = nearest_first(to_unit(a, q), unit_positions(a));
+      ++(nearest.empty() || nearest.front().first > 0.08 * 0.08 ? stores : marks);
+      a.visit(q);
+      const double f = a.evaluate(q, expected);
+      const double g = b.visit_evaluate_mapped(u, got);
+      REQUIRE(std::memcmp(&f, &g, sizeof f) == 0);
+      REQUIRE(got.index == expected.index);
+      REQUIRE(got.weight == expected.weight);
+    }
+    CHECK(a.to_bytes() == b.to_bytes());
+    CHECK(stores > 50);
+    CHECK(marks > 10);
+  }
 }

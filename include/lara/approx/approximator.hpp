@@ -181,6 +181,10 @@ class Approximator {
   void visit_mapped(const UnitPoint& u);
   /// active_set(q, out) for u = map_input(q).
   void active_set_mapped(const UnitPoint& u, ActiveSet& out) const;
+  /// visit_mapped(u), then evaluate at u into `out`, returning f(u) after the visit: steps 1
+  /// and 2 of the learner's protocol in one call, equal to the two calls bit for bit. A memory
+  /// whose visit leaves its cases where they were answers both from the visit's one query.
+  double visit_evaluate_mapped(const UnitPoint& u, ActiveSet& out);
   /// Validates and prepares `tails` (1 <= tails.rows() <= input_dim(), finite) for
   /// predict_prepared(); allocates.
   std::unique_ptr<PreparedTails> prepare_tails(const Eigen::Ref<const Eigen::MatrixXd>& tails) const;
@@ -299,6 +303,12 @@ class Approximator {
   }
   /// visit() at u; no-op by default.
   virtual void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) { static_cast<void>(u); }
+  /// visit_evaluate_mapped() at u, `out` prepared as for do_active_set; by default do_visit then
+  /// do_evaluate. Must equal them exactly.
+  virtual double do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) {
+    do_visit(u);
+    return do_evaluate(u, out);
+  }
   /// update() with validated arguments: every index < parameter_count(), alpha_delta finite.
   virtual void do_update(const std::uint32_t* index, const double* weight, std::size_t n,
                          double alpha_delta) = 0;

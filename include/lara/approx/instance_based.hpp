@@ -129,7 +129,8 @@ struct InstanceBasedParams {
 ///
 /// **Cost.** predict/active_set/evaluate: one k-nearest query (about O(k log n)) and k exps;
 /// update: O(set size); visit: a query plus, when an instance is stored, an insertion (or a
-/// move, when evicting). visit() allocates while the memory grows; predict, active_set,
+/// move, when evicting); visit_evaluate_mapped: the visit's query serves the evaluation too
+/// (a second query only when max_cases <= k and the visit evicted). visit() allocates while the memory grows; predict, active_set,
 /// evaluate and update never allocate in steady state.
 class InstanceBased final : public Approximator {
  public:
@@ -171,6 +172,8 @@ class InstanceBased final : public Approximator {
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override;
+  // One query when the visit stores nothing: its neighbours are the evaluation's.
+  double do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) override;
   void do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) override;
   double do_parameter(std::uint32_t index) const override;
   std::uint32_t format_version() const noexcept override { return 1; }
@@ -182,8 +185,14 @@ class InstanceBased final : public Approximator {
 
   // f(u) and, when `out` is given, the active set; the one code path of predict and evaluate.
   double kernel(const double* u, ActiveSet* out) const;
+  // The kernel average over `n` >= 1 neighbours sorted by distance (kernel's second half).
+  double kernel_of(const Neighbor* neighbors, std::size_t n, ActiveSet* out) const;
+  // The visit. Leaves in scratch_ the neighbours of u after it, sorted, when it can tell them
+  // without another query (returns true): when it only marked them, and when it stored an
+  // instance at u next to them (the new instance first, at distance 0); false otherwise.
+  bool visit_knowing_neighbours(const double* u);
   void touch(std::uint32_t slot) noexcept;  // moves `slot` to the front of the LRU list
-  void store(const double* u, double value);
+  std::uint32_t store(const double* u, double value);  // returns the slot
 
   InstanceBasedParams params_;
   double inv_sigma2_ = 0.0;

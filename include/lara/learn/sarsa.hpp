@@ -5,7 +5,10 @@
 /// (SPEC sections 3 and 5; thesis ch. 4): Q(s, u) is any Approximator over q = [z; u], actions
 /// come from OneStepSearch, and the TD error
 ///   delta = r + gamma Q(s', u') - Q(s, u)   (terminal s': delta = r - Q(s, u))
-/// is applied along eligibility traces of the active sets.
+/// is applied along eligibility traces of the active sets. Q(s, u) is the value of the pair when
+/// it began (with its visit and active set, one query for the memory-based approximators): only
+/// the agent changes Q during a trial (run_episode holds it), and between the pair's start and
+/// the TD error that uses it the agent only reads Q.
 #pragma once
 
 #include <cstdint>
