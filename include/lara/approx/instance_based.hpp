@@ -129,9 +129,9 @@ struct InstanceBasedParams {
 ///
 /// **Cost.** predict/active_set/evaluate: one k-nearest query (about O(k log n)) and k exps;
 /// update: O(set size); visit: a query plus, when an instance is stored, an insertion (or a
-/// move, when evicting); visit_evaluate_mapped: the visit's query serves the evaluation too
-/// (a second query only when max_cases <= k and the visit evicted). visit() allocates while the memory grows; predict, active_set,
-/// evaluate and update never allocate in steady state.
+/// move, when evicting); visit_evaluate_mapped: the visit's query serves the evaluation too (a
+/// second query only when max_cases <= k and the visit evicted). visit() allocates while the
+/// memory grows; predict, active_set, evaluate and update never allocate in steady state.
 class InstanceBased final : public Approximator {
  public:
   /// Largest max_cases.
@@ -172,7 +172,7 @@ class InstanceBased final : public Approximator {
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override;
-  // One query when the visit stores nothing: its neighbours are the evaluation's.
+  // The visit's one query serves the evaluation (visit_knowing_neighbours).
   double do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) override;
   void do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) override;
   double do_parameter(std::uint32_t index) const override;
