@@ -287,6 +287,48 @@ void expect_same_loops(const char* problem, const TileCoderParams& cp, const Sar
 
 }  // namespace
 
+TEST_CASE("sarsa: learning switched off and on during a trial values the current pair as both loops do", "[unit]") {
+  // The generic loop takes Q(s, u) from the evaluation made when the pair began, but a pair
+  // begun while frozen has none: its TD error, which the traces of the earlier pairs still
+  // receive, must value it afresh. The compiled loop always sums the pair's parameters, so it
+  // is the reference.
+  Scenario s = make_problem("double-integrator");
+  const Environment& env = *s.environment;
+  const BoxSpace joint = product(env.observation_space(), env.action_space());
+  TileCoderParams cp;
+  cp.tilings = 8;
+  cp.resolution = {8, 8, 4};
+  SarsaParams p;
+  p.search.count = 9;
+  SarsaAgent compiled(std::make_unique<Cmac>(joint, cp), env.observation_space(), env.action_space(), p, 3);
+  SarsaAgent generic(std::make_unique<Cmac>(joint, cp), env.observation_space(), env.action_space(), p, 3,
+                     SarsaAgent::Loop::Generic);
+  REQUIRE(compiled.loop() == SarsaAgent::Loop::Compiled);
+  for (SarsaAgent* agent : {&compiled, &generic}) {
+    Rng rng(4, 1);
+    run_episode(*s.environment, *s.task, *agent, rng);  // Q away from 0, so the values matter
+  }
+  REQUIRE(compiled.to_bytes() == generic.to_bytes());
+  const std::string before = compiled.to_bytes();
+  Eigen::VectorXd z = 0.5 * (env.observation_space().low() + env.observation_space().high());
+  Eigen::VectorXd u_a(env.action_space().dim()), u_b(u_a.size());
+  compiled.start(z, u_a);
+  generic.start(z, u_b);
+  for (int t = 0; t < 8; ++t) {
+    const bool learn = t != 3;  // the pair begun at step 3 is begun frozen
+    compiled.set_learning(learn);
+    generic.set_learning(learn);
+    z(0) += 0.05;
+    compiled.step(-0.1, z, u_a);
+    generic.step(-0.1, z, u_b);
+    REQUIRE(u_a == u_b);
+  }
+  compiled.end(-0.1, z, Outcome::Terminated);
+  generic.end(-0.1, z, Outcome::Terminated);
+  CHECK(compiled.to_bytes() != before);
+  CHECK(compiled.to_bytes() == generic.to_bytes());
+}
+
 TEST_CASE("sarsa: the compiled CMAC loop gives the generic loop's numbers bit for bit", "[unit]") {
   using Loop = SarsaAgent::Loop;
   TileCoderParams cp;
