@@ -12,10 +12,13 @@
   force along one of those crossings, decision by decision;
 * chapter5-learning-profiles.png: worlds solved per block of 20 trials by the still-learning
   SINS of `chapter5.py table`, over the two training passes and the test worlds, per clutter level;
-* chapter5-case-library.png: the case library's size (positions) against the worlds seen.
+* chapter5-case-library.png: the case library's size (positions) against the worlds seen;
+* chapter5-box-canyon.png: the single best fixed set, SINS with its defaults and SINS in its trap
+  configuration (experiments/rover-box-canyon-sins.toml), each after two passes over the 50
+  training canyons where it learns, crossing the same three held-out canyons (seeds 7000..7002).
 
-The last two read the runs of `python3 experiments/chapter5.py table --out RESULTS`; the first
-two run what they draw (a few seconds). Needs the lara module and matplotlib.
+The profiles and the library read the runs of `python3 experiments/chapter5.py table --out RESULTS`; the others run
+what they draw (a few seconds each). Needs the lara module and matplotlib.
 """
 import argparse
 import csv
@@ -37,6 +40,7 @@ chapter5 = __import__("chapter5")
 
 WORLDS = [5000, 5001, 5002]
 CLUTTER = 0.3
+CANYONS = [7000, 7001, 7002]
 
 
 class Tracer:
@@ -64,24 +68,22 @@ class Tracer:
         self.agent.end(reward, z, outcome)
 
 
-def crossings(tuned: dict) -> dict:
-    """name -> (list of (layout, trajectory rows, solved)), schema-parameter traces of world 5000."""
-    sequence = [[0, 100], [0, 100], [WORLDS[0], len(WORLDS)]]
-    agents = {
-        "fixed, best overall": ("motor-schemas", tuned["overall"]["set"], 0),
-        "hand-written cases": ("hand-cases", {}, 0),
-        "SINS (trained, frozen)": ("sins", {"learning_trials": 200}, 200),
-    }
+def crossings(agents: dict, problem: dict, worlds: list, training: int) -> dict:
+    """label -> list of (layout, trajectory rows, solved) over `worlds`, and label -> the schema
+    parameters along the first of them. `agents` maps a label to (agent, keys, learns); an agent
+    that learns first crosses training worlds 0..training-1 twice."""
+    sequence = [[0, training], [0, training], [worlds[0], len(worlds)]]
     out, traces = {}, {}
-    for label, (name, keys, train) in agents.items():
-        scenario = lara.make_problem("rover-navigation", seed=1, clutter=CLUTTER,
-                                     world_sequence=sequence if train else [[WORLDS[0], len(WORLDS)]])
+    for label, (name, keys, learns) in agents.items():
+        train = 2 * training if learns else 0
+        scenario = lara.make_problem("rover-navigation", seed=1, **problem,
+                                     world_sequence=sequence if train else [[worlds[0], len(worlds)]])
         agent = lara.make_agent(name, scenario, seed=7, **keys)
         for t in range(1, train + 1):
             scenario.begin_trial(t)
             lara.run_episode(scenario.environment, scenario.task, agent, seed=t)
         rows = []
-        for k in range(len(WORLDS)):
+        for k in range(len(worlds)):
             scenario.begin_trial(train + k + 1)
             tracer = Tracer(agent)
             positions = []
@@ -124,18 +126,17 @@ def draw_world(ax, layout):
     ax.set_yticks([])
 
 
-def figure_trajectories(runs: dict, out: pathlib.Path) -> pathlib.Path:
+def figure_trajectories(runs: dict, worlds: list, path: pathlib.Path) -> pathlib.Path:
     labels = list(runs)
-    fig, axes = plt.subplots(len(labels), len(WORLDS), figsize=(3.2 * len(WORLDS), 3.2 * len(labels)))
+    fig, axes = plt.subplots(len(labels), len(worlds), figsize=(3.2 * len(worlds), 3.2 * len(labels)))
     for i, label in enumerate(labels):
         for k, (layout, positions, solved) in enumerate(runs[label]):
             ax = axes[i][k]
             draw_world(ax, layout)
             xs, ys = zip(*positions)
             ax.plot(xs, ys, "-", color="tab:blue", lw=1.0)
-            ax.set_title(f"{label}\nworld {WORLDS[k]}: {'reached' if solved else 'not reached'}", fontsize=8)
+            ax.set_title(f"{label}\nworld {worlds[k]}: {'reached' if solved else 'not reached'}", fontsize=8)
     fig.tight_layout()
-    path = out / "chapter5-trajectories.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -215,9 +216,19 @@ def main() -> None:
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     tuned = json.loads(pathlib.Path(args.tuned).read_text())
-    runs, traces = crossings(tuned)
-    print(figure_trajectories(runs, out))
+    best = ("motor-schemas", tuned["overall"]["set"], False)
+    runs, traces = crossings({"fixed, best overall": best, "hand-written cases": ("hand-cases", {}, False),
+                              "SINS (trained, frozen)": ("sins", {"learning_trials": 200}, True)},
+                             {"clutter": CLUTTER}, WORLDS, 100)
+    print(figure_trajectories(runs, WORLDS, out / "chapter5-trajectories.png"))
     print(figure_parameters(traces, out))
+    trap = {"scenery": "box-canyon", "clutter": 0.05, "time_limit": chapter5.TRAP_TIME_LIMIT}
+    runs, _ = crossings({"fixed, best overall": best,
+                         "SINS, defaults (trained, frozen)": ("sins", {"learning_trials": 100}, True),
+                         "SINS, trap configuration (trained, frozen)":
+                             ("sins", {**chapter5.trap_sins_keys(), "learning_trials": 100}, True)},
+                        trap, CANYONS, chapter5.TRAP_TRAIN[1])
+    print(figure_trajectories(runs, CANYONS, out / "chapter5-box-canyon.png"))
     for p in figure_profiles(pathlib.Path(args.results), out):
         print(p)
 

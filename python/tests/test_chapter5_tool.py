@@ -85,3 +85,17 @@ def test_study1_writes_one_row_per_world(tmp_path):
     trials = list(csv.DictReader(open(tmp_path / "study1" / "0.05" / "current-greedy" / "seed-7" / "results" /
                                       "trials.csv")))
     assert [r["solved"] for r in cell] == [str(int(float(t["reached_goal"]))) for t in trials if t["trial"] in {"1", "2", "5", "6"}]
+
+
+def test_trap_configuration_and_its_candidate_sets():
+    keys = chapter5.trap_sins_keys()
+    assert "name" not in keys and "learning_trials" not in keys
+    sets = chapter5.candidate_sets(keys)
+    levels = [keys[k] for k in ("goal_levels", "obstacle_levels", "sphere_levels", "noise_levels")]
+    assert len(sets) == len(levels[0]) * len(levels[1]) * len(levels[2]) * len(levels[3])
+    # Goal varies slowest and noise fastest, as the agent orders its candidates.
+    assert [s["noise_gain"] for s in sets[:len(levels[3])]] == levels[3]
+    assert all(s["goal_gain"] == levels[0][0] for s in sets[:len(sets) // len(levels[0])])
+    assert {s["noise_persistence"] for s in sets} == {keys["noise_persistence"]}
+    with pytest.raises(SystemExit, match="noise_levels"):
+        chapter5.candidate_sets({k: v for k, v in keys.items() if k != "noise_levels"})

@@ -224,6 +224,27 @@ TEST_CASE("sins: the case library levels off and the frozen learner solves most 
   CHECK(rows[89].memory <= 20u * 5u);
 }
 
+TEST_CASE("sins: the trap configuration escapes held-out box canyons that the defaults do not", "[integration][box2d]") {
+  // Two passes over 20 training canyons, then 20 held-out canyons (150 s each), still learning:
+  // SINS with its defaults, and with the [agent] table of experiments/rover-box-canyon-sins.toml.
+  const std::string text =
+      "[experiment]\ntrials = 60\nreplications = 1\nseed = 3\n[problem]\nname = \"rover-navigation\"\n"
+      "scenery = \"box-canyon\"\nclutter = 0.05\ntime_limit = 1500\n"
+      "world_sequence = [[0, 20], [0, 20], [1000, 20]]\n[agent]\nname = \"sins\"\n";
+  ExperimentSpec spec = load_experiment(Config::parse_string(text, "trap.toml"));
+  const auto held_out = [&spec] {
+    const std::vector<TrialRecord> rows = run_replication(spec, 0);
+    REQUIRE(rows.size() == 60u);
+    return solved(rows, 41);
+  };
+  // Measured: 2 of 20 with the defaults.
+  CHECK(held_out() <= 0.2);
+  const std::string file = std::string(LARA_TEST_DATA_DIR) + "/../../experiments/rover-box-canyon-sins.toml";
+  spec.agent = load_experiment_file(file).agent;
+  // Measured: 19 of 20 with the trap configuration.
+  CHECK(held_out() >= 0.85);
+}
+
 TEST_CASE("case perception: a saved library loads back to the same bytes and the same behaviour", "[unit]") {
   CasePerceptionParams p;
   p.window = 3;
