@@ -226,7 +226,7 @@ def main() -> None:
     runs, _ = crossings({"fixed, best overall": best,
                          "SINS, defaults (trained, frozen)": ("sins", {"learning_trials": 100}, True),
                          "SINS, trap configuration (trained, frozen)":
-                             ("sins", {**chapter5.trap_sins_keys(), "learning_trials": 100}, True)},
+                             ("sins", {**chapter5.file_sins_keys(chapter5.TRAP_SINS_FILE), "learning_trials": 100}, True)},
                         trap, CANYONS, chapter5.TRAP_TRAIN[1])
     print(figure_trajectories(runs, CANYONS, out / "chapter5-box-canyon.png"))
     for p in figure_profiles(pathlib.Path(args.results), out):

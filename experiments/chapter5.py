@@ -23,10 +23,12 @@ runs once per base seed (`--seeds`, default 100-109: seeds no tuning used), with
   best fixed set. Writes tuned-fixed.json (consumed by `table`).
 * `table`: on the test worlds, per level: the single best fixed set, the per-level tuned set,
   hand-cases, learning-momentum, and SINS trained on two passes over the training worlds then
-  run on the test worlds frozen ("after learning") and still learning. Per agent: worlds
-  solved (the unit is the world: each world's share of solved runs, averaged over worlds, 95%
-  Student-t interval), the smallest and largest share over the seeds, collisions, decisions
-  and path length per world.
+  run on the test worlds frozen ("after learning") and still learning, both with its defaults
+  (or the --sins keys) and with the candidates centred on the best fixed set (the [agent] keys
+  of experiments/rover-sins-centred.toml). Per agent: worlds solved (the unit is the world:
+  each world's share of solved runs, averaged over worlds, 95% Student-t interval), the
+  smallest and largest share over the seeds, collisions, decisions and path length per world;
+  then each agent minus the best fixed set, paired world by world.
 * `study1`: the full factorial of SINS's input representation (current, history,
   history-parameters) x parameter-selection policy (greedy, epsilon-greedy, boltzmann) with
   replications, at the given clutter levels (default 0.2 and 0.3). Writes study1.csv, one row per
@@ -64,8 +66,10 @@ TRAIN, TEST = (0, 100), (5000, 100)
 # The trap test set was 5000..5049 until a first look at the trap configuration of SINS was scored
 # on it; 7000..7049 had not been run before its table.
 TRAP_TRAIN, TRAP_TEST = (0, 50), (7000, 50)
-# SINS configured for traps: the agent keys of this file (its tuning is documented there).
+# SINS configured for traps, and SINS with candidates centred on the best fixed set: the agent
+# keys of these files (their tuning is documented in them).
 TRAP_SINS_FILE = ROOT / "experiments" / "rover-box-canyon-sins.toml"
+CENTRED_SINS_FILE = ROOT / "experiments" / "rover-sins-centred.toml"
 # Trap worlds allow 150 s (1500 decisions): escaping a canyon by wandering takes longer than 60 s.
 TRAP_TIME_LIMIT = 1500
 # The fixed-parameter grid: goal gain, obstacle gain, sphere of influence, noise gain, persistence.
@@ -225,9 +229,10 @@ def agents_for(level_key: str, tuned: dict, args) -> dict:
         out["fixed-tuned-per-level"] = ("motor-schemas", tuned["per_level"][level_key]["set"], 0)
     out["hand-cases"] = ("hand-cases", {}, 0)
     out["learning-momentum"] = ("learning-momentum", {}, 0)
-    keys = sins_keys(args)
-    out["sins-frozen"] = ("sins", {**keys, "learning_trials": args.passes * args.train_worlds}, args.passes)
-    out["sins-learning"] = ("sins", dict(keys), args.passes)
+    frozen = {"learning_trials": args.passes * args.train_worlds}
+    for name, keys in (("sins", sins_keys(args)), ("sins-centred", file_sins_keys(CENTRED_SINS_FILE))):
+        out[name + "-frozen"] = ("sins", {**keys, **frozen}, args.passes)
+        out[name + "-learning"] = ("sins", dict(keys), args.passes)
     return out
 
 
@@ -259,8 +264,27 @@ def table(args) -> None:
                   f"collisions {s['collisions']:.2f}  decisions {s['decisions']:.0f}  path {s['path']:.1f}",
                   file=sys.stderr)
     print_table(results)
+    print_paired(results, "fixed-best-overall")
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
+
+
+def print_paired(results: dict, baseline: str) -> None:
+    """Each agent minus `baseline`, world by world: mean difference in points of worlds solved
+    with a 95% Student-t interval over the worlds."""
+    names = [n for n in next(iter(results.values())) if n != baseline]
+    print(f"\n| agent minus {baseline} | " + " | ".join(f"clutter {k}" for k in results) + " |")
+    print("|---|" + "---|" * len(results))
+    for name in names:
+        cells = []
+        for k in results:
+            a, b = results[k].get(name), results[k].get(baseline)
+            if a is None or b is None:
+                cells.append("")
+                continue
+            m, h = interval([x - y for x, y in zip(a["per_world"], b["per_world"])])
+            cells.append(f"{100 * m:+.1f} ± {100 * h:.1f}")
+        print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 def print_table(results: dict) -> None:
@@ -277,10 +301,10 @@ def print_table(results: dict) -> None:
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
-def trap_sins_keys() -> dict:
-    """The SINS keys of the trap configuration: TRAP_SINS_FILE's [agent] table without its name
-    and its learning_trials (which the caller sets)."""
-    agent = tomllib.loads(TRAP_SINS_FILE.read_text())["agent"]
+def file_sins_keys(path: pathlib.Path = TRAP_SINS_FILE) -> dict:
+    """The SINS keys of an experiment file: its [agent] table without its name and its
+    learning_trials (which the caller sets)."""
+    agent = tomllib.loads(path.read_text())["agent"]
     return {k: v for k, v in agent.items() if k not in ("name", "learning_trials")}
 
 
@@ -311,7 +335,7 @@ def best_on_training(folder: pathlib.Path, sets: list[dict], problem: dict, trai
 def traps(args) -> None:
     out = pathlib.Path(args.out)
     tuned = json.loads(pathlib.Path(args.tuned).read_text())
-    trap_keys = {**trap_sins_keys(), **(json.loads(args.trap_sins) if args.trap_sins else {})}
+    trap_keys = {**file_sins_keys(TRAP_SINS_FILE), **(json.loads(args.trap_sins) if args.trap_sins else {})}
     for scenery in ("box-canyon", "narrow-gap"):
         problem = {"scenery": scenery, "clutter": 0.05, "time_limit": TRAP_TIME_LIMIT}
         fixed_fail = 0

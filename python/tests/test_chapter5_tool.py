@@ -48,10 +48,15 @@ def test_table_is_the_runs(tmp_path):
     tuned.write_text(json.dumps({"overall": {"set": FIXED}, "per_level": {"0.1": {"set": FIXED}}}))
     stdout = tool("table", "--levels", "0.1", "--seeds", "7-8", "--train-worlds", "2", "--test-worlds", "3",
                   "--passes", "1", "--tuned", str(tuned), out=tmp_path)
-    rows = {line.split("|")[1].strip(): line.split("|")[2].strip() for line in stdout.splitlines()
-            if line.startswith("| ") and not line.startswith("| agent")}
+    table, paired = stdout.split("\n\n")
+    cells = [{line.split("|")[1].strip(): line.split("|")[2].strip() for line in part.splitlines()
+              if line.startswith("| ") and not line.startswith("| agent")} for part in (table, paired)]
+    rows = cells[0]
     assert set(rows) == {"fixed-default", "fixed-best-overall", "fixed-tuned-per-level", "hand-cases",
-                         "learning-momentum", "sins-frozen", "sins-learning"}
+                         "learning-momentum", "sins-frozen", "sins-learning", "sins-centred-frozen",
+                         "sins-centred-learning"}
+    assert set(cells[1]) == set(rows) - {"fixed-best-overall"}
+    shares_per_world = {}
     for name, cell in rows.items():
         trials = {seed: list(csv.DictReader(open(tmp_path / "table" / "0.1" / name / f"seed-{seed}" / "results" /
                                                  "trials.csv"))) for seed in (7, 8)}
@@ -62,11 +67,16 @@ def test_table_is_the_runs(tmp_path):
         per_world = [statistics.mean(float(r["reached_goal"]) for r in test if int(r["trial"]) == first + k)
                      for k in range(3)]
         assert cell.startswith(f"{100 * statistics.mean(per_world):.0f} ± ")
+        shares_per_world[name] = per_world
         shares = sorted(statistics.mean(float(r["reached_goal"]) for r in rows) for rows in by_seed.values())
         assert f"[{100 * shares[0]:.0f}–{100 * shares[1]:.0f}]" in cell
         collisions = statistics.mean(
             statistics.mean(float(r["collisions"]) for r in test if int(r["trial"]) == first + k) for k in range(3))
         assert f"({collisions:.2f} coll.)" in cell
+    # The paired table: each agent minus the best fixed set, world by world.
+    for name, cell in cells[1].items():
+        d = [a - b for a, b in zip(shares_per_world[name], shares_per_world["fixed-best-overall"])]
+        assert cell.startswith(f"{100 * statistics.mean(d):+.1f} ± ")
     text = (tmp_path / "table" / "0.1" / "sins-frozen" / "seed-8" / "experiment.toml").read_text()
     assert "world_sequence = [[0, 2], [5000, 3]]" in text and "learning_trials = 2" in text and "seed = 8" in text
 
@@ -88,7 +98,7 @@ def test_study1_writes_one_row_per_world(tmp_path):
 
 
 def test_trap_configuration_and_its_candidate_sets():
-    keys = chapter5.trap_sins_keys()
+    keys = chapter5.file_sins_keys(chapter5.TRAP_SINS_FILE)
     assert "name" not in keys and "learning_trials" not in keys
     sets = chapter5.candidate_sets(keys)
     levels = [keys[k] for k in ("goal_levels", "obstacle_levels", "sphere_levels", "noise_levels")]
