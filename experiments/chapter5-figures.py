@@ -12,7 +12,9 @@
   force along one of those crossings, decision by decision;
 * chapter5-learning-profiles.png: worlds solved per block of 20 trials by the still-learning
   SINS of `chapter5.py table`, over the two training passes and the test worlds, per clutter level;
-* chapter5-case-library.png: the case library's size (positions) against the worlds seen;
+* chapter5-case-library.png: the case library's size (positions) against the worlds seen: left,
+  the learners of the table (20 cases at most); right, SINS allowed 1000 cases over five passes
+  over the training worlds (seed 100, three learners per level, run here);
 * chapter5-box-canyon.png: the single best fixed set, SINS with its defaults and SINS in its trap
   configuration (experiments/rover-box-canyon-sins.toml), each after two passes over the 50
   training canyons where it learns, crossing the same three held-out canyons (seeds 7000..7002).
@@ -167,9 +169,24 @@ def read_trials(folder: pathlib.Path) -> list:
     return rows
 
 
-def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.Path, pathlib.Path]":
+def uncapped_growth(folder: pathlib.Path, passes: int = 5) -> dict:
+    """clutter level -> (trials, mean positions over the learners) of SINS with room for 1000
+    cases, crossing the training worlds `passes` times."""
+    out = {}
+    for level in chapter5.LEVELS:
+        text = chapter5.experiment_text("sins", {"cases": {"max_cases": 1000}}, {"clutter": level},
+                                        [chapter5.TRAIN] * passes, passes * chapter5.TRAIN[1], 3, 100)
+        memory = {}
+        for r in chapter5.run(folder / str(level), text):
+            memory.setdefault(int(r["trial"]), []).append(float(r["memory"]))
+        ts = sorted(memory)
+        out[level] = (ts, [statistics.mean(memory[t]) for t in ts])
+    return out
+
+
+def figure_profiles(results: pathlib.Path, out: pathlib.Path, uncapped: dict) -> "tuple[pathlib.Path, pathlib.Path]":
     fig, ax = plt.subplots(figsize=(8, 4))
-    fig2, ax2 = plt.subplots(figsize=(8, 4))
+    fig2, (ax2, ax3) = plt.subplots(1, 2, figsize=(11, 4))
     block = 20
     for level in chapter5.LEVELS:
         rows = read_trials(results / "table" / str(level) / "sins-learning")
@@ -195,8 +212,14 @@ def figure_profiles(results: pathlib.Path, out: pathlib.Path) -> "tuple[pathlib.
     ax.set_ylim(0, 1.02)
     ax.legend(fontsize=8)
     ax2.set_xlabel("worlds seen (trials)")
-    ax2.set_ylabel("case positions in the library (mean over the learners)")
+    ax2.set_ylabel("case positions (mean over the learners)")
+    ax2.set_title("the table's learners: at most 20 cases of 5 positions", fontsize=9)
     ax2.legend(fontsize=8)
+    for level, (ts, positions) in uncapped.items():
+        ax3.plot(ts, positions, label=f"clutter {level}")
+    ax3.set_xlabel("worlds seen (trials; five passes over the 100 training worlds)")
+    ax3.set_title("room for 1000 cases", fontsize=9)
+    ax3.legend(fontsize=8)
     for f in (fig, fig2):
         f.tight_layout()
     p1, p2 = out / "chapter5-learning-profiles.png", out / "chapter5-case-library.png"
@@ -229,7 +252,11 @@ def main() -> None:
                              ("sins", {**chapter5.file_sins_keys(chapter5.TRAP_SINS_FILE), "learning_trials": 100}, True)},
                         trap, CANYONS, chapter5.TRAP_TRAIN[1])
     print(figure_trajectories(runs, CANYONS, out / "chapter5-box-canyon.png"))
-    for p in figure_profiles(pathlib.Path(args.results), out):
+    uncapped = uncapped_growth(pathlib.Path(args.results) / "figures" / "uncapped")
+    for level, (ts, positions) in uncapped.items():
+        per_pass = [positions[min(len(ts), k * 100) - 1] for k in range(1, 6)]
+        print(f"clutter {level}: positions after each pass " + " ".join(f"{p:.0f}" for p in per_pass))
+    for p in figure_profiles(pathlib.Path(args.results), out, uncapped):
         print(p)
 
 
