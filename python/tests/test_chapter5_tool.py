@@ -109,3 +109,26 @@ def test_trap_configuration_and_its_candidate_sets():
     assert {s["noise_persistence"] for s in sets} == {keys["noise_persistence"]}
     with pytest.raises(SystemExit, match="noise_levels"):
         chapter5.candidate_sets({k: v for k, v in keys.items() if k != "noise_levels"})
+
+
+def test_headroom_is_the_runs(tmp_path):
+    stdout = tool("headroom", "--levels", "0.1", "--seeds", "3-4", "--test-worlds", "2", out=tmp_path)
+    folder = tmp_path / "headroom" / "0.1"
+
+    def outcomes(seed, name):
+        rows = list(csv.DictReader(open(folder / f"seed-{seed}" / name / "results" / "trials.csv")))
+        return [float(r["reached_goal"]) for r in sorted(rows, key=lambda r: int(r["trial"]))]
+
+    names = [chapter5.set_name(p) for p in chapter5.fixed_sets()]
+    for seed in (3, 4):
+        runs = {n: outcomes(seed, n) for n in names}
+        assert all(len(r) == 2 for r in runs.values())
+        best = max(runs, key=lambda n: sum(runs[n]))  # the first of the best, as the tool's max
+        assert f"clutter 0.1 seed {seed}: best single set {best} solves {statistics.mean(runs[best]):.2f}" in stdout
+        every = [max(r[w] for r in runs.values()) for w in range(2)]
+        assert f"all {len(names)} sets together: {statistics.mean(every):.2f}" in stdout
+    lines = [line for line in stdout.splitlines() if "noise draws" in line]
+    assert len(lines) == 5
+    best = max(names, key=lambda n: sum(outcomes(3, n)))
+    union = [max(outcomes(s, best)[w] for s in range(3, 8)) for w in range(2)]
+    assert lines[-1].endswith(f": {statistics.mean(union):.2f}")
