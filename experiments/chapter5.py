@@ -307,7 +307,7 @@ def print_table(results: dict) -> None:
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
-def file_sins_keys(path: pathlib.Path = TRAP_SINS_FILE) -> dict:
+def file_sins_keys(path: pathlib.Path) -> dict:
     """The SINS keys of an experiment file: its [agent] table without its name and its
     learning_trials (which the caller sets)."""
     agent = tomllib.loads(path.read_text())["agent"]
@@ -323,7 +323,7 @@ def candidate_sets(sins: dict) -> list[dict]:
     give every level list and the persistence."""
     missing = [k for k in CANDIDATE_KEYS if k not in sins]
     if missing:
-        raise SystemExit(f"chapter5.py: the trap configuration must give {', '.join(missing)}")
+        raise SystemExit(f"chapter5.py: the SINS keys must give {', '.join(missing)}")
     return [{"goal_gain": g, "obstacle_gain": o, "sphere_of_influence": r, "noise_gain": n,
              "noise_persistence": sins["noise_persistence"]}
             for g, o, r, n in itertools.product(*(sins[k] for k in CANDIDATE_KEYS[:4]))]
@@ -385,25 +385,21 @@ def headroom(args) -> None:
     sets = list(fixed_sets())
     by_name = {set_name(p): p for p in sets}
     for level in levels:
-        # solved[seed][set name] = per-world outcomes in world order
-        solved = {}
-        for seed in seeds:
-            solved[seed] = {}
-            for p in sets:
-                rows = run(out / "headroom" / str(level) / f"seed-{seed}" / set_name(p),
-                           experiment_text("motor-schemas", p, {"clutter": level}, [validation], validation[1], 1,
-                                           seed), jobs=1)
-                rows.sort(key=lambda r: int(r["trial"]))
-                solved[seed][set_name(p)] = [float(r["reached_goal"]) for r in rows]
+        def outcomes(name: str, seed: int) -> list[float]:
+            """Solved (1) or not (0) per validation world, in world order."""
+            rows = run(out / "headroom" / str(level) / f"seed-{seed}" / name,
+                       experiment_text("motor-schemas", by_name[name], {"clutter": level}, [validation],
+                                       validation[1], 1, seed), jobs=1)
+            return [float(r["reached_goal"]) for r in sorted(rows, key=lambda r: int(r["trial"]))]
+        solved = {seed: {name: outcomes(name, seed) for name in by_name} for seed in seeds}
         for seed in seeds:
             runs = solved[seed]
             best = max(runs, key=lambda n: sum(runs[n]))
             print(f"clutter {level} seed {seed}: best single set {best} solves {statistics.mean(runs[best]):.2f}")
-            covered, names = [0.0] * validation[1], []
+            covered = [0.0] * validation[1]
             for k in range(1, 6):
                 name = max(runs, key=lambda n: sum(map(max, covered, runs[n])))
                 covered = list(map(max, covered, runs[name]))
-                names.append(name)
                 print(f"  best {k} sets together: {statistics.mean(covered):.2f} (adds {name})")
             every = [max(runs[n][w] for n in runs) for w in range(validation[1])]
             print(f"  all {len(runs)} sets together: {statistics.mean(every):.2f}")
@@ -411,11 +407,7 @@ def headroom(args) -> None:
         best = max(first, key=lambda n: sum(first[n]))
         draws = []
         for seed in range(seeds[0], seeds[0] + 5):
-            rows = run(out / "headroom" / str(level) / f"seed-{seed}" / best,
-                       experiment_text("motor-schemas", by_name[best], {"clutter": level},
-                                       [validation], validation[1], 1, seed), jobs=1)
-            rows.sort(key=lambda r: int(r["trial"]))
-            draws.append([float(r["reached_goal"]) for r in rows])
+            draws.append(outcomes(best, seed))
             union = [max(d[w] for d in draws) for w in range(validation[1])]
             print(f"clutter {level}: {best} in at least one of {len(draws)} noise draws (seeds {seeds[0]}.."
                   f"{seed}): {statistics.mean(union):.2f}")
@@ -490,7 +482,7 @@ def main() -> None:
                     help="base seeds, e.g. 100-109 (each a separate run)")
     ap.add_argument("--passes", type=int, default=2, help="SINS passes over the training worlds")
     ap.add_argument("--train-worlds", type=int, default=TRAIN[1])
-    ap.add_argument("--test-worlds", type=int, default=TEST[1], help="table, study1: test worlds per level")
+    ap.add_argument("--test-worlds", type=int, default=TEST[1], help="table, study1, headroom: test (headroom: validation) worlds per level")
     ap.add_argument("--sins", default="", help="SINS agent keys as JSON, e.g. '{\"period\": 10}'")
     ap.add_argument("--trap-sins", default="", help="traps: keys over the trap configuration of SINS, as JSON")
     ap.add_argument("--json", default="", help="table: also write the figures to this file")
