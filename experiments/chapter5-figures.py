@@ -19,8 +19,9 @@
   configuration (experiments/rover-box-canyon-sins.toml), each after two passes over the 50
   training canyons where it learns, crossing the same three held-out canyons (seeds 7000..7002).
 
-The profiles and the library read the runs of `python3 experiments/chapter5.py table --out RESULTS`; the others run
-what they draw (a few seconds each). Needs the lara module and matplotlib.
+The profiles and the library's left panel read the runs of `python3 experiments/chapter5.py table
+--out RESULTS`; the others run what they draw (a few seconds each). Needs the lara module and
+matplotlib.
 """
 import argparse
 import csv
@@ -43,6 +44,7 @@ chapter5 = __import__("chapter5")
 WORLDS = [5000, 5001, 5002]
 CLUTTER = 0.3
 CANYONS = [7000, 7001, 7002]
+UNCAPPED_PASSES = 5
 
 
 class Tracer:
@@ -169,7 +171,7 @@ def read_trials(folder: pathlib.Path) -> list:
     return rows
 
 
-def uncapped_growth(folder: pathlib.Path, passes: int = 5) -> dict:
+def uncapped_growth(folder: pathlib.Path, passes: int = UNCAPPED_PASSES) -> dict:
     """clutter level -> (trials, mean positions over the learners) of SINS with room for 1000
     cases, crossing the training worlds `passes` times."""
     out = {}
@@ -217,7 +219,7 @@ def figure_profiles(results: pathlib.Path, out: pathlib.Path, uncapped: dict) ->
     ax2.legend(fontsize=8)
     for level, (ts, positions) in uncapped.items():
         ax3.plot(ts, positions, label=f"clutter {level}")
-    ax3.set_xlabel("worlds seen (trials; five passes over the 100 training worlds)")
+    ax3.set_xlabel(f"worlds seen (trials; {UNCAPPED_PASSES} passes over the {chapter5.TRAIN[1]} training worlds)")
     ax3.set_title("room for 1000 cases", fontsize=9)
     ax3.legend(fontsize=8)
     for f in (fig, fig2):
@@ -254,7 +256,7 @@ def main() -> None:
     print(figure_trajectories(runs, CANYONS, out / "chapter5-box-canyon.png"))
     uncapped = uncapped_growth(pathlib.Path(args.results) / "figures" / "uncapped")
     for level, (ts, positions) in uncapped.items():
-        per_pass = [positions[min(len(ts), k * 100) - 1] for k in range(1, 6)]
+        per_pass = [positions[k * chapter5.TRAIN[1] - 1] for k in range(1, UNCAPPED_PASSES + 1)]
         print(f"clutter {level}: positions after each pass " + " ".join(f"{p:.0f}" for p in per_pass))
     for p in figure_profiles(pathlib.Path(args.results), out, uncapped):
         print(p)

@@ -103,7 +103,7 @@ def test_trap_configuration_and_its_candidate_sets():
     sets = chapter5.candidate_sets(keys)
     levels = [keys[k] for k in ("goal_levels", "obstacle_levels", "sphere_levels", "noise_levels")]
     assert len(sets) == len(levels[0]) * len(levels[1]) * len(levels[2]) * len(levels[3])
-    # Goal varies slowest and noise fastest, as the agent orders its candidates.
+    # Goal varies slowest and noise fastest (the order sins_candidates documents).
     assert [s["noise_gain"] for s in sets[:len(levels[3])]] == levels[3]
     assert all(s["goal_gain"] == levels[0][0] for s in sets[:len(sets) // len(levels[0])])
     assert {s["noise_persistence"] for s in sets} == {keys["noise_persistence"]}
