@@ -19,7 +19,7 @@ Then it runs the four binaries in turn, `--rounds` times, `--repetitions` interl
 per run, and prints each run's medians and ratios, and per layout the median ratio over its runs.
 A layout-independent figure is one on which both aligned layouts agree.
 
-    python3 bench/layouts.py --rounds 3      # ~3 min of builds the first time, ~3 min of runs
+    python3 bench/layouts.py --rounds 3      # ~10 min of builds the first time, then ~5 min of runs
 """
 import argparse
 import statistics
