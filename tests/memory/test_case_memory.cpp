@@ -6,6 +6,7 @@
 // duplicate points and distance ties).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <ostream>
 #include <vector>
 
@@ -306,6 +307,46 @@ TEST_CASE("case memory: points that no split separates do not rebuild at every i
   const std::vector<Neighbor> near = memory.k_nearest(Eigen::Vector3d(0.5, 0.5, 0.5), 4);
   REQUIRE(near.size() == 4);
   for (std::size_t i = 0; i < near.size(); ++i) CHECK(near[i].id == 3 * i);  // i % 3 == 0: distance 0, id order
+}
+
+TEST_CASE("case memory: small moves stay in their leaf and do not count towards a rebuild", "[unit]") {
+  lara::Rng rng(23);
+  lara::CaseMemory<3> memory;
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 2000; ++i) {
+    points.emplace_back(rng.uniform(), rng.uniform(), rng.uniform());
+    memory.insert(static_cast<CaseId>(i), points.back());
+  }
+  memory.rebuild();
+  const std::size_t rebuilds = memory.stats().full_rebuilds;
+  // Steps of 1e-4 towards the centre of the box: almost all stay within their leaf's bounds.
+  // 20,000 moves, ten times the size: counted as remove + insert they would rebuild ~20 times.
+  for (int step = 0; step < 20000; ++step) {
+    const auto i = static_cast<std::size_t>(rng.below(points.size()));
+    points[i] += 1e-4 * (Eigen::Vector3d::Constant(0.5) - points[i]).normalized();
+    memory.move(static_cast<CaseId>(i), points[i]);
+  }
+  CHECK(memory.stats().full_rebuilds - rebuilds <= 2);
+  // A move far across the box leaves its leaf, as before.
+  points[0] = Eigen::Vector3d(1.0, 1.0, 1.0) - points[0];
+  memory.move(0, points[0]);
+  REQUIRE_NOTHROW(memory.verify_structure());
+  for (int i = 0; i < 2000; ++i) REQUIRE(memory.point(static_cast<CaseId>(i)) == points[static_cast<std::size_t>(i)]);
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3d query(rng.uniform(), rng.uniform(), rng.uniform());
+    std::vector<lara::Neighbor> brute;
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Vector3d diff = query - points[static_cast<std::size_t>(i)];
+      double d2 = 0.0;
+      for (int j = 0; j < 3; ++j) d2 += diff(j) * diff(j);
+      brute.push_back({static_cast<CaseId>(i), d2});
+    }
+    std::sort(brute.begin(), brute.end(), [](const lara::Neighbor& a, const lara::Neighbor& b) {
+      return a.squared_distance < b.squared_distance || (a.squared_distance == b.squared_distance && a.id < b.id);
+    });
+    brute.resize(8);
+    REQUIRE(memory.k_nearest(query, 8) == brute);
+  }
 }
 
 TEST_CASE("case memory: copies are independent and queries do not depend on history", "[unit]") {

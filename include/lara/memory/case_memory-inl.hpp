@@ -274,10 +274,28 @@ template <int Dim>
 void CaseMemory<Dim>::move(CaseId id, const ConstRef& point) {
   check_point(point, "CaseMemory::move: point");
   const std::uint32_t slot = slot_or_throw(id, "move");
+  if (move_in_place(slot, point.data())) return;
   unlink(slot);
   place(slot, id, point.data());
   ++changes_since_rebuild_;
   after_change();
+}
+
+// The split bounds above a leaf enclose its points: a new position that satisfies every one of
+// them can replace the old in its entry, with no bound widened and no count changed. Such a move
+// does not count towards a full rebuild either: it loosens no bound.
+template <int Dim>
+bool CaseMemory<Dim>::move_in_place(std::uint32_t slot, const double* point) {
+  const std::size_t entry = slot_entry_[slot];
+  std::uint32_t child = block_leaf_[entry / block_capacity()];
+  for (std::uint32_t parent = nodes_[child].parent; parent != kNone; child = parent, parent = nodes_[parent].parent) {
+    const Node& up = nodes_[parent];
+    const double x = point[up.dim];
+    if (up.left == child ? !(x <= up.low_max) : !(x >= up.high_min)) return false;
+  }
+  const auto d = static_cast<std::size_t>(dim_);
+  std::copy(point, point + d, coords_.data() + entry * d);
+  return true;
 }
 
 template <int Dim>

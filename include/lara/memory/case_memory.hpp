@@ -19,7 +19,9 @@
 ///   bounds it passes so that they always enclose the subtree's points, and appends to the
 ///   leaf's block; a full leaf is split at the median of its widest coordinate;
 /// * *remove* moves the leaf's last point into the hole (no tombstones are left in the tree);
-///   *move* is a remove followed by an insert under the same id;
+///   *move* overwrites the point where it is stored when the new position lies within every
+///   split bound above its leaf (a small move, as the case-based approximator's), and is a
+///   remove followed by an insert under the same id otherwise;
 /// * queries are a branch-and-bound descent over the split bounds; a subtree is skipped only
 ///   when its lower bound exceeds the current k-th distance (or the radius) by a relative
 ///   margin of 1e-9, far above the rounding of that bound, so nothing that could equal or tie
@@ -40,13 +42,13 @@
 ///   (equal coordinates) would rebuild it at every insert. Uniform growth from empty triggers this a few times in 100k
 ///   inserts; adversarial orders (sorted inserts, clusters) trigger it as often as needed to
 ///   keep the depth O(log n);
-/// * *full* — when the removals and moves since the last full rebuild exceed
-///   `rebuild_fraction` (default 0.5) times the current size, the whole tree is rebuilt, which
+/// * *full* — when the removals and moves out of their leaf since the last full rebuild
+///   exceed `rebuild_fraction` (default 0.5) times the current size, the whole tree is rebuilt, which
 ///   tightens split bounds left loose by points that moved or left and compacts storage;
 /// * `rebuild()` forces a full rebuild; load and from_bytes build balanced trees.
 ///
-/// **Complexity** (n points, d dimensions, leaf size b). Insert, remove and move descend the
-/// tree in O(d log n) plus amortised rebuild work: full rebuilds cost O(d n log n) once per
+/// **Complexity** (n points, d dimensions, leaf size b). Insert, remove and move descend (or,
+/// for a move within its leaf's bounds, climb) the tree in O(d log n) plus amortised rebuild work: full rebuilds cost O(d n log n) once per
 /// `rebuild_fraction * n` removals and moves, i.e. O(d log n) each; partial rebuilds add at
 /// most O(d log^2 n) per insert, and next to nothing for well-spread inserts. contains and
 /// point are O(1) expected (hash map). k-nearest costs what it costs in a static k-d tree
@@ -283,6 +285,9 @@ class CaseMemory {
   void write_entry(std::size_t entry, std::uint32_t slot, CaseId id, const double* point);
   void place(std::uint32_t slot, CaseId id, const double* point);
   void unlink(std::uint32_t slot);
+  // Overwrites the point in `slot` by `point` where it is stored when no split bound above its
+  // leaf excludes it (returns true); false, and nothing changed, otherwise.
+  bool move_in_place(std::uint32_t slot, const double* point);
   void split_leaf(std::uint32_t leaf, std::uint32_t slot, CaseId id, const double* point);
   void rebuild_subtree(std::uint32_t root);
   void collect(std::uint32_t node);
