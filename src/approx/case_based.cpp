@@ -2,6 +2,7 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/approx/case_based.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -66,17 +67,22 @@ CaseBased::CaseBased(BoxSpace bounds, CaseBasedParams params, const Skewing& ske
   memory_ = detail::UnitCaseMemoryHandle(detail::make_unit_case_memory(n));
   for (std::size_t i = 0; i < params_.cases; ++i) memory_->insert(static_cast<std::uint32_t>(i), positions_.data() + i * d);
   scratch_.reserve(params_.k);
+  revisited_.reserve(params_.k);
 }
 
 double CaseBased::kernel(const double* u, ActiveSet* out) const {
   std::vector<Neighbor>& nb = detail::thread_neighbor_scratch();
   memory_->k_nearest(u, params_.k, nb);
+  return kernel_of(u, nb.data(), nb.size(), out);
+}
+
+double CaseBased::kernel_of(const double* u, const Neighbor* nb, std::size_t n, ActiveSet* out) const {
   double w[detail::kMaxKernelNeighbors];
-  detail::normalised_kernel_weights(nb.data(), nb.size(), inv_sigma2_, w);
+  detail::normalised_kernel_weights(nb, n, inv_sigma2_, w);
   const auto d = static_cast<std::size_t>(input_dim());
   const bool gradient = params_.learn_gradient;
   double f = 0.0;
-  for (std::size_t i = 0; i < nb.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const auto c = static_cast<std::uint32_t>(nb[i].id);
     const double* theta = theta_.data() + c * stride_;
     const double* pos = positions_.data() + c * d;
@@ -96,6 +102,17 @@ double CaseBased::kernel(const double* u, ActiveSet* out) const {
 }
 
 double CaseBased::do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const { return kernel(u.data(), nullptr); }
+
+void CaseBased::do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const {
+  const Eigen::MatrixXd& mapped = static_cast<const DefaultTails&>(tails).unit;
+  if (mapped.rows() == input_dim()) return Approximator::do_predict_prepared(u, tails, out);
+  const std::vector<Neighbor>* nb = memory_->k_nearest_tails(u.data(), mapped, params_.k);
+  const Eigen::Index head_dim = input_dim() - mapped.rows();
+  for (Eigen::Index j = 0; j < mapped.cols(); ++j) {
+    u.segment(head_dim, mapped.rows()) = mapped.col(j);  // the gradient terms read the whole input
+    out[j] = kernel_of(u.data(), nb[j].data(), nb[j].size(), nullptr);
+  }
+}
 
 void CaseBased::do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {
   kernel(u.data(), &out);
@@ -129,6 +146,33 @@ void CaseBased::do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) {
     memory_->move(static_cast<std::uint32_t>(c), moved.data());
     std::copy(moved.data(), moved.data() + d, pos);
   }
+}
+
+double CaseBased::do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) {
+  do_visit(u);
+  if (params_.eta == 0.0) return kernel(u.data(), &out);
+  // Before the visit, every other case came after the k-th nearest in (squared distance, id)
+  // order; the visit moved only the k nearest, each towards u. So when the farthest of them,
+  // measured again with the memory's own formula (detail::squared_distance: dimension order,
+  // from 0), still comes no later than the old k-th, they are the k nearest a query would
+  // return. Rounding could in principle move one outward past a tie; then the query runs.
+  const auto d = static_cast<std::size_t>(input_dim());
+  const auto before = [](const Neighbor& a, const Neighbor& b) {
+    return a.squared_distance < b.squared_distance || (a.squared_distance == b.squared_distance && a.id < b.id);
+  };
+  revisited_.clear();
+  for (const Neighbor& nb : scratch_) {
+    const double* p = positions_.data() + static_cast<std::size_t>(nb.id) * d;
+    double sum = 0.0;
+    for (std::size_t j = 0; j < d; ++j) {
+      const double diff = u[static_cast<Eigen::Index>(j)] - p[j];
+      sum += diff * diff;
+    }
+    revisited_.push_back({nb.id, sum});
+  }
+  std::sort(revisited_.begin(), revisited_.end(), before);
+  if (revisited_.empty() || before(scratch_.back(), revisited_.back())) return kernel(u.data(), &out);
+  return kernel_of(u.data(), revisited_.data(), revisited_.size(), &out);
 }
 
 void CaseBased::do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) {

@@ -2,6 +2,8 @@
 // SPDX-FileCopyrightText: lara contributors
 #include "lara/approx/instance_based.hpp"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <sstream>
@@ -17,22 +19,82 @@ namespace lara {
 namespace detail {
 namespace {
 
+// A memory's content, named: every memory takes a fresh number when it is built and whenever
+// it changes, and a copy keeps its original's (the same points), so equal numbers mean equal
+// content, across all memories of the process.
+std::uint64_t next_content_epoch() noexcept {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
+// This thread's last k_nearest_tails: the memory content it ran on, k, its points, its results.
+struct RememberedQueries {
+  std::uint64_t epoch = 0;  // 0: nothing remembered
+  std::size_t k = 0;
+  std::size_t count = 0;
+  std::vector<double> points;  // count x dim
+  std::vector<std::vector<Neighbor>> results;
+};
+
+RememberedQueries& remembered_queries() noexcept {
+  thread_local RememberedQueries remembered;
+  return remembered;
+}
+
 template <int Dim>
 class FixedUnitCaseMemory final : public UnitCaseMemory {
  public:
   FixedUnitCaseMemory(Eigen::Index dim, const CaseMemoryParams& params) : memory_(dim, params) {}
   std::unique_ptr<UnitCaseMemory> clone() const override { return std::make_unique<FixedUnitCaseMemory>(*this); }
   std::size_t size() const noexcept override { return memory_.size(); }
-  void insert(std::uint32_t id, const double* u) override { memory_.insert(id, view(u)); }
-  void move(std::uint32_t id, const double* u) override { memory_.move(id, view(u)); }
+  void insert(std::uint32_t id, const double* u) override {
+    epoch_ = next_content_epoch();
+    memory_.insert(id, view(u));
+  }
+  void move(std::uint32_t id, const double* u) override {
+    epoch_ = next_content_epoch();
+    memory_.move(id, view(u));
+  }
   void k_nearest(const double* u, std::size_t k, std::vector<Neighbor>& out) const override {
+    const RememberedQueries& r = remembered_queries();
+    if (r.epoch == epoch_ && r.k == k) {
+      const auto d = static_cast<std::size_t>(memory_.dim());
+      for (std::size_t j = 0; j < r.count; ++j) {
+        if (std::equal(u, u + d, r.points.data() + j * d)) {
+          out = r.results[j];
+          return;
+        }
+      }
+    }
     memory_.k_nearest(view(u), k, out);
+  }
+  const std::vector<Neighbor>* k_nearest_tails(const double* head, const Eigen::MatrixXd& tails,
+                                               std::size_t k) const override {
+    RememberedQueries& r = remembered_queries();
+    r.epoch = 0;  // until every result is in
+    const auto d = static_cast<std::size_t>(memory_.dim());
+    const auto nt = static_cast<std::size_t>(tails.rows());
+    const auto count = static_cast<std::size_t>(tails.cols());
+    r.points.resize(count * d);
+    if (r.results.size() < count) r.results.resize(count);
+    for (std::size_t j = 0; j < count; ++j) {
+      double* point = r.points.data() + j * d;
+      std::copy(head, head + (d - nt), point);
+      std::copy(tails.col(static_cast<Eigen::Index>(j)).data(), tails.col(static_cast<Eigen::Index>(j)).data() + nt,
+                point + (d - nt));
+      memory_.k_nearest(view(point), k, r.results[j]);
+    }
+    r.count = count;
+    r.k = k;
+    r.epoch = epoch_;
+    return r.results.data();
   }
 
  private:
   Eigen::Map<const Eigen::VectorXd> view(const double* u) const { return {u, memory_.dim()}; }
 
   CaseMemory<Dim> memory_;
+  std::uint64_t epoch_ = next_content_epoch();
 };
 
 }  // namespace
@@ -104,6 +166,13 @@ double InstanceBased::kernel_of(const Neighbor* nb, std::size_t n, ActiveSet* ou
 
 double InstanceBased::do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const {
   return kernel(u.data(), nullptr);
+}
+
+void InstanceBased::do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const {
+  const Eigen::MatrixXd& mapped = static_cast<const DefaultTails&>(tails).unit;
+  if (values_.empty() || mapped.rows() == input_dim()) return Approximator::do_predict_prepared(u, tails, out);
+  const std::vector<Neighbor>* nb = memory_->k_nearest_tails(u.data(), mapped, params_.k);
+  for (Eigen::Index j = 0; j < mapped.cols(); ++j) out[j] = kernel_of(nb[j].data(), nb[j].size(), nullptr);
 }
 
 void InstanceBased::do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const {

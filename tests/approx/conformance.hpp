@@ -303,6 +303,41 @@ inline void run(const Spec& spec) {
     CHECK_THROWS_WITH(a->evaluate(bad, set), Catch::Matchers::Contains("q[0]"));
   }
 
+  SECTION("a visit after predict_prepared equals a visit after none") {
+    // A memory-based approximator remembers the candidates' neighbours of its last
+    // predict_prepared for the visit of the chosen pair; the visits must come out as if
+    // queried afresh, also when the memory changed in between.
+    train(*a, rng, 300);
+    const Eigen::Index n = a->input_dim();
+    std::unique_ptr<Approximator> b = a->clone();      // the same visits, never predicting
+    std::unique_ptr<Approximator> other = a->clone();  // predicts elsewhere between them
+    Eigen::MatrixXd tails(1, 5);
+    for (Eigen::Index j = 0; j < tails.cols(); ++j) tails(0, j) = inside(*a, rng)(n - 1);
+    const std::unique_ptr<PreparedTails> prepared = a->prepare_tails(tails);
+    const std::unique_ptr<PreparedTails> other_prepared = other->prepare_tails(tails);
+    int differing = 0;
+    ActiveSet set_a, set_b;
+    for (int round = 0; round < 200; ++round) {
+      const Eigen::VectorXd h = (round % 4 == 3 ? outside(*a, rng) : inside(*a, rng)).head(n - 1);
+      double out[5];
+      a->predict_prepared(h, *prepared, out);
+      if (round % 3 == 1) {  // the memory changes between the prediction and the visit
+        const Eigen::VectorXd elsewhere = outside(*a, rng);
+        a->visit(elsewhere);
+        b->visit(elsewhere);
+      }
+      Eigen::VectorXd q(n);
+      q << h, tails.col(round % 5);
+      a->visit(q);
+      other->predict_prepared(inside(*a, rng).head(n - 1), *other_prepared, out);
+      b->visit(q);
+      if (!same_bits(a->evaluate(q, set_a), b->evaluate(q, set_b))) ++differing;
+      if (set_a.index != set_b.index || set_a.weight != set_b.weight) ++differing;
+    }
+    CHECK(differing == 0);
+    CHECK(a->to_bytes() == b->to_bytes());
+  }
+
   SECTION("predict_tails equals predict on every assembled input, for every split") {
     train(*a, rng, 300);
     const Eigen::Index n = a->input_dim();

@@ -118,9 +118,15 @@ class CaseBased final : public Approximator {
 
  protected:
   double do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const override;
+  // The candidates' queries through k_nearest_tails, so that the visit of the chosen pair
+  // finds its neighbours remembered.
+  void do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const override;
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override;
+  // The visit moves its k nearest cases towards u, so they stay the k nearest: the evaluation
+  // takes them without a second query when the memory's arithmetic agrees (checked).
+  double do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) override;
   void do_update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta) override;
   double do_parameter(std::uint32_t index) const override { return theta_[index]; }
   std::uint32_t format_version() const noexcept override { return 1; }
@@ -130,6 +136,8 @@ class CaseBased final : public Approximator {
  private:
   // f(u) and, when `out` is given, the active set; the one code path of predict and evaluate.
   double kernel(const double* u, ActiveSet* out) const;
+  // The kernel average at u over its `n` >= 1 neighbours sorted by distance (kernel's second half).
+  double kernel_of(const double* u, const Neighbor* neighbors, std::size_t n, ActiveSet* out) const;
 
   CaseBasedParams params_;
   std::size_t stride_ = 1;
@@ -139,6 +147,7 @@ class CaseBased final : public Approximator {
   std::vector<double> positions_;  // per case, input_dim() coordinates in the skewed unit box
   std::vector<double> theta_;      // per case, stride_ parameters: v, then sigma * g
   std::vector<Neighbor> scratch_;  // visit()'s neighbours
+  std::vector<Neighbor> revisited_;  // the same cases after the visit moved them
 };
 
 template <>

@@ -36,8 +36,16 @@ class UnitCaseMemory {
   virtual void insert(std::uint32_t id, const double* u) = 0;
   /// Moves the point stored under `id` to `u`.
   virtual void move(std::uint32_t id, const double* u) = 0;
-  /// The min(k, size()) nearest points, sorted by (squared distance, id), into `out`.
+  /// The min(k, size()) nearest points, sorted by (squared distance, id), into `out`. When `u`
+  /// is bit for bit one of the points of this thread's last k_nearest_tails on this memory,
+  /// with the same k and the memory unchanged since, its remembered result is copied instead.
   virtual void k_nearest(const double* u, std::size_t k, std::vector<Neighbor>& out) const = 0;
+  /// k_nearest of the points [head; tails.col(j)] (head: dim() - tails.rows() doubles), one per
+  /// column; returns tails.cols() results, valid until this thread's next k_nearest_tails on
+  /// any memory. The points and results are remembered for k_nearest (above): the search's
+  /// query of the chosen pair serves the visit of that pair.
+  virtual const std::vector<Neighbor>* k_nearest_tails(const double* head, const Eigen::MatrixXd& tails,
+                                                       std::size_t k) const = 0;
 };
 
 /// A memory of dimension `dim` (>= 1).
@@ -169,6 +177,9 @@ class InstanceBased final : public Approximator {
 
  protected:
   double do_predict(const Eigen::Ref<const Eigen::VectorXd>& u) const override;
+  // The candidates' queries through k_nearest_tails, so that the visit of the chosen pair
+  // finds its neighbours remembered.
+  void do_predict_prepared(UnitPoint& u, const PreparedTails& tails, double* out) const override;
   void do_active_set(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   double do_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, ActiveSet& out) const override;
   void do_visit(const Eigen::Ref<const Eigen::VectorXd>& u) override;
