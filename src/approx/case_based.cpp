@@ -11,6 +11,7 @@
 #include "lara/core/binary_io.hpp"
 #include "lara/core/check.hpp"
 #include "lara/core/rng.hpp"
+#include "lara/memory/case_memory-inl.hpp"  // detail::squared_distance, neighbor_less: the memory's own order
 
 namespace lara {
 namespace {
@@ -156,22 +157,14 @@ double CaseBased::do_visit_evaluate(const Eigen::Ref<const Eigen::VectorXd>& u, 
   // measured again with the memory's own formula (detail::squared_distance: dimension order,
   // from 0), still comes no later than the old k-th, they are the k nearest a query would
   // return. Rounding could in principle move one outward past a tie; then the query runs.
-  const auto d = static_cast<std::size_t>(input_dim());
-  const auto before = [](const Neighbor& a, const Neighbor& b) {
-    return a.squared_distance < b.squared_distance || (a.squared_distance == b.squared_distance && a.id < b.id);
-  };
+  const Eigen::Index d = input_dim();
   revisited_.clear();
   for (const Neighbor& nb : scratch_) {
-    const double* p = positions_.data() + static_cast<std::size_t>(nb.id) * d;
-    double sum = 0.0;
-    for (std::size_t j = 0; j < d; ++j) {
-      const double diff = u[static_cast<Eigen::Index>(j)] - p[j];
-      sum += diff * diff;
-    }
-    revisited_.push_back({nb.id, sum});
+    const double* p = positions_.data() + static_cast<std::size_t>(nb.id) * static_cast<std::size_t>(d);
+    revisited_.push_back({nb.id, detail::squared_distance<Eigen::Dynamic>(u.data(), p, d)});
   }
-  std::sort(revisited_.begin(), revisited_.end(), before);
-  if (revisited_.empty() || before(scratch_.back(), revisited_.back())) return kernel(u.data(), &out);
+  std::sort(revisited_.begin(), revisited_.end(), detail::neighbor_less);
+  if (revisited_.empty() || detail::neighbor_less(scratch_.back(), revisited_.back())) return kernel(u.data(), &out);
   return kernel_of(u.data(), revisited_.data(), revisited_.size(), &out);
 }
 

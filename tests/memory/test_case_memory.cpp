@@ -6,7 +6,6 @@
 // duplicate points and distance ties).
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <ostream>
 #include <vector>
 
@@ -312,6 +311,7 @@ TEST_CASE("case memory: points that no split separates do not rebuild at every i
 TEST_CASE("case memory: small moves stay in their leaf and do not count towards a rebuild", "[unit]") {
   lara::Rng rng(23);
   lara::CaseMemory<3> memory;
+  BruteForceMemory oracle;
   std::vector<Eigen::Vector3d> points;
   for (int i = 0; i < 2000; ++i) {
     points.emplace_back(rng.uniform(), rng.uniform(), rng.uniform());
@@ -330,22 +330,11 @@ TEST_CASE("case memory: small moves stay in their leaf and do not count towards 
   // A move far across the box leaves its leaf, as before.
   points[0] = Eigen::Vector3d(1.0, 1.0, 1.0) - points[0];
   memory.move(0, points[0]);
-  REQUIRE_NOTHROW(memory.verify_structure());
-  for (int i = 0; i < 2000; ++i) REQUIRE(memory.point(static_cast<CaseId>(i)) == points[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 2000; ++i) oracle.insert(static_cast<CaseId>(i), points[static_cast<std::size_t>(i)]);
+  check_content(memory, oracle);
   for (int q = 0; q < 200; ++q) {
     const Eigen::Vector3d query(rng.uniform(), rng.uniform(), rng.uniform());
-    std::vector<lara::Neighbor> brute;
-    for (int i = 0; i < 2000; ++i) {
-      const Eigen::Vector3d diff = query - points[static_cast<std::size_t>(i)];
-      double d2 = 0.0;
-      for (int j = 0; j < 3; ++j) d2 += diff(j) * diff(j);
-      brute.push_back({static_cast<CaseId>(i), d2});
-    }
-    std::sort(brute.begin(), brute.end(), [](const lara::Neighbor& a, const lara::Neighbor& b) {
-      return a.squared_distance < b.squared_distance || (a.squared_distance == b.squared_distance && a.id < b.id);
-    });
-    brute.resize(8);
-    REQUIRE(memory.k_nearest(query, 8) == brute);
+    REQUIRE(memory.k_nearest(query, 8) == oracle.k_nearest(query, 8));
   }
 }
 
