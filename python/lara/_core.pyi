@@ -964,6 +964,7 @@ class CasePerceptionParams:
         match_threshold: a best match farther than this creates a case (when there is room) (default 0.15; > 0; input units, rms)
         keep_threshold: the current case is kept while its next position is this close (default 0.2; > 0; input units, rms)
         adaptation_rate: step of a matched case's inputs towards the history (default 0.1; [0, 1])
+        adaptation_half_life: the step at a position adapted n times before is adaptation_rate * h / (h + n); 0: constant (default 0; >= 0; adaptations)
         inherit_values: a new case starts with the values of the best match (default true)
         initial_value: values of a new case without a match to inherit from (default 0)
         shared_values: one value vector per case, shared by its positions (false: one per position) (default false)
@@ -996,6 +997,14 @@ class CasePerceptionParams:
         """
         Raise ValueError naming the first field out of its range (or breaking a rule between fields).
         """
+    @property
+    def adaptation_half_life(self) -> float:
+        """
+        the step at a position adapted n times before is adaptation_rate * h / (h + n); 0: constant (default 0; >= 0; adaptations)
+        """
+    @adaptation_half_life.setter
+    def adaptation_half_life(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def adaptation_rate(self) -> float:
         """
@@ -6942,4 +6951,4 @@ def write_world_svg(path: str, layout: WorldLayout, scene: WorldScene = ..., opt
     Write world_svg(layout, scene, options) to `path` atomically (complete or absent).
     """
 __version__: str = '0.1.0'
-_one_line_functions: int = 1685
+_one_line_functions: int = 1687

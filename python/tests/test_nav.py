@@ -95,6 +95,29 @@ def test_matches_equal_a_brute_force_oracle_over_a_random_library():
     assert p.similarity(0.15) == pytest.approx(np.exp(-1.0))
 
 
+def test_with_a_half_life_a_case_settles_and_a_pickled_copy_adapts_alike():
+    # adaptation_half_life h: the n-th adaptation of a position moves it by rate * h / (h + n).
+    params = lara.CasePerceptionParams(window=1, match_threshold=2.0, keep_threshold=2.0, adaptation_rate=0.5,
+                                       adaptation_half_life=1.0)
+    p = lara.CasePerception(1, 0, 0, params)
+    p.add_case(np.zeros((1, 1)), np.zeros((0, 1)))
+    p.begin()
+    expected = 0.0
+    for n in range(6):
+        p.observe([1.0])
+        assert p.learn(np.zeros(0)) == lara.CaseEvent.ADAPTED
+        expected += 0.5 / (1 + n) * (1.0 - expected)
+        assert p.input(0, 0)[0] == pytest.approx(expected, abs=1e-14)
+    copy = pickle.loads(pickle.dumps(p))
+    assert copy.params.adaptation_half_life == 1.0
+    for q in (p, copy):
+        q.observe([1.0])
+        q.learn(np.zeros(0))
+    assert copy.input(0, 0)[0] == p.input(0, 0)[0]
+    with pytest.raises(ValueError, match="adaptation_half_life"):
+        lara.CasePerceptionParams(adaptation_half_life=-1.0).validate()
+
+
 def test_create_adapt_and_extend_on_a_hand_made_history():
     params = lara.CasePerceptionParams(window=2, max_case_length=5, max_cases=10, match_threshold=0.1,
                                        keep_threshold=0.1, adaptation_rate=0.5, inherit_values=False)

@@ -222,6 +222,12 @@ CaseMatch CasePerception::best_match_brute_force() const {
   return best;
 }
 
+double CasePerception::adaptation_step(std::uint32_t adapted) const {
+  const double h = params_.adaptation_half_life;
+  if (h <= 0.0) return params_.adaptation_rate;
+  return params_.adaptation_rate * h / (h + static_cast<double>(adapted));
+}
+
 void CasePerception::reindex(int c, int first, int last) {
   for (int j = std::max(0, first); j <= last; ++j) {
     window_of(c, j, scratch_);
@@ -233,6 +239,7 @@ int CasePerception::append_position(int c, const double* input, const double* ou
   Case& k = cases_[static_cast<std::size_t>(c)];
   k.in.insert(k.in.end(), input, input + input_dim_);
   k.out.insert(k.out.end(), output, output + output_dim_);
+  k.adapted.push_back(0);
   if (params_.shared_values && k.length > 0) {
     // The case's one value vector exists already.
   } else if (values) {
@@ -280,9 +287,12 @@ CaseEvent CasePerception::learn(const ConstVectorRef& output) {
     const int n = static_cast<int>(history_in_.size());
     const int span = std::min({params_.window, n, j + 1});
     for (int back = 0; back < span; ++back) {
-      double* in = &k.in[static_cast<std::size_t>((j - back) * input_dim_)];
+      const auto at = static_cast<std::size_t>(j - back);
+      double* in = &k.in[at * static_cast<std::size_t>(input_dim_)];
       const Eigen::VectorXd& h = history_in_[static_cast<std::size_t>(n - 1 - back)];
-      for (Eigen::Index d = 0; d < input_dim_; ++d) in[d] += params_.adaptation_rate * (h(d) - in[d]);
+      const double rate = adaptation_step(k.adapted[at]);
+      if (k.adapted[at] < std::numeric_limits<std::uint32_t>::max()) ++k.adapted[at];
+      for (Eigen::Index d = 0; d < input_dim_; ++d) in[d] += rate * (h(d) - in[d]);
     }
     // data() + offset, not &out[offset]: with output_dim 0 the vector is empty.
     std::copy(output.data(), output.data() + output_dim_, k.out.data() + static_cast<std::size_t>(j * output_dim_));
@@ -365,6 +375,7 @@ void CasePerception::write(BinaryWriter& out) const {
   out.f64(params_.match_threshold);
   out.f64(params_.keep_threshold);
   out.f64(params_.adaptation_rate);
+  out.f64(params_.adaptation_half_life);
   out.u8(params_.inherit_values ? 1 : 0);
   out.f64(params_.initial_value);
   out.u8(params_.shared_values ? 1 : 0);
@@ -374,10 +385,11 @@ void CasePerception::write(BinaryWriter& out) const {
     out.f64s(k.in);
     out.f64s(k.out);
     out.f64s(k.values);
+    for (const std::uint32_t n : k.adapted) out.u32(n);
   }
 }
 
-CasePerception CasePerception::read(BinaryReader& in) {
+CasePerception CasePerception::read(BinaryReader& in, std::uint32_t version) {
   const std::uint64_t input_dim = in.u64("input_dim"), output_dim = in.u64("output_dim");
   const std::uint32_t values = in.u32("values_per_position");
   if (input_dim < 1 || input_dim > 4096) in.fail(detail::concat("input_dim must be in [1, 4096], got ", input_dim));
@@ -390,6 +402,8 @@ CasePerception CasePerception::read(BinaryReader& in) {
   p.match_threshold = in.f64("match_threshold");
   p.keep_threshold = in.f64("keep_threshold");
   p.adaptation_rate = in.f64("adaptation_rate");
+  // Version 1 had no half-life: its libraries adapted at the constant rate.
+  p.adaptation_half_life = version >= 2 ? in.f64("adaptation_half_life") : 0.0;
   p.inherit_values = in.u8("inherit_values") != 0;
   p.initial_value = in.f64("initial_value");
   p.shared_values = in.u8("shared_values") != 0;
@@ -424,12 +438,17 @@ CasePerception CasePerception::read(BinaryReader& in) {
         if (!std::isfinite(x)) in.fail(detail::concat("case ", c, " holds a non-finite number (", x, ")"));
       }
     }
+    std::vector<std::uint32_t> adapted(n, 0);
+    if (version >= 2) {
+      for (std::uint32_t& a : adapted) a = in.u32("case adaptation count");
+    }
     out.cases_.push_back(Case{});
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t vj = p.shared_values ? 0 : j;
       out.append_position(static_cast<int>(c), inputs.data() + j * di, outputs.data() + j * dout,
                           values > 0 ? stored.data() + vj * values : nullptr);
     }
+    out.cases_.back().adapted = std::move(adapted);
   }
   return out;
 }
@@ -441,8 +460,9 @@ std::string CasePerception::to_bytes() const {
 }
 
 CasePerception CasePerception::from_bytes(const std::string& bytes) {
-  BinaryReader in = unpack_binary(bytes, kKind, kFormatVersion);
-  CasePerception out = read(in);
+  std::uint32_t version = 0;
+  BinaryReader in = unpack_binary(bytes, kKind, kFormatVersion, &version);
+  CasePerception out = read(in, version);
   in.expect_end();
   return out;
 }
@@ -454,8 +474,9 @@ void CasePerception::save(const std::string& path) const {
 }
 
 CasePerception CasePerception::load(const std::string& path) {
-  BinaryReader in = load_binary(path, kKind, kFormatVersion);
-  CasePerception out = read(in);
+  std::uint32_t version = 0;
+  BinaryReader in = load_binary(path, kKind, kFormatVersion, &version);
+  CasePerception out = read(in, version);
   in.expect_end();
   return out;
 }

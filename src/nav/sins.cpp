@@ -232,7 +232,7 @@ BinaryWriter SinsAgent::write_state() const {
   return out;
 }
 
-void SinsAgent::read_state(BinaryReader in) {
+void SinsAgent::read_state(BinaryReader in, std::uint32_t version) {
   in.expect_equal("candidate count", in.u32("candidate count"), static_cast<std::uint32_t>(candidates_.size()),
                   "SINS agent");
   const std::int64_t trials = in.i64("trials"), created = in.i64("created"), extended = in.i64("extended"),
@@ -244,7 +244,8 @@ void SinsAgent::read_state(BinaryReader in) {
     in.fail(detail::concat("trial or event counts above 2^53: ", trials, ", ", created, ", ", extended, ", ", adapted));
   }
   const Rng::State selection = read_stream(in, "selection stream"), noise = read_stream(in, "noise stream");
-  CasePerception library = CasePerception::read(in);
+  // The agent's format versions 1 and 2 hold the library's versions 1 and 2.
+  CasePerception library = CasePerception::read(in, version);
   in.expect_end();
   in.expect_equal("input size", library.input_dim(), perception_.input_dim(), "SINS agent");
   in.expect_equal("output size", library.output_dim(), perception_.output_dim(), "SINS agent");
@@ -265,14 +266,18 @@ std::string SinsAgent::to_bytes() const { return pack_binary(kKind, kFormatVersi
 
 void SinsAgent::from_bytes(const std::string& bytes) {
   LARA_CHECK(!in_trial_, "sins: load into the agent between trials, not during one");
-  read_state(unpack_binary(bytes, kKind, kFormatVersion));
+  std::uint32_t version = 0;
+  BinaryReader in = unpack_binary(bytes, kKind, kFormatVersion, &version);
+  read_state(std::move(in), version);
 }
 
 void SinsAgent::save(const std::string& path) const { save_binary(path, kKind, kFormatVersion, write_state()); }
 
 void SinsAgent::load(const std::string& path) {
   LARA_CHECK(!in_trial_, "sins: load into the agent between trials, not during one");
-  read_state(load_binary(path, kKind, kFormatVersion));
+  std::uint32_t version = 0;
+  BinaryReader in = load_binary(path, kKind, kFormatVersion, &version);
+  read_state(std::move(in), version);
 }
 
 }  // namespace lara

@@ -397,6 +397,7 @@ BinaryTarget case_perception() {
             p.max_cases = 12;
             p.match_threshold = 0.3;
             p.keep_threshold = 0.3;
+            p.adaptation_half_life = 2.0;  // so that the seeds hold adaptation counts
             CasePerception cp(2, 1, 3, p);
             std::vector<std::string> out{cp.to_bytes()};
             Rng rng(4, 0);

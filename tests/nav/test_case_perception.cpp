@@ -474,6 +474,45 @@ TEST_CASE("case perception: adapt moves the inputs under the window by adaptatio
   cp.record(vec({0.0}));
 }
 
+TEST_CASE("case perception: with a half-life the step shrinks with a position's adaptations", "[unit]") {
+  // A one-input window held at h = 1 against a case at 0: the n-th adaptation (n = 0, 1, ...)
+  // moves the input by a h / (h + n) of what is left, so after N of them
+  // in = 1 - prod_{n < N} (1 - a h / (h + n)). With half-life 0 the rate is a throughout.
+  for (const double half_life : {0.0, 3.0}) {
+    CAPTURE(half_life);
+    CasePerceptionParams p;
+    p.window = 1;
+    p.match_threshold = 2.0;
+    p.keep_threshold = 2.0;
+    p.adaptation_rate = 0.5;
+    p.adaptation_half_life = half_life;
+    CasePerception cp(1, 1, 0, p);
+    cp.add_case(row({0.0, 5.0}), row({0.0, 0.0}));
+    cp.begin();
+    double left = 1.0;
+    for (int n = 0; n < 12; ++n) {
+      const CaseMatch& m = cp.observe(vec({1.0}), true);
+      REQUIRE(m.case_index == 0);
+      REQUIRE(m.position == 0);
+      REQUIRE(cp.learn(vec({0.0})) == CaseEvent::Adapted);
+      left *= 1.0 - (half_life > 0 ? 0.5 * half_life / (half_life + n) : 0.5);
+      CHECK(cp.input(0, 0)(0) == Approx(1.0 - left).margin(1e-14));
+    }
+    CHECK(cp.input(0, 1)(0) == 5.0);  // never under the window
+
+    // The counts travel with the library: a copy through bytes adapts by the same next step.
+    CasePerception copy = CasePerception::from_bytes(cp.to_bytes());
+    CHECK(copy.params().adaptation_half_life == half_life);
+    for (CasePerception* q : {&cp, &copy}) {
+      q->begin();
+      q->observe(vec({1.0}), true);
+      q->learn(vec({0.0}));
+    }
+    CHECK(copy.input(0, 0)(0) == cp.input(0, 0)(0));
+    CHECK(copy.to_bytes() == cp.to_bytes());
+  }
+}
+
 TEST_CASE("case perception: with adaptation_rate 0 a matched step still sets the aligned output", "[unit]") {
   // The file comment's adapt rule: "when matched within match_threshold, the case inputs under
   // the window move towards the history, in += adaptation_rate (h - in), and the output at the
@@ -630,6 +669,11 @@ TEST_CASE("case perception: bad input is refused with a message naming the probl
   p = CasePerceptionParams{};
   p.adaptation_rate = 1.5;
   CHECK_THROWS_WITH(CasePerception(3, 1, 0, p), Contains("adaptation_rate"));
+  p = CasePerceptionParams{};
+  p.adaptation_half_life = -1.0;
+  CHECK_THROWS_WITH(CasePerception(3, 1, 0, p), Contains("adaptation_half_life"));
+  p.adaptation_half_life = std::numeric_limits<double>::infinity();
+  CHECK_THROWS_WITH(CasePerception(3, 1, 0, p), Contains("adaptation_half_life"));
 }
 
 TEST_CASE("case perception: a bad window is named in the error", "[unit]") {

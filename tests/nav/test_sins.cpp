@@ -224,6 +224,28 @@ TEST_CASE("sins: the case library levels off and the frozen learner solves most 
   CHECK(rows[89].memory <= 20u * 5u);
 }
 
+TEST_CASE("sins: settling cases stop the library's growth that a constant rate keeps up", "[integration][box2d]") {
+  // Four passes over 30 training worlds at clutter 0.3 with room for 200 cases: the defaults'
+  // constant adaptation rate, and the [agent] table of experiments/rover-sins-levelling.toml
+  // (half-life 2, room for 200).
+  ExperimentSpec spec =
+      navigation_spec("sins", "[agent.cases]\nmax_cases = 200\n", "[[0, 30], [0, 30], [0, 30], [0, 30]]", 120, 1, 0.3);
+  const auto positions_after_passes = [&spec] {
+    const std::vector<TrialRecord> rows = run_replication(spec, 0);
+    REQUIRE(rows.size() == 120u);
+    return std::vector<std::size_t>{rows[29].memory, rows[59].memory, rows[89].memory, rows[119].memory};
+  };
+  // Measured: 100, 110, 140, 155 positions.
+  const std::vector<std::size_t> constant = positions_after_passes();
+  const std::string file = std::string(LARA_TEST_DATA_DIR) + "/../../experiments/rover-sins-levelling.toml";
+  spec.agent = load_experiment_file(file).agent;
+  // Measured: 89, 99, 104, 105 positions.
+  const std::vector<std::size_t> settling = positions_after_passes();
+  CHECK(constant[3] - constant[1] >= 30);
+  CHECK(settling[3] - settling[1] <= 15);
+  CHECK(settling[3] < constant[3]);
+}
+
 TEST_CASE("sins: the trap configuration escapes held-out box canyons that the defaults do not", "[integration][box2d]") {
   // Two passes over 20 training canyons, then 20 held-out canyons (150 s each), still learning:
   // SINS with its defaults, and with the [agent] table of experiments/rover-box-canyon-sins.toml.
@@ -294,7 +316,10 @@ TEST_CASE("case perception: a saved library loads back to the same bytes and the
     }
   }
   SECTION("well-formed containers with broken contents name what is wrong") {
-    const auto payload = [](std::uint32_t length, std::size_t inputs, double value) {
+    // Format 1 has no half-life and no adaptation counts; format 2 has both (`counts` of them
+    // per case, its length when right).
+    const auto payload = [](std::uint32_t version, std::uint32_t length, std::size_t inputs, double value,
+                            double half_life = 2.0, std::size_t counts = 2) {
       BinaryWriter w;
       w.u64(1);
       w.u64(1);
@@ -305,6 +330,7 @@ TEST_CASE("case perception: a saved library loads back to the same bytes and the
       w.f64(0.2);
       w.f64(0.2);
       w.f64(0.1);
+      if (version >= 2) w.f64(half_life);
       w.u8(1);
       w.f64(0.0);
       w.u8(0);
@@ -313,12 +339,25 @@ TEST_CASE("case perception: a saved library loads back to the same bytes and the
       w.f64s(std::vector<double>(inputs, value));
       w.f64s(std::vector<double>(length, 0.0));
       w.f64s(std::vector<double>(length, 0.0));
-      return pack_binary(CasePerception::kKind, CasePerception::kFormatVersion, w);
+      if (version >= 2) {
+        for (std::size_t i = 0; i < counts; ++i) w.u32(7);
+      }
+      return pack_binary(CasePerception::kKind, version, w);
     };
-    CHECK_NOTHROW(CasePerception::from_bytes(payload(2, 2, 0.5)));
-    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(5, 5, 0.5)), Contains("case 0 has length 5"));
-    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 3, 0.5)), Contains("case 0 has 3 inputs"));
-    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 2, NAN)), Contains("non-finite"));
+    for (const std::uint32_t version : {1u, 2u}) {
+      CAPTURE(version);
+      CHECK_NOTHROW(CasePerception::from_bytes(payload(version, 2, 2, 0.5)));
+      CHECK_THROWS_WITH(CasePerception::from_bytes(payload(version, 5, 5, 0.5)), Contains("case 0 has length 5"));
+      CHECK_THROWS_WITH(CasePerception::from_bytes(payload(version, 2, 3, 0.5)), Contains("case 0 has 3 inputs"));
+      CHECK_THROWS_WITH(CasePerception::from_bytes(payload(version, 2, 2, NAN)), Contains("non-finite"));
+    }
+    // A version-1 library adapted at its constant rate: it loads with half-life 0.
+    CHECK(CasePerception::from_bytes(payload(1, 2, 2, 0.5)).params().adaptation_half_life == 0.0);
+    CHECK(CasePerception::from_bytes(payload(2, 2, 2, 0.5)).params().adaptation_half_life == 2.0);
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 2, 2, 0.5, -1.0)), Contains("adaptation_half_life"));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 2, 2, 0.5, 2.0, 1)), Contains("adaptation count"));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(2, 2, 2, 0.5, 2.0, 3)), Contains("trailing bytes"));
+    CHECK_THROWS_WITH(CasePerception::from_bytes(payload(3, 2, 2, 0.5)), Contains("version"));
   }
 }
 

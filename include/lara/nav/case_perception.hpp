@@ -35,8 +35,12 @@
 ///   there is room (max_cases), a new case is made of the last min(w, max_case_length, steps
 ///   seen) (input, output) pairs; its values start as the best match's (inherit_values) or initial_value;
 /// * *adapt*: otherwise, when matched within match_threshold, the case inputs under the
-///   window move towards the history, in += adaptation_rate (h - in), and the output at the
-///   aligned position becomes the step's output.
+///   window move towards the history, in += a_n (h - in), and the output at the aligned
+///   position becomes the step's output. a_n = adaptation_rate, or with adaptation_half_life
+///   h > 0, adaptation_rate h / (h + n) for a position adapted n times before: a settling
+///   position tends to the mean of the histories it matched and stops drifting away from the
+///   situations it was made for (a constant rate lets cases wander, and the library keeps
+///   re-creating what they left).
 /// With `shared_values` every position of a case reads and writes the same value vector (the
 /// case's), so values generalise over a case's positions; extending copies nothing then.
 /// With no room and no match the best case is used as it is. `record` is the frozen
@@ -66,6 +70,7 @@ struct CasePerceptionParams {
   double match_threshold = 0.15;
   double keep_threshold = 0.2;
   double adaptation_rate = 0.1;
+  double adaptation_half_life = 0.0;
   bool inherit_values = true;
   double initial_value = 0.0;
   bool shared_values = false;
@@ -87,6 +92,8 @@ struct ParamTraits<CasePerceptionParams> {
         field("keep_threshold", &P::keep_threshold).above(0).unit("input units, rms")
             .doc("the current case is kept while its next position is this close"),
         field("adaptation_rate", &P::adaptation_rate).min(0).max(1).doc("step of a matched case's inputs towards the history"),
+        field("adaptation_half_life", &P::adaptation_half_life).min(0).unit("adaptations")
+            .doc("the step at a position adapted n times before is adaptation_rate * h / (h + n); 0: constant"),
         field("inherit_values", &P::inherit_values).doc("a new case starts with the values of the best match"),
         field("initial_value", &P::initial_value).doc("values of a new case without a match to inherit from"),
         field("shared_values", &P::shared_values)
@@ -168,7 +175,9 @@ class CasePerception {
   /// The kind of the library's save files and byte strings.
   static constexpr std::string_view kKind = "case-perception";
   /// The save format version this build writes (and the newest it reads).
-  static constexpr std::uint32_t kFormatVersion = 1;
+  /// Version 2 added adaptation_half_life and the adaptation counts; version 1 files read as
+  /// half-life 0 (the constant rate they were made with) and counts 0.
+  static constexpr std::uint32_t kFormatVersion = 2;
   /// The library as a lara binary container of kind kKind: dimensions, parameters and every
   /// case's inputs, outputs and values. The history is not stored: a loaded library starts as
   /// after begin(), and matches, learns and writes exactly as the saved one does after begin().
@@ -183,12 +192,13 @@ class CasePerception {
   static CasePerception load(const std::string& path);
   /// The payload of to_bytes(), for containers that hold a library (SinsAgent).
   void write(BinaryWriter& out) const;
-  /// Reads what write() wrote.
-  static CasePerception read(BinaryReader& in);
+  /// Reads what write() wrote, in the layout of format `version` (1 or 2).
+  static CasePerception read(BinaryReader& in, std::uint32_t version = kFormatVersion);
 
  private:
   struct Case {
     std::vector<double> in, out, values;  // column-major: dim x length
+    std::vector<std::uint32_t> adapted;   // per position: adaptations so far
     int length = 0;
   };
   CaseId id_of(int c, int j) const {
@@ -198,6 +208,8 @@ class CasePerception {
   void window_of(int c, int j, Eigen::VectorXd& out) const;
   void history_window(Eigen::VectorXd& out) const;
   void reindex(int c, int first, int last);
+  /// The step of an adaptation at a position adapted `adapted` times before.
+  double adaptation_step(std::uint32_t adapted) const;
   double extension_distance(int c) const;
   int append_position(int c, const double* input, const double* output, const double* values);
 

@@ -189,7 +189,8 @@ class SinsAgent final : public Agent {
   /// The kind of the agent's save files and byte strings.
   static constexpr std::string_view kKind = "sins-agent";
   /// The save format version this build writes (and the newest it reads).
-  static constexpr std::uint32_t kFormatVersion = 1;
+  /// Version 2 holds a version-2 library (case_perception.hpp); version 1 files still load.
+  static constexpr std::uint32_t kFormatVersion = 2;
   /// What the agent has learnt and where its random streams are: the case library with its
   /// values (case_perception.hpp), the trials started, the event counters and the states of
   /// the selection and noise streams. Saved between trials, a loaded agent continues exactly as
@@ -242,7 +243,7 @@ class SinsAgent final : public Agent {
   RoverObservationLayout layout_;
   void add_reward(double task_reward, const ConstVectorRef& z);
   BinaryWriter write_state() const;
-  void read_state(BinaryReader in);
+  void read_state(BinaryReader in, std::uint32_t version);
   bool in_trial_ = false;
   std::int64_t created_ = 0, extended_ = 0, adapted_ = 0;
 };
