@@ -13,8 +13,11 @@
 * chapter5-learning-profiles.png: worlds solved per block of 20 trials by the still-learning
   SINS of `chapter5.py table`, over the two training passes and the test worlds, per clutter level;
 * chapter5-case-library.png: the case library's size (positions) against the worlds seen: left,
-  the learners of the table (20 cases at most); right, SINS allowed 1000 cases over five passes
-  over the training worlds (seed 100, three learners per level, run here);
+  the learners of the table with the defaults (20 cases at most); middle, the table's learners
+  with settling cases (experiments/rover-sins-levelling.toml, room for 200); right, SINS allowed
+  1000 cases over ten passes over the training worlds, with the defaults' constant adaptation
+  rate and with the half-life of the levelling file (seed 100, three learners per level and
+  rule, run here);
 * chapter5-box-canyon.png: the single best fixed set, SINS with its defaults and SINS in its trap
   configuration (experiments/rover-box-canyon-sins.toml), each after two passes over the 50
   training canyons where it learns, crossing the same three held-out canyons (seeds 7000..7002).
@@ -44,7 +47,11 @@ chapter5 = __import__("chapter5")
 WORLDS = [5000, 5001, 5002]
 CLUTTER = 0.3
 CANYONS = [7000, 7001, 7002]
-UNCAPPED_PASSES = 5
+UNCAPPED_PASSES = 10
+# The case keys of experiments/rover-sins-levelling.toml, and the adaptation half-lives of the
+# library figure's right panel: the defaults' constant rate, and that file's.
+LEVELLING_CASES = chapter5.file_sins_keys(chapter5.LEVELLING_SINS_FILE)["cases"]
+UNCAPPED_HALF_LIVES = (0.0, LEVELLING_CASES["adaptation_half_life"])
 
 
 class Tracer:
@@ -171,25 +178,37 @@ def read_trials(folder: pathlib.Path) -> list:
     return rows
 
 
-def uncapped_growth(folder: pathlib.Path, passes: int = UNCAPPED_PASSES) -> dict:
+def uncapped_growth(folder: pathlib.Path, half_life: float, passes: int = UNCAPPED_PASSES) -> dict:
     """clutter level -> (trials, mean positions over the learners) of SINS with room for 1000
-    cases, crossing the training worlds `passes` times."""
+    cases and the adaptation half-life given, crossing the training worlds `passes` times."""
     out = {}
     for level in chapter5.LEVELS:
-        text = chapter5.experiment_text("sins", {"cases": {"max_cases": 1000}}, {"clutter": level},
+        cases = {"max_cases": 1000, "adaptation_half_life": half_life}
+        text = chapter5.experiment_text("sins", {"cases": cases}, {"clutter": level},
                                         [chapter5.TRAIN] * passes, passes * chapter5.TRAIN[1], 3, 100)
         memory = {}
-        for r in chapter5.run(folder / str(level), text):
+        for r in chapter5.run(folder / f"half-life-{half_life:g}" / str(level), text):
             memory.setdefault(int(r["trial"]), []).append(float(r["memory"]))
         ts = sorted(memory)
         out[level] = (ts, [statistics.mean(memory[t]) for t in ts])
     return out
 
 
+def mean_memory(rows: list) -> "tuple[list, list]":
+    """(trials, mean positions over the learners at each trial) of a run's trials.csv rows."""
+    memory = {}
+    for r in rows:
+        memory.setdefault(int(r["trial"]), []).append(float(r["memory"]))
+    ts = sorted(memory)
+    return ts, [statistics.mean(memory[t]) for t in ts]
+
+
 def figure_profiles(results: pathlib.Path, out: pathlib.Path, uncapped: dict) -> "tuple[pathlib.Path, pathlib.Path]":
+    """`uncapped`: half-life -> uncapped_growth()."""
     fig, ax = plt.subplots(figsize=(8, 4))
-    fig2, (ax2, ax3) = plt.subplots(1, 2, figsize=(11, 4))
+    fig2, (ax2, ax2b, ax3) = plt.subplots(1, 3, figsize=(15, 4))
     block = 20
+    colours = {level: f"C{i}" for i, level in enumerate(chapter5.LEVELS)}
     for level in chapter5.LEVELS:
         rows = read_trials(results / "table" / str(level) / "sins-learning")
         if not rows:
@@ -200,28 +219,34 @@ def figure_profiles(results: pathlib.Path, out: pathlib.Path, uncapped: dict) ->
             solved = [float(r["reached_goal"]) for r in rows if a <= int(r["trial"]) < a + block]
             xs.append(a + block / 2 - 0.5)
             ys.append(statistics.mean(solved))
-        ax.plot(xs, ys, "-o", ms=3, label=f"clutter {level}")
-        memory = {}
-        for r in rows:
-            memory.setdefault(int(r["trial"]), []).append(float(r["memory"]))
-        ts = sorted(memory)
-        ax2.plot(ts, [statistics.mean(memory[t]) for t in ts], label=f"clutter {level}")
+        ax.plot(xs, ys, "-o", ms=3, color=colours[level], label=f"clutter {level}")
+        ax2.plot(*mean_memory(rows), color=colours[level], label=f"clutter {level}")
+        settling = read_trials(results / "table" / str(level) / "sins-levelling-learning")
+        if settling:
+            ax2b.plot(*mean_memory(settling), color=colours[level], label=f"clutter {level}")
     for x in (100.5, 200.5):
-        ax.axvline(x, color="0.5", ls="--", lw=0.8)
-        ax2.axvline(x, color="0.5", ls="--", lw=0.8)
+        for a in (ax, ax2, ax2b):
+            a.axvline(x, color="0.5", ls="--", lw=0.8)
     ax.set_xlabel("trial (1-100: first pass over the training worlds, 101-200: second, 201-300: test worlds)")
     ax.set_ylabel(f"worlds solved (blocks of {block})")
     ax.set_ylim(0, 1.02)
     ax.legend(fontsize=8)
-    ax2.set_xlabel("worlds seen (trials)")
     ax2.set_ylabel("case positions (mean over the learners)")
-    ax2.set_title("the table's learners: at most 20 cases of 5 positions", fontsize=9)
-    ax2.legend(fontsize=8)
-    for level, (ts, positions) in uncapped.items():
-        ax3.plot(ts, positions, label=f"clutter {level}")
+    ax2.set_title("the table's learners, defaults: at most 20 cases of 5 positions", fontsize=9)
+    ax2b.set_title(f"the table's settling learners (half-life {LEVELLING_CASES['adaptation_half_life']:g}): "
+                   f"room for {LEVELLING_CASES['max_cases']} cases", fontsize=9)
+    for a in (ax2, ax2b):
+        a.set_xlabel("worlds seen (trials; testing from 201, frozen or learning)")
+        a.set_ylim(0, 160)
+        a.legend(fontsize=8)
+    for half_life, growth in uncapped.items():
+        for level, (ts, positions) in growth.items():
+            ax3.plot(ts, positions, "-" if half_life == 0 else "--", color=colours[level],
+                     label=f"clutter {level}, " + ("constant rate" if half_life == 0 else f"half-life {half_life:g}"))
     ax3.set_xlabel(f"worlds seen (trials; {UNCAPPED_PASSES} passes over the {chapter5.TRAIN[1]} training worlds)")
-    ax3.set_title("room for 1000 cases", fontsize=9)
-    ax3.legend(fontsize=8)
+    ax3.set_title(f"room for 1000 cases: constant rate (solid), half-life {UNCAPPED_HALF_LIVES[1]:g} (dashed)",
+                  fontsize=9)
+    ax3.legend(fontsize=7, ncol=2)
     for f in (fig, fig2):
         f.tight_layout()
     p1, p2 = out / "chapter5-learning-profiles.png", out / "chapter5-case-library.png"
@@ -254,10 +279,12 @@ def main() -> None:
                              ("sins", {**chapter5.file_sins_keys(chapter5.TRAP_SINS_FILE), "learning_trials": 100}, True)},
                         trap, CANYONS, chapter5.TRAP_TRAIN[1])
     print(figure_trajectories(runs, CANYONS, out / "chapter5-box-canyon.png"))
-    uncapped = uncapped_growth(pathlib.Path(args.results) / "figures" / "uncapped")
-    for level, (ts, positions) in uncapped.items():
-        per_pass = [positions[k * chapter5.TRAIN[1] - 1] for k in range(1, UNCAPPED_PASSES + 1)]
-        print(f"clutter {level}: positions after each pass " + " ".join(f"{p:.0f}" for p in per_pass))
+    uncapped = {h: uncapped_growth(pathlib.Path(args.results) / "figures" / "uncapped", h) for h in UNCAPPED_HALF_LIVES}
+    for half_life, growth in uncapped.items():
+        for level, (ts, positions) in growth.items():
+            per_pass = [positions[k * chapter5.TRAIN[1] - 1] for k in range(1, UNCAPPED_PASSES + 1)]
+            print(f"half-life {half_life:g}, clutter {level}: positions after each pass "
+                  + " ".join(f"{p:.0f}" for p in per_pass))
     for p in figure_profiles(pathlib.Path(args.results), out, uncapped):
         print(p)
 

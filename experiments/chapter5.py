@@ -25,8 +25,9 @@ runs once per base seed (`--seeds`, default 100-109: seeds no tuning used), with
 * `table`: on the test worlds, per level: the single best fixed set, the per-level tuned set,
   hand-cases, learning-momentum, and SINS trained on two passes over the training worlds then
   run on the test worlds frozen ("after learning") and still learning, both with its defaults
-  (or the --sins keys) and with the candidates centred on the best fixed set (the [agent] keys
-  of experiments/rover-sins-centred.toml). Per agent: worlds solved (the unit is the world:
+  (or the --sins keys), with the candidates centred on the best fixed set (the [agent] keys
+  of experiments/rover-sins-centred.toml) and with settling cases (those of
+  experiments/rover-sins-levelling.toml). Per agent: worlds solved (the unit is the world:
   each world's share of solved runs, averaged over worlds, 95% Student-t interval), the
   smallest and largest share over the seeds, collisions, decisions and path length per world;
   then each agent minus the best fixed set, paired world by world.
@@ -76,6 +77,8 @@ TRAP_TRAIN, TRAP_TEST = (0, 50), (7000, 50)
 # keys of these files (their tuning is documented in them).
 TRAP_SINS_FILE = ROOT / "experiments" / "rover-box-canyon-sins.toml"
 CENTRED_SINS_FILE = ROOT / "experiments" / "rover-sins-centred.toml"
+# SINS whose cases settle (a half-life on the adaptation rate) with room for 200 cases.
+LEVELLING_SINS_FILE = ROOT / "experiments" / "rover-sins-levelling.toml"
 # Trap worlds allow 150 s (1500 decisions): escaping a canyon by wandering takes longer than 60 s.
 TRAP_TIME_LIMIT = 1500
 # The fixed-parameter grid: goal gain, obstacle gain, sphere of influence, noise gain, persistence.
@@ -236,7 +239,8 @@ def agents_for(level_key: str, tuned: dict, args) -> dict:
     out["hand-cases"] = ("hand-cases", {}, 0)
     out["learning-momentum"] = ("learning-momentum", {}, 0)
     frozen = {"learning_trials": args.passes * args.train_worlds}
-    for name, keys in (("sins", sins_keys(args)), ("sins-centred", file_sins_keys(CENTRED_SINS_FILE))):
+    for name, keys in (("sins", sins_keys(args)), ("sins-centred", file_sins_keys(CENTRED_SINS_FILE)),
+                       ("sins-levelling", file_sins_keys(LEVELLING_SINS_FILE))):
         out[name + "-frozen"] = ("sins", {**keys, **frozen}, args.passes)
         out[name + "-learning"] = ("sins", dict(keys), args.passes)
     return out

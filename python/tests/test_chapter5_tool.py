@@ -54,7 +54,7 @@ def test_table_is_the_runs(tmp_path):
     rows = cells[0]
     assert set(rows) == {"fixed-default", "fixed-best-overall", "fixed-tuned-per-level", "hand-cases",
                          "learning-momentum", "sins-frozen", "sins-learning", "sins-centred-frozen",
-                         "sins-centred-learning"}
+                         "sins-centred-learning", "sins-levelling-frozen", "sins-levelling-learning"}
     assert set(cells[1]) == set(rows) - {"fixed-best-overall"}
     shares_per_world = {}
     for name, cell in rows.items():
@@ -79,6 +79,8 @@ def test_table_is_the_runs(tmp_path):
         assert cell.startswith(f"{100 * statistics.mean(d):+.1f} ± ")
     text = (tmp_path / "table" / "0.1" / "sins-frozen" / "seed-8" / "experiment.toml").read_text()
     assert "world_sequence = [[0, 2], [5000, 3]]" in text and "learning_trials = 2" in text and "seed = 8" in text
+    text = (tmp_path / "table" / "0.1" / "sins-levelling-frozen" / "seed-8" / "experiment.toml").read_text()
+    assert "[agent.cases]\nadaptation_half_life = 2.0\nmax_cases = 200\n" in text
 
 
 def test_study1_writes_one_row_per_world(tmp_path):
