@@ -161,20 +161,6 @@ void Approximator::update(const std::uint32_t* index, const double* weight, std:
   do_update(index, weight, n, alpha_delta);
 }
 
-void Approximator::update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
-                                    double decay) {
-  check_update(index, n, alpha_delta, "update_and_decay");
-  LARA_CHECK(std::isfinite(decay), kind(), " update_and_decay: decay must be finite, got ", decay);
-  check_increments(index, trace, n, alpha_delta, "update_and_decay");
-  do_update_and_decay(index, trace, n, alpha_delta, decay);
-}
-
-void Approximator::do_update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
-                                       double decay) {
-  do_update(index, trace, n, alpha_delta);
-  for (std::size_t i = 0; i < n; ++i) trace[i] *= decay;
-}
-
 void Approximator::check_update(const std::uint32_t* index, std::size_t n, double alpha_delta, const char* op) const {
   LARA_CHECK(std::isfinite(alpha_delta), kind(), " ", op, ": alpha_delta must be finite, got ", alpha_delta);
   // One branch-free (vectorisable) pass counting bad indices keeps the check cheap and the

@@ -226,8 +226,8 @@ void SarsaAgent::step_on(Path& path, double reward, const ConstVectorRef& z, Vec
       LARA_CHECK(std::isfinite(alpha_delta), "sarsa: the TD update is not finite (delta = ", delta, ")");
       traces_.apply_and_decay(theta, alpha_delta, factor, params_.trace_cutoff);
     } else {
-      q_->update_and_decay(traces_.indices(), traces_.mutable_values(), traces_.size(), alpha_delta, factor);
-      traces_.drop_below(params_.trace_cutoff);
+      q_->update(traces_.indices(), traces_.values(), traces_.size(), alpha_delta);
+      traces_.decay(factor, params_.trace_cutoff);
     }
   }
   path.begin_pair(z, u, learning_, traces_, params_.traces);

@@ -447,42 +447,6 @@ inline void run(const Spec& spec) {
     CHECK(changed_outside == 0);
   }
 
-  SECTION("update_and_decay equals update then scaling the traces, bit for bit") {
-    train(*a, rng, 200);
-    std::unique_ptr<Approximator> b = a->clone();
-    ActiveSet traces, set;
-    for (int i = 0; i < 12; ++i) {
-      const Eigen::VectorXd q = inside(*a, rng);
-      a->visit(q);
-      b->visit(q);
-      a->active_set(q, set);
-      for (std::size_t k = 0; k < set.size(); ++k) {
-        bool found = false;
-        for (std::size_t j = 0; j < traces.size(); ++j) found = found || traces.index[j] == set.index[k];
-        if (!found) traces.push_back(set.index[k], std::pow(0.8, i) * set.weight[k]);
-      }
-    }
-    ActiveSet decayed = traces;
-    a->update_and_decay(decayed.index.data(), decayed.weight.data(), decayed.size(), 0.21, 0.9);
-    b->update(traces, 0.21);
-    CHECK(a->to_bytes() == b->to_bytes());
-    int differing = 0;
-    for (std::size_t k = 0; k < traces.size(); ++k) differing += same_bits(decayed.weight[k], traces.weight[k] * 0.9) ? 0 : 1;
-    CHECK(differing == 0);
-    // Bad arguments: nothing changes, neither parameters nor traces.
-    const std::string before = a->to_bytes();
-    ActiveSet bad = decayed;
-    bad.push_back(static_cast<std::uint32_t>(a->parameter_count()), 1.0);
-    const std::vector<double> weights = bad.weight;
-    CHECK_THROWS_WITH(a->update_and_decay(bad.index.data(), bad.weight.data(), bad.size(), 0.1, 0.9),
-                      Catch::Matchers::Contains("update_and_decay") && Catch::Matchers::Contains("parameter_count"));
-    CHECK_THROWS_AS(a->update_and_decay(bad.index.data(), bad.weight.data(), decayed.size(), 0.1,
-                                        std::numeric_limits<double>::quiet_NaN()),
-                    std::invalid_argument);
-    CHECK(bad.weight == weights);
-    CHECK(a->to_bytes() == before);
-  }
-
   SECTION("linear_parameters, when offered, is the array that update() changes") {
     train(*a, rng, 100);
     std::unique_ptr<Approximator> b = a->clone();

@@ -54,8 +54,10 @@ void learn(lara::Approximator& a, int steps, bool lock) {
     if (s % 2 == 0) {
       a.update(set, alpha_delta);
     } else {
+      // A learner's traced step: the update over its own arrays, then their decay.
       traces.assign(set.weight.begin(), set.weight.end());
-      a.update_and_decay(set.index.data(), traces.data(), set.size(), alpha_delta, 0.9);
+      a.update(set.index.data(), traces.data(), set.size(), alpha_delta);
+      for (double& e : traces) e *= 0.9;
     }
   }
 }

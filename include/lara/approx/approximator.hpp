@@ -38,7 +38,7 @@
 /// ## Threads and allocation
 ///
 /// const methods are thread-safe (they use stack scratch only): any number of threads may
-/// predict from one approximator at once. A modification (visit, update, update_and_decay,
+/// predict from one approximator at once. A modification (visit, update,
 /// writes through linear_parameters(), from_bytes, load) needs exclusive access: no other thread
 /// may use the approximator meanwhile. The approximator takes no lock itself — a learner calls
 /// it several times per decision — but carries an `access_lock()` that threads sharing it take,
@@ -212,11 +212,6 @@ class Approximator {
   /// The same over raw parallel arrays of `n` entries (for a learner's own trace storage).
   void update(const std::uint32_t* index, const double* weight, std::size_t n, double alpha_delta);
 
-  /// update(index, trace, n, alpha_delta) and then trace_i *= decay for every entry, in one pass
-  /// over the arrays: the step of a learner with eligibility traces. Validated like update();
-  /// on an error neither the parameters nor the traces change.
-  void update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta, double decay);
-
   /// The parameter array itself, when update() is exactly theta_i += alpha_delta * weight_i on
   /// an array of parameter_count() entries whose size never changes (the lookup table, the
   /// CMAC, the case-based memory); nullptr otherwise (the instance-based memory). A learner may
@@ -312,9 +307,6 @@ class Approximator {
   /// update() with validated arguments: every index < parameter_count(), alpha_delta finite.
   virtual void do_update(const std::uint32_t* index, const double* weight, std::size_t n,
                          double alpha_delta) = 0;
-  /// update_and_decay() with validated arguments; by default do_update, then the decay.
-  virtual void do_update_and_decay(const std::uint32_t* index, double* trace, std::size_t n, double alpha_delta,
-                                   double decay);
   /// Parameter `index` < parameter_count().
   virtual double do_parameter(std::uint32_t index) const = 0;
 

@@ -44,14 +44,11 @@ class EligibilityTraces {
   void mark_ones_n(const std::uint32_t* index, std::size_t n, TraceKind kind);
   /// e_i *= factor for every trace, and drops the traces that fall below `cutoff`.
   void decay(double factor, double cutoff);
-  /// Drops the traces whose magnitude is below `cutoff` (decay() without the scaling, for a
-  /// learner that scales them in Approximator::update_and_decay).
+  /// Drops the traces whose magnitude is below `cutoff` (decay() without the scaling).
   void drop_below(double cutoff);
   /// In one pass: theta[i] += alpha_delta * e_i for every trace, then decay(factor, cutoff) —
   /// for an approximator's linear_parameters(). Every index must be below the array's size.
   void apply_and_decay(double* theta, double alpha_delta, double factor, double cutoff) noexcept;
-  /// The traces, writable (same order as indices()), for Approximator::update_and_decay.
-  double* mutable_values() noexcept { return trace_.data(); }
   void clear() noexcept;
   std::size_t size() const noexcept { return size_; }
   const std::uint32_t* indices() const noexcept { return index_.data(); }
