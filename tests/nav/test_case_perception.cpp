@@ -475,7 +475,7 @@ TEST_CASE("case perception: adapt moves the inputs under the window by adaptatio
 }
 
 TEST_CASE("case perception: with a half-life the step shrinks with a position's adaptations", "[unit]") {
-  // A one-input window held at h = 1 against a case at 0: the n-th adaptation (n = 0, 1, ...)
+  // A one-input history held at 1 against a case at 0: the n-th adaptation (n = 0, 1, ...)
   // moves the input by a h / (h + n) of what is left, so after N of them
   // in = 1 - prod_{n < N} (1 - a h / (h + n)). With half-life 0 the rate is a throughout.
   for (const double half_life : {0.0, 3.0}) {
