@@ -115,3 +115,25 @@ def test_agents_and_problem_from_python():
     assert "belief-value-iteration" not in lara.agent_names("double-integrator") and \
         {"dual", "cautious", "certainty-equivalence", "belief-value-iteration"} <= set(
             lara.agent_names("double-integrator-unknown-mass"))
+
+
+def test_the_frontier_tool_sets_the_belief_start_and_the_mass_and_keeps_the_rest():
+    import importlib.util
+    import tomllib
+    spec = importlib.util.spec_from_file_location("chapter6_frontier", ROOT / "experiments" / "chapter6-frontier.py")
+    tool = importlib.util.module_from_spec(spec)
+    sys.path.insert(0, str(ROOT / "experiments"))
+    spec.loader.exec_module(tool)
+    text = (ROOT / "experiments" / "unknown-mass-bayes.toml").read_text()
+    original = tomllib.loads(text)
+    for prior, mass, assume in ((0.9, 0.5, None), (0.8, 2.0, "most-likely")):
+        changed = tomllib.loads(tool.variant(text, prior, mass, assume))
+        assert changed["problem"]["prior_light"] == prior and changed["problem"]["true_mass"] == mass
+        assert changed["agent"].get("assume") == assume
+        for section in original:
+            for key, value in original[section].items():
+                if key not in ("prior_light", "true_mass"):
+                    assert changed[section][key] == value, (section, key)
+    # Setting a key twice replaces it rather than adding a second line.
+    twice = tool.variant(tool.variant(text, 0.9, 0.5), 0.95, 2.0)
+    assert twice.count("prior_light =") == 1 and tomllib.loads(twice)["problem"]["prior_light"] == 0.95

@@ -76,10 +76,25 @@ double KnownMassValues::expected(const Eigen::Ref<const Eigen::VectorXd>& s, int
   return sum;
 }
 
+namespace {
+
+// The problem whose prior the agent's belief starts from: the problem's own, or its P(light)
+// replaced by DualParams::prior_light.
+UnknownMassProblem planning_prior(UnknownMassProblem problem, const DualParams& params) {
+  if (params.prior_light == 0.0) return problem;
+  LARA_CHECK(problem.mass.prior == MassPrior::Hypotheses,
+             "dual: prior_light = ", detail::format_number(params.prior_light),
+             " needs the two-hypothesis prior; this problem's prior is Gaussian");
+  problem.mass.prior_light = params.prior_light;
+  return problem;
+}
+
+}  // namespace
+
 DualAgent::DualAgent(const UnknownMassProblem& problem, std::unique_ptr<Approximator> v, const DualParams& params,
                      std::shared_ptr<const KnownMassValues> known)
     : problem_(problem), v_(std::move(v)), params_((validate_params(params), params)),
-      belief_(make_mass_belief(problem)), rule_(gauss_legendre(params.quadrature)) {
+      belief_(make_mass_belief(planning_prior(problem, params))), rule_(gauss_legendre(params.quadrature)) {
   LARA_CHECK(v_, "dual: the value function is missing");
   learning_ = params_.learn;
   if (params_.prior_value == DualPriorValue::KnownMass) {
@@ -227,15 +242,19 @@ namespace {
 
 // The (key, value) rows of every field the agent plans with: the problem's but its true_mass
 // (the environment's), and the agent's parameters but `learn` (only the starting value of the
-// learning flag, which is saved itself). Values are the shortest round-trip texts, so equal
-// rows mean equal bits.
+// learning flag, which is saved itself) and an unset prior_light. Values are the shortest
+// round-trip texts, so equal rows mean equal bits.
 std::vector<ParamDoc> planning_rows(const UnknownMassProblem& problem, const DualParams& params) {
   std::vector<ParamDoc> rows;
   for (ParamDoc& row : describe_params(problem, "problem")) {
     if (row.key != "problem.true_mass") rows.push_back(std::move(row));
   }
   for (ParamDoc& row : describe_params(params, "dual")) {
-    if (row.key != "dual.learn") rows.push_back(std::move(row));
+    if (row.key == "dual.learn") continue;
+    // Files saved before the key existed planned from the problem's prior: they have no row for
+    // it, and neither does an agent that keeps that prior, so both still load.
+    if (row.key == "dual.prior_light" && params.prior_light == 0.0) continue;
+    rows.push_back(std::move(row));
   }
   return rows;
 }

@@ -117,6 +117,37 @@ TEST_CASE("dual: refuses problems without an unknown mass, names a bad parameter
   CHECK(box.name(4) == "t / N");
 }
 
+TEST_CASE("dual: prior_light is the belief's start, not the environment's prior", "[unit]") {
+  // With the mass fixed the environment ignores its prior, so an agent told P(light) = 0.9 on a
+  // problem whose prior is 0.8 plans exactly as the agent of a problem whose prior is 0.9.
+  Scenario s08 = problem("prior_light = 0.8\ntrue_mass = 0.5\n");
+  Scenario s09 = problem("prior_light = 0.9\ntrue_mass = 0.5\n");
+  const Config told = Config::parse_string("prior_light = 0.9\n", "inline");
+  auto a = make_agent("dual", s08, told, 1);
+  auto b = make_agent("dual", s09, Config(), 1);
+  auto plain = make_agent("dual", s08, Config(), 1);
+  const std::vector<double> ca = costs(s08, *a, 6, 3), cb = costs(s09, *b, 6, 3), cp = costs(s08, *plain, 6, 3);
+  CHECK(ca == cb);
+  CHECK(ca != cp);
+  // The light car costs less when the agent weighs it more (the trade-off it is for); measured
+  // at this seed over 6 trials: 0.97 against 1.05.
+  INFO("told 0.9: " << mean(ca, 0, 6) << ", the prior's 0.8: " << mean(cp, 0, 6));
+  CHECK(mean(ca, 0, 6) < mean(cp, 0, 6));
+  // Saved agents remember it: another value is refused, naming the field.
+  const std::string bytes = dynamic_cast<DualAgent&>(*a).to_bytes();
+  auto same = make_agent("dual", s08, told, 1);
+  CHECK_NOTHROW(dynamic_cast<DualAgent&>(*same).from_bytes(bytes));
+  CHECK(dynamic_cast<DualAgent&>(*same).to_bytes() == bytes);
+  auto other = make_agent("dual", s08, Config::parse_string("prior_light = 0.85\n", "inline"), 1);
+  CHECK_THROWS_WITH(dynamic_cast<DualAgent&>(*other).from_bytes(bytes), Contains("dual.prior_light"));
+  CHECK_THROWS_WITH(dynamic_cast<DualAgent&>(*plain).from_bytes(bytes), Contains("planning field count"));
+  // Out of range, or under a Gaussian prior, it is refused by name.
+  CHECK_THROWS_WITH(make_agent("dual", s08, Config::parse_string("prior_light = 1\n", "inline"), 1),
+                    Contains("prior_light"));
+  CHECK_THROWS_WITH(make_agent("dual", problem("preset = \"unknown-parameter\"\n"), told, 1),
+                    Contains("prior_light = 0.9 needs the two-hypothesis prior"));
+}
+
 TEST_CASE("dual: the known-mass prior value is the belief's mix of the known-mass optima, above the Bayes value",
           "[oracle]") {
   Scenario s = problem("prior_light = 0.8\n");

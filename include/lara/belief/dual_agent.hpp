@@ -78,6 +78,11 @@ struct DualParams {
   DualPriorValue prior_value = DualPriorValue::None;
   int prior_nodes = 41;
   int prior_masses = 10;
+  /// Two hypotheses: the P(light) the agent's belief starts from, 0 for the problem's prior. Set
+  /// above the prior it weighs the light car more than the prior does: cheaper light trials,
+  /// dearer heavy ones (the trade-off of docs/results-chapter6.md). The environment still draws
+  /// the mass from the problem's prior.
+  double prior_light = 0.0;
   /// false: no backups from the first trial on (V stays at its start: the prior value and an
   /// untrained approximator), the frozen ablation; set_learning can still turn them on.
   bool learn = true;
@@ -98,6 +103,9 @@ struct ParamTraits<DualParams> {
         field("prior_nodes", &P::prior_nodes).min(2).max(1001).doc("known-mass: grid nodes along p and along v of the known-mass programs"),
         field("prior_masses", &P::prior_masses).min(2).max(64)
             .doc("known-mass, Gaussian prior: values of 1/m solved over the prior's range (even)"),
+        field("prior_light", &P::prior_light).min(0).below(1)
+            .doc("two hypotheses: the P(light) the belief starts from (0: the problem's prior); "
+                 "above the prior it trades heavy-trial cost for light-trial cost"),
         field("learn", &P::learn).doc("false: V never learns (stays at its start; the frozen ablation)"));
   }
 };
