@@ -20,57 +20,42 @@ differences to the baseline over the same seeds (same seed: same gusts trial by 
 Stdlib only; runs go to --out (default a temporary folder).
 """
 import argparse
-import csv
 import os
 import pathlib
 import re
 import statistics
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-from chapter6 import interval  # noqa: E402
+from chapter6 import interval, run_file  # noqa: E402
 from seeds import parse_range  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 PRIOR = 0.8  # the experiment files' P(light), the weight of the light trials in the mean
 MASSES = {"light": 0.5, "heavy": 2.0}
+EVERY_TRIAL = (1, 10**9)  # the window of chapter6.run_file that keeps every trial
+
+
+def set_key(text: str, section: str, key: str, value: str) -> str:
+    """`text` with `key = value` in its [section], replacing the key's line if it has one."""
+    head = f"[{section}]\n"
+    start = text.index(head) + len(head)
+    end = text.find("\n[", start)
+    end = len(text) if end < 0 else end + 1
+    line = f"{key} = {value}\n"
+    body, n = re.subn(rf"(?m)^{re.escape(key)}\s*=.*\n", line, text[start:end])
+    return text[:start] + (body if n else line + body) + text[end:]
 
 
 def variant(text: str, prior_light: float, true_mass: float, assume: str | None = None) -> str:
     """The Bayes file's text with the problem's prior_light and true_mass (and the agent's
     `assume`) set."""
-    def set_key(text: str, section: str, key: str, value: str) -> str:
-        head = f"[{section}]\n"
-        start = text.index(head) + len(head)
-        end = text.find("\n[", start)
-        end = len(text) if end < 0 else end + 1
-        body = text[start:end]
-        line = f"{key} = {value}\n"
-        body, n = re.subn(rf"(?m)^{re.escape(key)}\s*=.*\n", line, body)
-        return text[:start] + (body if n else line + body) + text[end:]
     text = set_key(text, "problem", "prior_light", repr(prior_light))
     text = set_key(text, "problem", "true_mass", repr(true_mass))
     if assume:
         text = set_key(text, "agent", "assume", f'"{assume}"')
     return text
-
-
-def mean_cost(folder: pathlib.Path) -> float:
-    return statistics.mean(float(r["cost"]) for r in csv.DictReader(open(folder / "trials.csv")))
-
-
-def run(text: str, name: str, seed: int, scratch: pathlib.Path, lara: str, replications: int | None) -> float:
-    config = scratch / f"{name}.toml"
-    config.write_text(text)
-    folder = scratch / name / f"seed-{seed}"
-    if not (folder / "trials.csv").exists():
-        extra = ["--replications", str(replications)] if replications else []
-        done = subprocess.run([lara, "run", str(config), "--seed", str(seed), "-o", str(folder), "-q", *extra])
-        if done.returncode != 0:
-            sys.exit(f"lara run {config} failed at seed {seed} (exit {done.returncode})")
-    return mean_cost(folder)
 
 
 def row(name: str, light: list[float], heavy: list[float], base: tuple[list[float], list[float]]) -> str:
@@ -107,9 +92,14 @@ def main() -> None:
     scratch.mkdir(parents=True, exist_ok=True)
     text = (HERE / "unknown-mass-bayes.toml").read_text()
 
-    def costs(name: str, prior: float, assume: str | None = None) -> tuple[list[float], list[float]]:
-        return tuple([run(variant(text, prior, mass, assume), f"{name}-{kind}", s, scratch, args.lara,
-                          args.replications) for s in seeds] for kind, mass in MASSES.items())
+    def costs(name: str, prior: float, assume: str | None = None) -> tuple[list[float], ...]:
+        out = []
+        for kind, mass in MASSES.items():
+            config = scratch / f"{name}-{kind}.toml"
+            config.write_text(variant(text, prior, mass, assume))
+            per_seed = run_file(config, seeds, EVERY_TRIAL, scratch, args.lara, args.replications)
+            out.append([per_seed[s]["all"] for s in seeds])
+        return tuple(out)
 
     base = costs("most-likely", PRIOR, "most-likely")
     print(f"all 50 trials, seeds {args.seeds}, the mass fixed per run (mean over seeds, 95% CI)")
